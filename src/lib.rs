@@ -4,3 +4,6 @@
 //! [`cli::run`]. The core modules never print, read the environment or exit.
 
 pub mod cli;
+pub mod physics;
+pub mod trace;
+pub mod world;

@@ -1,0 +1,101 @@
+//! `spikewalk trace`: run a robot through a table of actions and write its trajectory.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+
+use anyhow::{bail, Context};
+use clap::Args;
+
+use crate::physics::Simulation;
+use crate::trace;
+use crate::world::Scene;
+
+/// Arguments of `spikewalk trace`.
+#[derive(Debug, Args)]
+pub struct TraceArgs {
+    /// World file (EvoGym JSON), e.g. robots/platform.json.
+    #[arg(long, value_name = "FILE")]
+    pub world: PathBuf,
+    /// Robot file (EvoGym JSON with one object), e.g. robots/ubot.json.
+    #[arg(long, value_name = "FILE")]
+    pub robot: PathBuf,
+    /// World voxel of the robot's bounding-box bottom-left cell, e.g. 3,1.
+    #[arg(long, value_name = "X,Y", value_parser = parse_at)]
+    pub at: (i64, i64),
+    /// Actions CSV: header t,a0..a{n-1}; row t is the action set before step t -> t+1,
+    /// in EvoGym's actuator order. May be omitted for a robot without actuators.
+    #[arg(long, value_name = "FILE.csv")]
+    pub actions: Option<PathBuf>,
+    /// Number of steps (30 substeps each) [default: the number of action rows].
+    #[arg(long, value_name = "N")]
+    pub steps: Option<usize>,
+    /// Output CSV: t,x0..x{N-1},y0..y{N-1} for t = 0..steps, robot points in voxel units.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// Also write the whole world's edge table (edge,a,b,init_length_eq,spring_const,on_surface).
+    #[arg(long, value_name = "FILE.csv")]
+    pub edges: Option<PathBuf>,
+}
+
+/// Parses `X,Y` into two integers.
+pub fn parse_at(text: &str) -> Result<(i64, i64), String> {
+    let (x, y) = text
+        .split_once(',')
+        .ok_or_else(|| format!("expected X,Y (two integers), found {text:?}"))?;
+    let number = |s: &str| {
+        s.trim()
+            .parse::<i64>()
+            .map_err(|_| format!("expected X,Y (two integers), found {text:?}"))
+    };
+    Ok((number(x)?, number(y)?))
+}
+
+/// Runs the command.
+pub fn run(args: TraceArgs) -> anyhow::Result<()> {
+    let scene = Scene::load(&args.world, &args.robot, args.at)?;
+    let mut sim = Simulation::from_scene(&scene);
+    let actuators = sim.actuators().len();
+    let actions = match (&args.actions, actuators) {
+        (Some(path), _) => trace::read_actions(path, actuators)?,
+        (None, 0) => Vec::new(),
+        (None, n) => bail!(
+            "the robot has {n} actuators: give their actions with --actions FILE.csv \
+             (header t,a0..a{})",
+            n - 1
+        ),
+    };
+    let steps = match (args.steps, actuators) {
+        (Some(steps), 0) => steps,
+        (None, 0) if args.actions.is_none() => {
+            bail!("the robot has no actuators and no --actions file: say how long with --steps N")
+        }
+        (Some(steps), _) if steps > actions.len() => bail!(
+            "--steps {steps} asks for more steps than the {} rows of {}",
+            actions.len(),
+            args.actions
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default()
+        ),
+        (Some(steps), _) => steps,
+        (None, _) => actions.len(),
+    };
+    if let Some(path) = &args.edges {
+        write_file(path, |out| trace::write_edges(out, sim.model()))?;
+    }
+    let rows = trace::trace(&mut sim, &actions, steps)?;
+    write_file(&args.out, |out| trace::write_trajectory(out, &rows))?;
+    Ok(())
+}
+
+fn write_file(
+    path: &PathBuf,
+    write: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    let mut out = BufWriter::new(file);
+    write(&mut out)
+        .and_then(|()| out.flush())
+        .with_context(|| format!("cannot write {}", path.display()))
+}
