@@ -4,6 +4,7 @@
 //! [`cli::run`]. The core modules never print, read the environment or exit.
 
 pub mod cli;
+pub mod numeric;
 pub mod physics;
 pub mod trace;
 pub mod world;

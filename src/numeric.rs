@@ -1,0 +1,40 @@
+//! Floating-point helpers that reproduce the exact rounding of the Python code we compare
+//! against (numpy), so that derived numbers such as the fitness match to the bit.
+
+/// `numpy.mean` of a contiguous float64 array: numpy's pairwise summation, then `/ n`.
+pub fn numpy_mean(values: &[f64]) -> f64 {
+    pairwise_sum(values) / values.len() as f64
+}
+
+/// numpy's `pairwise_sum_DOUBLE`: eight interleaved partial sums per block of 128,
+/// halving recursively above that.
+pub fn pairwise_sum(values: &[f64]) -> f64 {
+    const BLOCK: usize = 128;
+    let n = values.len();
+    if n < 8 {
+        let mut sum = 0.0;
+        for &v in values {
+            sum += v;
+        }
+        sum
+    } else if n <= BLOCK {
+        let mut r = [0.0; 8];
+        r.copy_from_slice(&values[..8]);
+        let mut i = 8;
+        while i < n - n % 8 {
+            for j in 0..8 {
+                r[j] += values[i + j];
+            }
+            i += 8;
+        }
+        let mut sum = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+        for &v in &values[i..] {
+            sum += v;
+        }
+        sum
+    } else {
+        let mut half = n / 2;
+        half -= half % 8;
+        pairwise_sum(&values[..half]) + pairwise_sum(&values[half..])
+    }
+}
