@@ -166,11 +166,16 @@ fn check_schedule(name: &str) -> f64 {
     let mut sim = ubot_sim();
     let (mut xs, mut ys) = (vec![0.0; 32], vec![0.0; 32]);
     let mut recorded = positions.iter().peekable();
-    let mut first_x = Vec::new();
-    for t in 0..=1000usize {
-        sim.robot_positions(&mut xs, &mut ys);
-        if t == 0 {
-            first_x = xs.clone();
+    sim.robot_positions(&mut xs, &mut ys);
+    let first_x = xs.clone();
+    assert_eq!(actions.len(), 1000);
+    for t in 0..=actions.len() {
+        if t > 0 {
+            let action = &actions[t - 1];
+            assert_eq!(action[0] as usize, t - 1);
+            sim.set_action(&action[1..]).unwrap();
+            assert!(!sim.step().self_collision);
+            sim.robot_positions(&mut xs, &mut ys);
         }
         if let Some(row) = recorded.next_if(|row| row[0] as usize == t) {
             for p in 0..32 {
@@ -178,12 +183,6 @@ fn check_schedule(name: &str) -> f64 {
                 assert_bits(ys[p], row[33 + p], &format!("{name}: t {t}, y{p}"));
             }
         }
-        if t == 1000 {
-            break;
-        }
-        assert_eq!(actions[t][0] as usize, t);
-        sim.set_action(&actions[t][1..]).unwrap();
-        assert!(!sim.step().self_collision);
     }
     assert!(recorded.next().is_none(), "every recorded step was checked");
     assert_eq!(sim.time(), 1000);

@@ -21,7 +21,7 @@ pub struct TraceArgs {
     #[arg(long, value_name = "FILE")]
     pub robot: PathBuf,
     /// World voxel of the robot's bounding-box bottom-left cell, e.g. 3,1.
-    #[arg(long, value_name = "X,Y", value_parser = parse_at)]
+    #[arg(long, value_name = "X,Y", value_parser = parse_at, allow_hyphen_values = true)]
     pub at: (i64, i64),
     /// Actions CSV: header t,a0..a{n-1}; row t is the action set before step t -> t+1,
     /// in EvoGym's actuator order. May be omitted for a robot without actuators.
