@@ -65,6 +65,8 @@ pub struct Simulation {
     dynamic_edges: Vec<std::ops::Range<usize>>,
     robot: Option<usize>,
     actuators: Vec<Actuator>,
+    /// Each actuated edge once, with the number of actuators that share it (1 or 2).
+    actuated_edges: Vec<(usize, f64)>,
     state: Phase,
     last_x: Vec<f64>,
     last_y: Vec<f64>,
@@ -107,11 +109,19 @@ impl Simulation {
             .map(|o| vec![BoundingBox::of_points(&[0; 4], &state.x, &state.y); o.tree.nodes.len()])
             .collect();
         let (dynamic_points, dynamic_edges) = model.dynamic_ranges();
+        let mut actuated_edges: Vec<(usize, f64)> = Vec::new();
+        for &e in actuators.iter().flat_map(|a| &a.edges) {
+            match actuated_edges.iter_mut().find(|(edge, _)| *edge == e) {
+                Some((_, sharing)) => *sharing += 1.0,
+                None => actuated_edges.push((e, 1.0)),
+            }
+        }
         Simulation {
             dynamic_points,
             dynamic_edges,
             robot,
             actuators,
+            actuated_edges,
             last_x: state.x.clone(),
             last_y: state.y.clone(),
             true_vx: vec![0.0; n],
@@ -176,32 +186,16 @@ impl Simulation {
         if self.robot.is_none() {
             return Err(PhysicsError::NoRobot(crate::world::ROBOT_NAME.into()));
         }
-        for actuator in &self.actuators {
-            for &e in &actuator.edges {
-                self.goal[e] = 0.0;
-            }
-        }
-        // Counts per edge are at most 2 (two stacked or side-by-side actuators share one
-        // edge); the correction buffer doubles as the counter to avoid allocating.
-        for actuator in &self.actuators {
-            for &e in &actuator.edges {
-                self.correction_x[e] = 0.0;
-            }
+        for &(e, _) in &self.actuated_edges {
+            self.goal[e] = 0.0;
         }
         for (actuator, &value) in self.actuators.iter().zip(action) {
             for &e in &actuator.edges {
                 self.goal[e] += value;
-                self.correction_x[e] += 1.0;
             }
         }
-        for actuator in &self.actuators {
-            for &e in &actuator.edges {
-                let count = self.correction_x[e];
-                if count > 0.0 {
-                    self.goal[e] *= self.model.init_length[e] / count;
-                    self.correction_x[e] = 0.0;
-                }
-            }
+        for &(e, sharing) in &self.actuated_edges {
+            self.goal[e] *= self.model.init_length[e] / sharing;
         }
         Ok(())
     }
@@ -318,6 +312,12 @@ impl Simulation {
     /// Current RK4 velocities (internal units per second).
     pub fn current_velocities(&self) -> (&[f64], &[f64]) {
         (&self.state.vx, &self.state.vy)
+    }
+
+    /// Goal length of every edge (internal units): the last action for actuated edges,
+    /// the initial length for the others.
+    pub fn goal_lengths(&self) -> &[f64] {
+        &self.goal
     }
 
     /// Current rest length of every edge.
