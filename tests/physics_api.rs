@@ -106,3 +106,47 @@ fn the_platform_never_moves() {
     sim.object_positions(platform, &mut x1, &mut y1);
     assert_eq!((x0, y0), (x1, y1));
 }
+
+#[test]
+fn flat_self_collision_count_equals_evogyms_tree_descent() {
+    use spikewalk::physics::contact::{count_self_collisions, count_self_collisions_by_tree};
+    use spikewalk::world::bbtree::{BoundingBox, TreeNode};
+    let sim = common::ubot_sim();
+    let object = &sim.model().objects[sim.robot_index().unwrap()];
+    // Random leaf boxes (a small LCG keeps the test free of dependencies), parents as the
+    // union of their children, as every substep computes them.
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut seen_positive = 0;
+    for _ in 0..2000 {
+        let spread = 0.2 + uniform();
+        let mut boxes = Vec::with_capacity(object.tree.nodes.len());
+        for node in &object.tree.nodes {
+            let b = match *node {
+                TreeNode::Leaf(_) => {
+                    let (x, y) = (uniform() * spread, uniform() * spread);
+                    BoundingBox {
+                        min_x: x,
+                        min_y: y,
+                        max_x: x + 0.1,
+                        max_y: y + 0.1,
+                    }
+                }
+                TreeNode::Branch(a, b) => BoundingBox::union(&boxes[a], &boxes[b]),
+            };
+            boxes.push(b);
+        }
+        let fast = count_self_collisions(object, &boxes);
+        assert_eq!(fast, count_self_collisions_by_tree(object, &boxes));
+        seen_positive += usize::from(fast > 0);
+    }
+    assert!(
+        seen_positive > 100,
+        "the random boxes exercise overlapping distant voxels"
+    );
+}

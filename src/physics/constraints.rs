@@ -26,7 +26,7 @@ pub fn constrain_edges(
 ) {
     let upper = 1.0 + SOFT_LIMIT;
     let lower = 1.0 - SOFT_LIMIT;
-    for e in edges.iter().cloned().flatten() {
+    for e in edges.iter().flat_map(Clone::clone) {
         let (a, b) = (model.edge_a[e], model.edge_b[e]);
         let (qx, qy) = (x[a] - x[b], y[a] - y[b]);
         let dist = (qx * qx + qy * qy).sqrt();
@@ -44,14 +44,14 @@ pub fn constrain_edges(
         correction_x[e] = qx * magnitude * SOFT_GAIN;
         correction_y[e] = qy * magnitude * SOFT_GAIN;
     }
-    for e in edges.iter().cloned().flatten() {
+    for e in edges.iter().flat_map(Clone::clone) {
         let a = model.edge_a[e];
         if !model.fixed[a] {
             x[a] -= correction_x[e];
             y[a] -= correction_y[e];
         }
     }
-    for e in edges.iter().cloned().flatten() {
+    for e in edges.iter().flat_map(Clone::clone) {
         let b = model.edge_b[e];
         if !model.fixed[b] {
             x[b] += correction_x[e];

@@ -33,10 +33,19 @@ pub struct ContactInput<'a> {
     pub vy: &'a [f64],
 }
 
-/// Recomputes every tree node's box from the positions (`recompute_bbs`).
-pub fn recompute_boxes(model: &Model, x: &[f64], y: &[f64], boxes: &mut [Vec<BoundingBox>]) {
+/// Recomputes the tree nodes' boxes from the positions (`recompute_bbs`). Objects that
+/// cannot move keep their boxes unless `include_static` asks for them too (the first time).
+pub fn recompute_boxes(
+    model: &Model,
+    x: &[f64],
+    y: &[f64],
+    boxes: &mut [Vec<BoundingBox>],
+    include_static: bool,
+) {
     for (object, boxes) in model.objects.iter().zip(boxes.iter_mut()) {
-        recompute_object_boxes(object, x, y, boxes);
+        if include_static || !object.is_static {
+            recompute_object_boxes(object, x, y, boxes);
+        }
     }
 }
 
@@ -126,8 +135,20 @@ impl ObjectPair<'_> {
 }
 
 /// Counts the robot's non-adjacent overlapping leaf pairs (spec §7), with the boxes of the
-/// substep's contact pass.
+/// substep's contact pass. EvoGym descends the tree, which reaches every ordered pair of
+/// overlapping leaves exactly once; the count does not depend on the order, so a flat scan
+/// of the precomputed candidate pairs gives the same number with less work.
 pub fn count_self_collisions(object: &ObjectModel, boxes: &[BoundingBox]) -> usize {
+    object
+        .distant_leaf_pairs
+        .iter()
+        .filter(|&&(a, b)| boxes[a].overlaps(&boxes[b]))
+        .count()
+}
+
+/// EvoGym's own `count_object_self_collisions`: the tree descent. Kept as the reference
+/// that [`count_self_collisions`] is tested against.
+pub fn count_self_collisions_by_tree(object: &ObjectModel, boxes: &[BoundingBox]) -> usize {
     fn count(object: &ObjectModel, boxes: &[BoundingBox], na: usize, nb: usize) -> usize {
         if !boxes[na].overlaps(&boxes[nb]) {
             return 0;

@@ -103,11 +103,12 @@ impl Simulation {
             vx: vec![0.0; n],
             vy: vec![0.0; n],
         };
-        let boxes = model
+        let mut boxes: Vec<Vec<BoundingBox>> = model
             .objects
             .iter()
             .map(|o| vec![BoundingBox::of_points(&[0; 4], &state.x, &state.y); o.tree.nodes.len()])
             .collect();
+        contact::recompute_boxes(&model, &state.x, &state.y, &mut boxes, true);
         let (dynamic_points, dynamic_edges) = model.dynamic_ranges();
         let mut actuated_edges: Vec<(usize, f64)> = Vec::new();
         for &e in actuators.iter().flat_map(|a| &a.edges) {
@@ -221,7 +222,7 @@ impl Simulation {
     /// One substep (§5); returns the self-collision test's verdict.
     pub fn substep(&mut self) -> bool {
         let model = &*self.model;
-        contact::recompute_boxes(model, &self.state.x, &self.state.y, &mut self.boxes);
+        contact::recompute_boxes(model, &self.state.x, &self.state.y, &mut self.boxes, false);
         let input = contact::ContactInput {
             model,
             x: &self.state.x,
@@ -318,6 +319,11 @@ impl Simulation {
     /// the initial length for the others.
     pub fn goal_lengths(&self) -> &[f64] {
         &self.goal
+    }
+
+    /// Bounding boxes of every object's tree nodes from the last substep's contact pass.
+    pub fn tree_boxes(&self) -> &[Vec<BoundingBox>] {
+        &self.boxes
     }
 
     /// Current rest length of every edge.

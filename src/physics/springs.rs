@@ -17,7 +17,7 @@ pub fn update_rest_lengths(
     goal: &[f64],
     rest: &mut [f64],
 ) {
-    for e in edges.iter().cloned().flatten() {
+    for e in edges.iter().flat_map(Clone::clone) {
         let (a, b) = (model.edge_a[e], model.edge_b[e]);
         let (qx, qy) = (x[a] - x[b], y[a] - y[b]);
         let dist = (qx * qx + qy * qy).sqrt();
@@ -39,7 +39,7 @@ pub fn add_spring_forces(
     fx: &mut [f64],
     fy: &mut [f64],
 ) {
-    for e in edges.iter().cloned().flatten() {
+    for e in edges.iter().flat_map(Clone::clone) {
         let (a, b) = (model.edge_a[e], model.edge_b[e]);
         let (qx, qy) = (x[a] - x[b], y[a] - y[b]);
         let dist = (qx * qx + qy * qy).sqrt();
@@ -47,12 +47,12 @@ pub fn add_spring_forces(
         edge_fx[e] = qx * magnitude;
         edge_fy[e] = qy * magnitude;
     }
-    for e in edges.iter().cloned().flatten() {
+    for e in edges.iter().flat_map(Clone::clone) {
         let a = model.edge_a[e];
         fx[a] -= edge_fx[e];
         fy[a] -= edge_fy[e];
     }
-    for e in edges.iter().cloned().flatten() {
+    for e in edges.iter().flat_map(Clone::clone) {
         let b = model.edge_b[e];
         fx[b] += edge_fx[e];
         fy[b] += edge_fy[e];

@@ -114,6 +114,9 @@ pub struct ObjectModel {
     pub tree: BbTree,
     /// True when every point of the object is fixed: it can never move.
     pub is_static: bool,
+    /// Ordered pairs of tree leaves whose voxels are neither the same nor 8-neighbours in
+    /// the grid: the pairs the self-collision test counts when their boxes overlap (§7).
+    pub distant_leaf_pairs: Vec<(usize, usize)>,
 }
 
 /// The static description of a world: everything that does not change while simulating.
@@ -401,6 +404,16 @@ impl Model {
             .filter(|&i| voxels[i].kind.is_actuator())
             .collect();
         let is_static = points.clone().all(|p| self.fixed[p]);
+        let leaf_grid = |leaf: usize| voxels[surface_voxels[leaf]].grid_index;
+        let distant_leaf_pairs = (0..surface_voxels.len())
+            .flat_map(|a| (0..surface_voxels.len()).map(move |b| (a, b)))
+            .filter(|&(a, b)| {
+                let (ga, gb) = (leaf_grid(a), leaf_grid(b));
+                let dx = (ga % w).abs_diff(gb % w);
+                let dy = (ga / w).abs_diff(gb / w);
+                dx > 1 || dy > 1
+            })
+            .collect();
         ObjectModel {
             name: shape.name.clone(),
             is_robot: shape.has_actuators(),
@@ -416,6 +429,7 @@ impl Model {
             actuators,
             tree,
             is_static,
+            distant_leaf_pairs,
         }
     }
 }
