@@ -1,0 +1,482 @@
+//! The episode runner (spec control.md §6) and the fitness (§9, §9.1).
+//!
+//! The runner drives any [`Body`] with any [`Controller`]: it queries the controller every
+//! `control_every` steps, holds the action in between, and scores the displacement of the
+//! robot's mean x. It is generic over [`Body`] so that it does not depend on the physics
+//! engine; the simulation implements the trait.
+
+use serde::{Deserialize, Serialize};
+
+use crate::control::telemetry::{self, ActuatorAxis};
+use crate::control::{clip_action, ControlError, ControlProbe, Controller};
+
+/// What the runner needs from a simulated robot. Points are the robot's own point masses
+/// (robot-local indices), positions are in voxel units.
+pub trait Body {
+    /// Number of robot point masses.
+    fn point_count(&self) -> usize;
+    /// Number of actuators (the action length).
+    fn actuator_count(&self) -> usize;
+    /// Per actuator, in action order, its corner point indices `[TL, TR, BL, BR]`.
+    fn actuator_corners(&self) -> Vec<[usize; 4]>;
+    /// Per actuator, in action order, which edge pair it drives (for recorded lengths).
+    fn actuator_axes(&self) -> Vec<ActuatorAxis>;
+    /// Writes the current positions of the robot's points into `xs`, `ys`.
+    fn read_positions(&self, xs: &mut [f64], ys: &mut [f64]);
+    /// Sets the actuator targets (length `actuator_count`, action order) until the next call.
+    fn set_action(&mut self, action: &[f64]);
+    /// One physics step; true if EvoGym's self-collision abort fired during it.
+    fn step(&mut self) -> bool;
+}
+
+/// Distance to the far end of the standard 100-voxel platform: a robot that does not move
+/// scores this.
+pub const TARGET_DISTANCE: f64 = 100.0;
+/// Fitness of an episode whose positions became NaN or infinite (fitness is minimised).
+pub const WORST_FITNESS: f64 = f64::INFINITY;
+/// `feet_up`: a bottom-row point ending higher than this (voxel units) counts as fallen over.
+pub const FEET_UP_HEIGHT: f64 = 1.6;
+/// `feet_up_unless_airborne`: a mean rise above this (voxel units) counts as a jump.
+pub const AIRBORNE_RISE: f64 = 0.6;
+
+/// The optional fall penalty of §9.1, tested on the final positions only.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FallPenalty {
+    /// No penalty (HEAD and the paper's Methods formula).
+    #[default]
+    None,
+    /// A bottom-row point ending above [`FEET_UP_HEIGHT`] voids the displacement.
+    FeetUp,
+    /// As `FeetUp`, except for a robot whose mean height rose by more than [`AIRBORNE_RISE`].
+    FeetUpUnlessAirborne,
+}
+
+/// How one episode is run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeSettings {
+    /// Physics steps T.
+    pub steps: usize,
+    /// Cadence k ≥ 1: a control update at every step with `step % k == 0`.
+    pub control_every: usize,
+    /// Fall penalty variant.
+    pub fall_penalty: FallPenalty,
+    /// Keep a per-step [`EpisodeRecord`].
+    pub record: bool,
+}
+
+impl EpisodeSettings {
+    /// Number of control updates a full episode makes: ⌈T / k⌉ (steps 0, k, 2k, …).
+    pub fn control_updates(&self) -> usize {
+        self.steps.div_ceil(self.control_every.max(1))
+    }
+}
+
+/// How an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Termination {
+    /// All steps were taken.
+    Completed,
+    /// A position became NaN or infinite; the episode stopped there with [`WORST_FITNESS`].
+    NonFinitePosition {
+        /// Steps taken when it was seen (0: already in the initial positions).
+        after_steps: usize,
+        /// The first offending point.
+        point: usize,
+    },
+}
+
+/// The fitness of an episode and how it came about.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Score {
+    /// `100 − dx` (minimised), 100 when the fall penalty applies.
+    pub fitness: f64,
+    /// dx: mean final x minus mean initial x of all robot points, before any penalty.
+    pub displacement: f64,
+    /// True if the fall penalty voided the displacement.
+    pub fall_penalty_applied: bool,
+}
+
+/// The result of one episode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeOutcome {
+    /// Fitness (minimised); [`WORST_FITNESS`] if the positions became non-finite.
+    pub fitness: f64,
+    /// dx before any penalty (NaN if the positions became non-finite).
+    pub displacement: f64,
+    /// True if the fall penalty voided the displacement.
+    pub fall_penalty_applied: bool,
+    /// Whether all steps ran.
+    pub termination: Termination,
+    /// Physics steps taken.
+    pub steps_taken: usize,
+    /// Control updates made.
+    pub control_updates: usize,
+    /// Steps in which the body reported EvoGym's self-collision abort. The published loop
+    /// ignores it, and so does the runner; it is reported so it can be noticed.
+    pub self_collision_steps: usize,
+    /// The per-step record, if requested.
+    pub record: Option<EpisodeRecord>,
+}
+
+/// Everything that happened in an episode, step by step. Per-step arrays are flat and
+/// row-major; use the accessors to read one row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeRecord {
+    /// Robot points per position row.
+    pub point_count: usize,
+    /// Actuators per action and length row.
+    pub actuator_count: usize,
+    /// x after t steps, t = 0..=steps taken, `point_count` per row.
+    pub xs: Vec<f64>,
+    /// y after t steps, as `xs`.
+    pub ys: Vec<f64>,
+    /// Action in force during step t → t + 1, `actuator_count` per row.
+    pub actions: Vec<f64>,
+    /// Actuator length ÷ rest length after t steps (mean of the actuated edge pair).
+    pub actuator_lengths: Vec<f64>,
+    /// Whether the self-collision abort fired in step t → t + 1.
+    pub self_collision: Vec<bool>,
+    /// Physics step of each control update.
+    pub control_steps: Vec<usize>,
+    /// Inputs per actuator in the input rows (0 for open-loop controllers).
+    pub inputs_per_actuator: usize,
+    /// Neurons per actuator in the neuron rows (0 for open-loop controllers).
+    pub neurons_per_actuator: usize,
+    /// Raw telemetry at each control update (voxel units).
+    pub raw_inputs: Vec<f64>,
+    /// Inputs fed to the networks at each control update (scaled or raw).
+    pub fed_inputs: Vec<f64>,
+    /// Spikes (0/1) of every neuron at each control update, network-major, genome order.
+    pub spikes: Vec<f64>,
+    /// Pre-reset membrane levels, as `spikes`.
+    pub levels: Vec<f64>,
+    /// Thresholds in force, as `spikes`.
+    pub thresholds: Vec<f64>,
+}
+
+impl EpisodeRecord {
+    fn with_capacity(
+        settings: &EpisodeSettings,
+        point_count: usize,
+        actuator_count: usize,
+    ) -> Self {
+        let rows = settings.steps + 1;
+        Self {
+            point_count,
+            actuator_count,
+            xs: Vec::with_capacity(rows * point_count),
+            ys: Vec::with_capacity(rows * point_count),
+            actions: Vec::with_capacity(settings.steps * actuator_count),
+            actuator_lengths: Vec::with_capacity(rows * actuator_count),
+            self_collision: Vec::with_capacity(settings.steps),
+            control_steps: Vec::with_capacity(settings.control_updates()),
+            inputs_per_actuator: 0,
+            neurons_per_actuator: 0,
+            raw_inputs: Vec::new(),
+            fed_inputs: Vec::new(),
+            spikes: Vec::new(),
+            levels: Vec::new(),
+            thresholds: Vec::new(),
+        }
+    }
+
+    /// Sizes the control-update rows after the controller has been reset.
+    fn reserve_probe_rows(&mut self, probe: ControlProbe<'_>, updates: usize) {
+        self.inputs_per_actuator = probe.inputs_per_actuator;
+        self.neurons_per_actuator = probe.neurons_per_actuator;
+        self.raw_inputs.reserve(updates * probe.raw_inputs.len());
+        self.fed_inputs.reserve(updates * probe.fed_inputs.len());
+        self.spikes.reserve(updates * probe.spikes.len());
+        self.levels.reserve(updates * probe.levels.len());
+        self.thresholds.reserve(updates * probe.thresholds.len());
+    }
+
+    fn push_positions(
+        &mut self,
+        xs: &[f64],
+        ys: &[f64],
+        corners: &[[usize; 4]],
+        axes: &[ActuatorAxis],
+    ) {
+        self.xs.extend_from_slice(xs);
+        self.ys.extend_from_slice(ys);
+        for (corners, &axis) in corners.iter().zip(axes) {
+            self.actuator_lengths
+                .push(telemetry::actuator_length(xs, ys, corners, axis));
+        }
+    }
+
+    fn push_update(&mut self, step: usize, probe: ControlProbe<'_>) {
+        self.control_steps.push(step);
+        self.raw_inputs.extend_from_slice(probe.raw_inputs);
+        self.fed_inputs.extend_from_slice(probe.fed_inputs);
+        self.spikes.extend_from_slice(probe.spikes);
+        self.levels.extend_from_slice(probe.levels);
+        self.thresholds.extend_from_slice(probe.thresholds);
+    }
+
+    /// Number of position rows (steps taken + 1).
+    pub fn position_rows(&self) -> usize {
+        self.xs.len() / self.point_count.max(1)
+    }
+
+    /// Positions after `t` steps.
+    pub fn positions(&self, t: usize) -> (&[f64], &[f64]) {
+        let range = t * self.point_count..(t + 1) * self.point_count;
+        (&self.xs[range.clone()], &self.ys[range])
+    }
+
+    /// Action in force during step `t` → `t + 1`.
+    pub fn action(&self, t: usize) -> &[f64] {
+        &self.actions[t * self.actuator_count..(t + 1) * self.actuator_count]
+    }
+
+    /// Actuator lengths (÷ rest length) after `t` steps.
+    pub fn lengths(&self, t: usize) -> &[f64] {
+        &self.actuator_lengths[t * self.actuator_count..(t + 1) * self.actuator_count]
+    }
+
+    /// Inputs fed at control update `update`, all actuators.
+    pub fn fed_inputs_at(&self, update: usize) -> &[f64] {
+        let width = self.inputs_per_actuator * self.actuator_count;
+        &self.fed_inputs[update * width..(update + 1) * width]
+    }
+
+    /// Raw telemetry at control update `update`, all actuators.
+    pub fn raw_inputs_at(&self, update: usize) -> &[f64] {
+        let width = self.inputs_per_actuator * self.actuator_count;
+        &self.raw_inputs[update * width..(update + 1) * width]
+    }
+
+    /// Spikes of every neuron at control update `update`.
+    pub fn spikes_at(&self, update: usize) -> &[f64] {
+        let width = self.neurons_per_actuator * self.actuator_count;
+        &self.spikes[update * width..(update + 1) * width]
+    }
+
+    /// Pre-reset levels of every neuron at control update `update`.
+    pub fn levels_at(&self, update: usize) -> &[f64] {
+        let width = self.neurons_per_actuator * self.actuator_count;
+        &self.levels[update * width..(update + 1) * width]
+    }
+}
+
+/// Why an episode could not be run at all.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EpisodeError {
+    /// The cadence must be at least 1.
+    #[error("control_every must be at least 1, found {0}")]
+    ControlEvery(usize),
+    /// Body and controller disagree on the number of actuators.
+    #[error("the body has {body} actuators but the controller drives {controller}")]
+    ActuatorCount {
+        /// Actuators of the body.
+        body: usize,
+        /// Actuators of the controller.
+        controller: usize,
+    },
+    /// The body's per-actuator description does not have one entry per actuator.
+    #[error("the body lists {found} actuator {what} for {expected} actuators")]
+    BodyDescription {
+        /// Which list (`corners` or `axes`).
+        what: &'static str,
+        /// Actuators.
+        expected: usize,
+        /// Entries found.
+        found: usize,
+    },
+    /// A robot without points has no position to score.
+    #[error("the body has no point masses")]
+    NoPoints,
+    /// The controller rejected the genome or the body.
+    #[error(transparent)]
+    Control(#[from] ControlError),
+}
+
+/// Runs one episode of `genome` (§6) and scores it (§9).
+///
+/// Allocates its buffers once up front; the step loop itself allocates nothing (with a record,
+/// its rows are reserved in advance too). A NaN or infinite position ends the episode with
+/// [`Termination::NonFinitePosition`] and [`WORST_FITNESS`]; it is not an error.
+pub fn run_episode<B, C>(
+    body: &mut B,
+    controller: &mut C,
+    genome: &[f64],
+    settings: &EpisodeSettings,
+) -> Result<EpisodeOutcome, EpisodeError>
+where
+    B: Body + ?Sized,
+    C: Controller + ?Sized,
+{
+    if settings.control_every == 0 {
+        return Err(EpisodeError::ControlEvery(settings.control_every));
+    }
+    let point_count = body.point_count();
+    let actuator_count = body.actuator_count();
+    if point_count == 0 {
+        return Err(EpisodeError::NoPoints);
+    }
+    if controller.actuator_count() != actuator_count {
+        return Err(EpisodeError::ActuatorCount {
+            body: actuator_count,
+            controller: controller.actuator_count(),
+        });
+    }
+    let (corners, axes) = if settings.record {
+        let corners = body.actuator_corners();
+        let axes = body.actuator_axes();
+        check_description("corners", actuator_count, corners.len())?;
+        check_description("axes", actuator_count, axes.len())?;
+        (corners, axes)
+    } else {
+        (Vec::new(), Vec::new())
+    };
+
+    let mut xs = vec![0.0; point_count];
+    let mut ys = vec![0.0; point_count];
+    body.read_positions(&mut xs, &mut ys);
+    let initial_xs = xs.clone();
+    let initial_ys = ys.clone();
+    let mut record = settings
+        .record
+        .then(|| EpisodeRecord::with_capacity(settings, point_count, actuator_count));
+    if let Some(record) = &mut record {
+        record.push_positions(&xs, &ys, &corners, &axes);
+    }
+    if let Some(point) = first_non_finite(&xs, &ys) {
+        return Ok(non_finite_outcome(0, point, 0, 0, record));
+    }
+
+    controller.reset(genome, &xs, &ys)?;
+    let updates = settings.control_updates();
+    controller.reserve_updates(updates);
+    if let Some(record) = &mut record {
+        record.reserve_probe_rows(controller.probe(), updates);
+    }
+
+    let mut actions = vec![0.0; actuator_count];
+    let mut control_updates = 0;
+    let mut self_collision_steps = 0;
+    for step in 0..settings.steps {
+        if step.is_multiple_of(settings.control_every) {
+            controller.act(step, &xs, &ys, &mut actions)?;
+            // The loop's own clip (§6) holds whatever the controller returned to the range.
+            for action in &mut actions {
+                *action = clip_action(*action);
+            }
+            body.set_action(&actions);
+            control_updates += 1;
+            if let Some(record) = &mut record {
+                record.push_update(step, controller.probe());
+            }
+        }
+        if let Some(record) = &mut record {
+            record.actions.extend_from_slice(&actions);
+        }
+        let self_collided = body.step();
+        self_collision_steps += usize::from(self_collided);
+        body.read_positions(&mut xs, &mut ys);
+        if let Some(record) = &mut record {
+            record.self_collision.push(self_collided);
+            record.push_positions(&xs, &ys, &corners, &axes);
+        }
+        if let Some(point) = first_non_finite(&xs, &ys) {
+            return Ok(non_finite_outcome(
+                step + 1,
+                point,
+                control_updates,
+                self_collision_steps,
+                record,
+            ));
+        }
+    }
+
+    let feet = telemetry::bottom_row_points(&initial_ys);
+    let score = score(
+        (&initial_xs, &initial_ys),
+        (&xs, &ys),
+        &feet,
+        settings.fall_penalty,
+    );
+    Ok(EpisodeOutcome {
+        fitness: score.fitness,
+        displacement: score.displacement,
+        fall_penalty_applied: score.fall_penalty_applied,
+        termination: Termination::Completed,
+        steps_taken: settings.steps,
+        control_updates,
+        self_collision_steps,
+        record,
+    })
+}
+
+/// Fitness of an episode from its initial and final positions (§9, §9.1): `100 − dx`, with dx
+/// voided (set to 0) when the chosen fall penalty applies. `feet` are the bottom-row points.
+pub fn score(
+    initial: (&[f64], &[f64]),
+    last: (&[f64], &[f64]),
+    feet: &[usize],
+    penalty: FallPenalty,
+) -> Score {
+    let displacement = telemetry::numpy_mean(last.0) - telemetry::numpy_mean(initial.0);
+    let feet_up = || feet.iter().any(|&point| last.1[point] > FEET_UP_HEIGHT);
+    let airborne =
+        || telemetry::numpy_mean(last.1) - telemetry::numpy_mean(initial.1) > AIRBORNE_RISE;
+    let fall_penalty_applied = match penalty {
+        FallPenalty::None => false,
+        FallPenalty::FeetUp => feet_up(),
+        FallPenalty::FeetUpUnlessAirborne => feet_up() && !airborne(),
+    };
+    let credited = if fall_penalty_applied {
+        0.0
+    } else {
+        displacement
+    };
+    Score {
+        fitness: TARGET_DISTANCE - credited,
+        displacement,
+        fall_penalty_applied,
+    }
+}
+
+fn check_description(
+    what: &'static str,
+    expected: usize,
+    found: usize,
+) -> Result<(), EpisodeError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(EpisodeError::BodyDescription {
+            what,
+            expected,
+            found,
+        })
+    }
+}
+
+fn first_non_finite(xs: &[f64], ys: &[f64]) -> Option<usize> {
+    xs.iter()
+        .zip(ys)
+        .position(|(x, y)| !x.is_finite() || !y.is_finite())
+}
+
+fn non_finite_outcome(
+    after_steps: usize,
+    point: usize,
+    control_updates: usize,
+    self_collision_steps: usize,
+    record: Option<EpisodeRecord>,
+) -> EpisodeOutcome {
+    EpisodeOutcome {
+        fitness: WORST_FITNESS,
+        displacement: f64::NAN,
+        fall_penalty_applied: false,
+        termination: Termination::NonFinitePosition { after_steps, point },
+        steps_taken: after_steps,
+        control_updates,
+        self_collision_steps,
+        record,
+    }
+}

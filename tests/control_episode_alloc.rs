@@ -1,0 +1,103 @@
+//! The episode's step loop allocates nothing: an episode ten times longer makes exactly as
+//! many allocations. A counting global allocator sees every allocation of this test binary,
+//! so this file holds a single test.
+
+mod control_support;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use control_support::{seeded_genome, InchwormBody};
+use spikewalk::control::snn::Homeostasis;
+use spikewalk::control::{Controller, SineController, SnnController, SnnInput, SnnSettings};
+use spikewalk::episode::{run_episode, Body, EpisodeSettings, FallPenalty};
+
+struct CountingAllocator;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    /// The paper's SNN: scaled corner inputs.
+    SnnCorners,
+    /// All-distance inputs, two hidden layers, homeostasis on.
+    SnnAllDistHomeostatic,
+    /// The open-loop sine controller.
+    Sine,
+}
+
+fn controller(kind: Kind, body: &InchwormBody) -> Box<dyn Controller> {
+    let snn = |input, hidden_sizes, enabled| {
+        let settings = SnnSettings {
+            input,
+            scale_inputs: true,
+            hidden_sizes,
+            hidden_decay: 0.1,
+            output_decay: 0.01,
+            homeostasis: Homeostasis {
+                enabled,
+                ..Homeostasis::default()
+            },
+        };
+        Box::new(
+            SnnController::new(&body.actuator_corners(), body.point_count(), settings).unwrap(),
+        )
+    };
+    match kind {
+        Kind::SnnCorners => snn(SnnInput::Corners, vec![2], false),
+        Kind::SnnAllDistHomeostatic => snn(SnnInput::AllDist, vec![3, 2], true),
+        Kind::Sine => Box::new(SineController::new(body.actuator_count(), 1.1).unwrap()),
+    }
+}
+
+/// Allocations of one episode of `steps` steps, controller and body built beforehand.
+fn allocations_of_episode(kind: Kind, control_every: usize, steps: usize, record: bool) -> usize {
+    let mut body = InchwormBody::new(3);
+    body.log_calls = false;
+    let mut controller = controller(kind, &body);
+    let genome = seeded_genome(controller.genome_len(), 8);
+    let settings = EpisodeSettings {
+        steps,
+        control_every,
+        fall_penalty: FallPenalty::FeetUpUnlessAirborne,
+        record,
+    };
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let outcome = run_episode(&mut body, &mut controller, &genome, &settings).unwrap();
+    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    assert_eq!(outcome.steps_taken, steps);
+    after - before
+}
+
+#[test]
+fn step_loop_does_not_allocate() {
+    for kind in [Kind::SnnCorners, Kind::SnnAllDistHomeostatic, Kind::Sine] {
+        for control_every in [1, 12] {
+            for record in [false, true] {
+                let short = allocations_of_episode(kind, control_every, 120, record);
+                let long = allocations_of_episode(kind, control_every, 1200, record);
+                assert_eq!(
+                    short, long,
+                    "{kind:?}, k = {control_every}, record {record}: allocations grow with steps"
+                );
+            }
+        }
+    }
+}
