@@ -4,5 +4,6 @@
 //! [`cli::run`]. The core modules never print, read the environment or exit.
 
 pub mod cli;
+pub mod config;
 pub mod control;
 pub mod episode;

@@ -3,6 +3,7 @@
 mod control_support;
 
 use control_support::{seeded_genome, InchwormBody};
+use spikewalk::config::Config;
 use spikewalk::control::snn::Homeostasis;
 use spikewalk::control::{
     ControlError, ControlProbe, Controller, SineController, SnnController, SnnInput, SnnSettings,
@@ -346,6 +347,29 @@ fn self_collision_abort_is_counted_and_the_episode_goes_on() {
     let record = outcome.record.unwrap();
     let flagged: Vec<usize> = (0..STEPS).filter(|&s| record.self_collision[s]).collect();
     assert_eq!(flagged, vec![5, 17]);
+}
+
+#[test]
+fn both_controller_kinds_run_behind_the_same_interface() {
+    for kind in ["snn", "sine"] {
+        let config =
+            Config::from_json_str(&format!(r#"{{"controller": "{kind}"}}"#), "test").unwrap();
+        let mut body = InchwormBody::new(VOXELS);
+        let mut controller = config
+            .build_controller(&body.actuator_corners(), body.point_count())
+            .unwrap();
+        assert_eq!(controller.genome_len(), config.genome_len(VOXELS).unwrap());
+        let genome = seeded_genome(controller.genome_len(), 1);
+        let outcome = run_episode(
+            &mut body,
+            &mut controller,
+            &genome,
+            &config.episode_settings(false),
+        )
+        .unwrap();
+        assert_eq!(outcome.control_updates, 84, "{kind}");
+        assert!(outcome.fitness.is_finite());
+    }
 }
 
 #[test]
