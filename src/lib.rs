@@ -7,3 +7,4 @@ pub mod cli;
 pub mod config;
 pub mod control;
 pub mod episode;
+pub mod genome;
