@@ -2,11 +2,10 @@
 
 mod control_support;
 
-use control_support::{seeded_genome, InchwormBody};
+use control_support::{seeded_genome, snn_settings, InchwormBody};
 use spikewalk::config::Config;
-use spikewalk::control::snn::Homeostasis;
 use spikewalk::control::{
-    ControlError, ControlProbe, Controller, SineController, SnnController, SnnInput, SnnSettings,
+    ControlError, ControlProbe, Controller, SineController, SnnController, SnnInput,
 };
 use spikewalk::episode::{
     run_episode, score, Body, EpisodeError, EpisodeSettings, FallPenalty, Termination,
@@ -49,14 +48,7 @@ impl<C: Controller> Controller for StepSpy<C> {
 }
 
 fn snn_controller(body: &InchwormBody) -> SnnController {
-    let settings = SnnSettings {
-        input: SnnInput::Corners,
-        scale_inputs: true,
-        hidden_sizes: vec![2],
-        hidden_decay: 0.1,
-        output_decay: 0.1,
-        homeostasis: Homeostasis::default(),
-    };
+    let settings = snn_settings(SnnInput::Corners, true);
     SnnController::new(&body.actuator_corners(), body.point_count(), settings).unwrap()
 }
 

@@ -7,7 +7,7 @@ mod control_support;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use control_support::{seeded_genome, InchwormBody};
+use control_support::{seeded_genome, snn_settings, InchwormBody};
 use spikewalk::control::snn::Homeostasis;
 use spikewalk::control::{Controller, SineController, SnnController, SnnInput, SnnSettings};
 use spikewalk::episode::{run_episode, Body, EpisodeSettings, FallPenalty};
@@ -46,15 +46,13 @@ enum Kind {
 fn controller(kind: Kind, body: &InchwormBody) -> Box<dyn Controller> {
     let snn = |input, hidden_sizes, enabled| {
         let settings = SnnSettings {
-            input,
-            scale_inputs: true,
             hidden_sizes,
-            hidden_decay: 0.1,
             output_decay: 0.01,
             homeostasis: Homeostasis {
                 enabled,
                 ..Homeostasis::default()
             },
+            ..snn_settings(input, true)
         };
         Box::new(
             SnnController::new(&body.actuator_corners(), body.point_count(), settings).unwrap(),

@@ -2,13 +2,13 @@
 
 mod control_support;
 
-use control_support::{f64s, reference, seeded_genome};
+use control_support::{f64s, reference, seeded_genome, snn_settings};
 use spikewalk::control::snn::{
     Homeostasis, HomeostasisMode, LayerId, NetworkShape, NeuronParameter, SnnError, SpikyNet,
     SpikyNode,
 };
 use spikewalk::control::{
-    ControlError, Controller, SnnController, SnnInput, SnnSettings, REST_ACTION, SPIKE_ACTION,
+    ControlError, Controller, SnnController, SnnInput, REST_ACTION, SPIKE_ACTION,
 };
 
 const WORKED_EXAMPLE: &str = "control_worked_example.json";
@@ -72,9 +72,21 @@ fn assert_close(found: &[f64], expected: &[f64], tolerance: f64, what: &str) {
 
 const NEURONS: [&str; 3] = ["h0", "h1", "out"];
 
-fn assert_spikes_duties_actions(trace: &Trace) {
+/// Runs the worked example with the given decays and checks every neuron's levels against
+/// the named level table (one per neuron: h0, h1, out), and the spikes, duties and actions,
+/// which do not depend on the decay.
+fn check_worked_example(hidden_decay: f64, output_decay: f64, level_tables: [&str; 3]) {
     let example = reference(WORKED_EXAMPLE);
+    let tolerance = example["values_rounded_to"].as_f64().unwrap();
+    let trace = run_worked_example(hidden_decay, output_decay);
     for (k, name) in NEURONS.iter().enumerate() {
+        let expected = f64s(&example[level_tables[k]][name]);
+        assert_close(
+            &trace.levels[k],
+            &expected,
+            tolerance,
+            &format!("{name} level"),
+        );
         let expected_spikes: Vec<u8> = f64s(&example["spikes"][name])
             .iter()
             .map(|&s| s as u8)
@@ -85,60 +97,22 @@ fn assert_spikes_duties_actions(trace: &Trace) {
     assert_eq!(trace.actions, f64s(&example["actions"]));
 }
 
+const PAPER_LEVELS: &str = "levels_decay_0.1";
+const HEAD_LEVELS: &str = "levels_decay_0.01";
+
 #[test]
 fn worked_example_with_paper_decay_matches_spec_neuron_by_neuron() {
-    let example = reference(WORKED_EXAMPLE);
-    let tolerance = example["values_rounded_to"].as_f64().unwrap();
-    let trace = run_worked_example(0.1, 0.1);
-    for (k, name) in NEURONS.iter().enumerate() {
-        let expected = f64s(&example["levels_decay_0.1"][name]);
-        assert_close(
-            &trace.levels[k],
-            &expected,
-            tolerance,
-            &format!("{name} level"),
-        );
-    }
-    assert_spikes_duties_actions(&trace);
+    check_worked_example(0.1, 0.1, [PAPER_LEVELS; 3]);
 }
 
 #[test]
 fn worked_example_with_head_decay_changes_levels_but_not_spikes() {
-    let example = reference(WORKED_EXAMPLE);
-    let tolerance = example["values_rounded_to"].as_f64().unwrap();
-    let trace = run_worked_example(0.01, 0.01);
-    for (k, name) in NEURONS.iter().enumerate() {
-        let expected = f64s(&example["levels_decay_0.01"][name]);
-        assert_close(
-            &trace.levels[k],
-            &expected,
-            tolerance,
-            &format!("{name} level"),
-        );
-    }
-    assert_spikes_duties_actions(&trace);
+    check_worked_example(0.01, 0.01, [HEAD_LEVELS; 3]);
 }
 
 #[test]
 fn head_output_decay_quirk_mixes_hidden_paper_levels_with_output_head_levels() {
-    let example = reference(WORKED_EXAMPLE);
-    let tolerance = example["values_rounded_to"].as_f64().unwrap();
-    let trace = run_worked_example(0.1, 0.01);
-    for (k, name) in NEURONS.iter().enumerate() {
-        let table = if k < 2 {
-            "levels_decay_0.1"
-        } else {
-            "levels_decay_0.01"
-        };
-        let expected = f64s(&example[table][name]);
-        assert_close(
-            &trace.levels[k],
-            &expected,
-            tolerance,
-            &format!("{name} level"),
-        );
-    }
-    assert_spikes_duties_actions(&trace);
+    check_worked_example(0.1, 0.01, [PAPER_LEVELS, PAPER_LEVELS, HEAD_LEVELS]);
 }
 
 #[test]
@@ -263,14 +237,7 @@ fn genes_per_network_follow_the_length_formula() {
 fn ubot_genome_lengths_are_72_for_corners_and_152_for_all_dist() {
     let corners = [[0, 1, 2, 3]; 8];
     for (input, expected) in [(SnnInput::Corners, 72), (SnnInput::AllDist, 152)] {
-        let settings = SnnSettings {
-            input,
-            scale_inputs: true,
-            hidden_sizes: vec![2],
-            hidden_decay: 0.1,
-            output_decay: 0.1,
-            homeostasis: Homeostasis::default(),
-        };
+        let settings = snn_settings(input, true);
         let controller = SnnController::new(&corners, 4, settings).unwrap();
         assert_eq!(controller.genome_len(), expected, "{input:?}");
     }
@@ -279,14 +246,7 @@ fn ubot_genome_lengths_are_72_for_corners_and_152_for_all_dist() {
 #[test]
 fn genome_of_the_wrong_length_is_rejected_with_both_lengths() {
     let corners = [[0, 1, 2, 3]; 8];
-    let settings = SnnSettings {
-        input: SnnInput::AllDist,
-        scale_inputs: false,
-        hidden_sizes: vec![2],
-        hidden_decay: 0.1,
-        output_decay: 0.1,
-        homeostasis: Homeostasis::default(),
-    };
+    let settings = snn_settings(SnnInput::AllDist, false);
     let mut controller = SnnController::new(&corners, 4, settings).unwrap();
     let xs = [0.0, 1.0, 0.0, 1.0];
     let ys = [1.0, 1.0, 0.0, 0.0];
@@ -355,14 +315,7 @@ fn gene_roles_follow_the_nine_gene_table() {
 fn network_a_reads_genes_from_its_own_slice() {
     // Actuator 1's thresholds sit at 9 + 2, 9 + 5, 9 + 8 in a corners/[2] genome.
     let corners = [[0, 1, 2, 3], [0, 1, 2, 3]];
-    let settings = SnnSettings {
-        input: SnnInput::Corners,
-        scale_inputs: false,
-        hidden_sizes: vec![2],
-        hidden_decay: 0.1,
-        output_decay: 0.1,
-        homeostasis: Homeostasis::default(),
-    };
+    let settings = snn_settings(SnnInput::Corners, false);
     let mut controller = SnnController::new(&corners, 4, settings).unwrap();
     let genome: Vec<f64> = (0..18).map(|i| i as f64).collect();
     controller
@@ -474,14 +427,7 @@ fn disabled_homeostasis_leaves_parameters_alone() {
 #[test]
 fn logs_csv_has_the_published_layout() {
     let corners = [[0, 1, 2, 3], [0, 1, 2, 3]];
-    let settings = SnnSettings {
-        input: SnnInput::Corners,
-        scale_inputs: false,
-        hidden_sizes: vec![2],
-        hidden_decay: 0.1,
-        output_decay: 0.1,
-        homeostasis: Homeostasis::default(),
-    };
+    let settings = snn_settings(SnnInput::Corners, false);
     let mut controller = SnnController::new(&corners, 4, settings).unwrap();
     let xs = [0.0, 1.0, 0.0, 1.0];
     let ys = [1.0, 1.0, 0.0, 0.0];

@@ -2,29 +2,17 @@
 
 mod control_support;
 
-use control_support::{f64s, reference, seeded_genome, ubot, usizes};
-use spikewalk::control::snn::Homeostasis;
+use control_support::{f64s, reference, seeded_genome, snn_settings, ubot, usizes};
 use spikewalk::control::telemetry::{
     actuator_centre, actuator_centres, actuator_length, all_dist_inputs, bottom_row_points,
     corner_inputs, robot_corners, scale_inputs, ActuatorAxis, RobotCorners,
 };
-use spikewalk::control::{ControlError, Controller, SnnController, SnnInput, SnnSettings};
+use spikewalk::control::{ControlError, Controller, SnnController, SnnInput};
 
 fn tolerance() -> f64 {
     reference("control_ubot_geometry.json")["values_rounded_to"]
         .as_f64()
         .unwrap()
-}
-
-fn settings(input: SnnInput, scale_inputs: bool) -> SnnSettings {
-    SnnSettings {
-        input,
-        scale_inputs,
-        hidden_sizes: vec![2],
-        hidden_decay: 0.1,
-        output_decay: 0.1,
-        homeostasis: Homeostasis::default(),
-    }
 }
 
 #[test]
@@ -155,7 +143,7 @@ fn scaled_inputs_are_exactly_one_at_the_first_control_update() {
         let mut controller = SnnController::new(
             &robot.actuator_corners,
             robot.xs.len(),
-            settings(input, true),
+            snn_settings(input, true),
         )
         .unwrap();
         let genome = seeded_genome(controller.genome_len(), 5);
@@ -181,7 +169,7 @@ fn unscaled_inputs_are_the_raw_distances() {
     let mut controller = SnnController::new(
         &robot.actuator_corners,
         robot.xs.len(),
-        settings(SnnInput::Corners, false),
+        snn_settings(SnnInput::Corners, false),
     )
     .unwrap();
     controller
@@ -203,7 +191,8 @@ fn zero_initial_input_is_rejected_when_scaling() {
     let corners = [[0, 1, 2, 3], [0, 1, 2, 3]];
     let xs = [0.0, 1.0, 0.0, 1.0];
     let ys = [1.0, 1.0, 0.0, 0.0];
-    let mut scaled = SnnController::new(&corners, 4, settings(SnnInput::AllDist, true)).unwrap();
+    let mut scaled =
+        SnnController::new(&corners, 4, snn_settings(SnnInput::AllDist, true)).unwrap();
     let genome = seeded_genome(scaled.genome_len(), 2);
     let err = scaled.reset(&genome, &xs, &ys).unwrap_err();
     assert_eq!(
@@ -220,7 +209,7 @@ fn zero_initial_input_is_rejected_when_scaling() {
         Err(ControlError::NotReset),
         "a failed reset leaves the controller unusable"
     );
-    let mut raw = SnnController::new(&corners, 4, settings(SnnInput::AllDist, false)).unwrap();
+    let mut raw = SnnController::new(&corners, 4, snn_settings(SnnInput::AllDist, false)).unwrap();
     assert!(raw.reset(&genome, &xs, &ys).is_ok(), "raw inputs may be 0");
 }
 

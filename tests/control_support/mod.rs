@@ -9,7 +9,9 @@ use std::path::PathBuf;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use serde_json::Value;
+use spikewalk::control::snn::Homeostasis;
 use spikewalk::control::telemetry::ActuatorAxis;
+use spikewalk::control::{SnnInput, SnnSettings};
 use spikewalk::episode::Body;
 
 /// A reference file from `tests/reference/`.
@@ -99,6 +101,18 @@ pub fn ubot() -> Ubot {
         ys,
         actuator_corners,
         geometry,
+    }
+}
+
+/// SNN settings with the paper's network (hidden [2], decay 0.1, no homeostasis).
+pub fn snn_settings(input: SnnInput, scale_inputs: bool) -> SnnSettings {
+    SnnSettings {
+        input,
+        scale_inputs,
+        hidden_sizes: vec![2],
+        hidden_decay: 0.1,
+        output_decay: 0.1,
+        homeostasis: Homeostasis::default(),
     }
 }
 
