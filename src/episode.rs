@@ -223,43 +223,59 @@ impl EpisodeRecord {
 
     /// Positions after `t` steps.
     pub fn positions(&self, t: usize) -> (&[f64], &[f64]) {
-        let range = t * self.point_count..(t + 1) * self.point_count;
-        (&self.xs[range.clone()], &self.ys[range])
+        (
+            row(&self.xs, self.point_count, t),
+            row(&self.ys, self.point_count, t),
+        )
     }
 
     /// Action in force during step `t` → `t + 1`.
     pub fn action(&self, t: usize) -> &[f64] {
-        &self.actions[t * self.actuator_count..(t + 1) * self.actuator_count]
+        row(&self.actions, self.actuator_count, t)
     }
 
     /// Actuator lengths (÷ rest length) after `t` steps.
     pub fn lengths(&self, t: usize) -> &[f64] {
-        &self.actuator_lengths[t * self.actuator_count..(t + 1) * self.actuator_count]
-    }
-
-    /// Inputs fed at control update `update`, all actuators.
-    pub fn fed_inputs_at(&self, update: usize) -> &[f64] {
-        let width = self.inputs_per_actuator * self.actuator_count;
-        &self.fed_inputs[update * width..(update + 1) * width]
+        row(&self.actuator_lengths, self.actuator_count, t)
     }
 
     /// Raw telemetry at control update `update`, all actuators.
     pub fn raw_inputs_at(&self, update: usize) -> &[f64] {
-        let width = self.inputs_per_actuator * self.actuator_count;
-        &self.raw_inputs[update * width..(update + 1) * width]
+        row(&self.raw_inputs, self.input_row_width(), update)
+    }
+
+    /// Inputs fed at control update `update`, all actuators.
+    pub fn fed_inputs_at(&self, update: usize) -> &[f64] {
+        row(&self.fed_inputs, self.input_row_width(), update)
     }
 
     /// Spikes of every neuron at control update `update`.
     pub fn spikes_at(&self, update: usize) -> &[f64] {
-        let width = self.neurons_per_actuator * self.actuator_count;
-        &self.spikes[update * width..(update + 1) * width]
+        row(&self.spikes, self.neuron_row_width(), update)
     }
 
     /// Pre-reset levels of every neuron at control update `update`.
     pub fn levels_at(&self, update: usize) -> &[f64] {
-        let width = self.neurons_per_actuator * self.actuator_count;
-        &self.levels[update * width..(update + 1) * width]
+        row(&self.levels, self.neuron_row_width(), update)
     }
+
+    /// Thresholds of every neuron at control update `update`.
+    pub fn thresholds_at(&self, update: usize) -> &[f64] {
+        row(&self.thresholds, self.neuron_row_width(), update)
+    }
+
+    fn input_row_width(&self) -> usize {
+        self.inputs_per_actuator * self.actuator_count
+    }
+
+    fn neuron_row_width(&self) -> usize {
+        self.neurons_per_actuator * self.actuator_count
+    }
+}
+
+/// Row `index` of a flat row-major array with rows of `width` values.
+fn row(values: &[f64], width: usize, index: usize) -> &[f64] {
+    &values[index * width..(index + 1) * width]
 }
 
 /// Why an episode could not be run at all.
