@@ -4,6 +4,11 @@
 //! [`cli::run`]. The core modules never print, read the environment or exit.
 
 pub mod cli;
+pub mod config;
+pub mod control;
+pub mod episode;
+pub mod evaluate;
+pub mod genome;
 pub mod numeric;
 pub mod physics;
 pub mod trace;

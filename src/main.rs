@@ -5,7 +5,7 @@ fn main() -> std::process::ExitCode {
     match spikewalk::cli::run(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", spikewalk::cli::error_line(&err));
             std::process::ExitCode::FAILURE
         }
     }

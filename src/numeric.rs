@@ -38,3 +38,27 @@ pub fn pairwise_sum(values: &[f64]) -> f64 {
         pairwise_sum(&values[..half]) + pairwise_sum(&values[half..])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pairwise_sum_matches_plain_sum_on_exact_values() {
+        let values: Vec<f64> = (0..300).map(|i| i as f64).collect();
+        assert_eq!(pairwise_sum(&values), (0..300).sum::<i64>() as f64);
+        assert_eq!(pairwise_sum(&values[..5]), 10.0);
+        assert_eq!(pairwise_sum(&values[..19]), 171.0);
+    }
+
+    #[test]
+    fn pairwise_sum_uses_interleaved_accumulators() {
+        // 1e16 + 1 + ... loses the ones when summed left to right, but numpy's eight lanes
+        // pair the ones with each other first.
+        let mut values = vec![1.0; 16];
+        values[0] = 1e16;
+        let sequential: f64 = values.iter().sum();
+        assert_eq!(sequential, 1e16);
+        assert_eq!(pairwise_sum(&values), 1e16 + 14.0);
+    }
+}

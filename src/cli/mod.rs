@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod run;
 pub mod trace;
 
 /// spikewalk: simulate, evolve and record voxel soft robots, bit-identical to EvoGym.
@@ -19,11 +20,28 @@ pub struct Cli {
 pub enum Command {
     /// Drive a robot with a table of actions and write its trajectory (EvoGym's layout).
     Trace(trace::TraceArgs),
+    /// Evaluate one genome under a preset and print its fitness.
+    Run(run::RunArgs),
 }
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Trace(args) => trace::run(args),
+        Command::Run(args) => run::run(args),
     }
+}
+
+/// The one line printed for a failed command: the error and those of its causes that its
+/// message does not already include (library errors often quote their source).
+pub fn error_line(error: &anyhow::Error) -> String {
+    let mut line = error.to_string();
+    for cause in error.chain().skip(1) {
+        let cause = cause.to_string();
+        if !line.contains(&cause) {
+            line.push_str(": ");
+            line.push_str(&cause);
+        }
+    }
+    line
 }

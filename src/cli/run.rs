@@ -1,0 +1,129 @@
+//! `spikewalk run`: evaluate one genome and print its fitness.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use clap::Args;
+
+use crate::config::Config;
+use crate::episode::Termination;
+use crate::evaluate::Evaluator;
+use crate::genome::{read_published_csv, CsvRow, GenomeFile};
+
+/// Arguments of `spikewalk run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Genome: a genome file (.json, as `evolve` writes) or a CSV in the published study's
+    /// layout (generation,best_fitness,best_so_far,weight0..).
+    #[arg(long, value_name = "FILE")]
+    pub genome: PathBuf,
+    /// Preset name (paper, exp-framework) or a config file. Default: the config stored in
+    /// the genome file, or `paper` for a CSV.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub preset: Option<String>,
+    /// With a CSV genome: the row of this generation [default: the row with the lowest
+    /// best_fitness].
+    #[arg(long, value_name = "G")]
+    pub generation: Option<usize>,
+    /// Episode length in steps [default: the config's, 1000].
+    #[arg(long, value_name = "N")]
+    pub steps: Option<usize>,
+    /// Write every neuron's level, spike and duty-cycle log (SNN,layer,neuron,log,step0..).
+    #[arg(long, value_name = "FILE.csv")]
+    pub log_csv: Option<PathBuf>,
+}
+
+/// A genome and the configuration to run it under.
+pub struct LoadedGenome {
+    /// The configuration.
+    pub config: Config,
+    /// The genes.
+    pub genome: Vec<f64>,
+}
+
+/// Reads a genome (JSON genome file or published CSV) and resolves its configuration:
+/// `preset` wins, then the file's own, then `paper`.
+pub fn load_genome(
+    path: &Path,
+    preset: Option<&str>,
+    generation: Option<usize>,
+) -> anyhow::Result<LoadedGenome> {
+    let is_csv = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+    let preset_config = preset.map(Config::from_preset_arg).transpose()?;
+    if is_csv {
+        let row = generation.map_or(CsvRow::Best, CsvRow::Generation);
+        let csv = read_published_csv(path, row)?;
+        let config = match preset_config {
+            Some(config) => config,
+            None => Config::builtin("paper")?,
+        };
+        return Ok(LoadedGenome {
+            config,
+            genome: csv.genome,
+        });
+    }
+    if generation.is_some() {
+        anyhow::bail!(
+            "--generation selects a row of a CSV genome; {} is a genome file",
+            path.display()
+        );
+    }
+    let file = GenomeFile::read(path)?;
+    Ok(LoadedGenome {
+        config: preset_config.unwrap_or(file.config),
+        genome: file.genome,
+    })
+}
+
+/// Runs the command.
+pub fn run(args: RunArgs) -> anyhow::Result<()> {
+    let LoadedGenome { mut config, genome } =
+        load_genome(&args.genome, args.preset.as_deref(), args.generation)?;
+    if let Some(steps) = args.steps {
+        config.steps = steps;
+    }
+    let evaluator = Evaluator::new(&config)?;
+    evaluator.check_genome(&genome)?;
+    let outcome = match &args.log_csv {
+        Some(path) => {
+            let mut controller = evaluator.snn_controller()?.with_context(|| {
+                "--log-csv writes spiking-network logs, but this config uses the sine controller"
+            })?;
+            let outcome = evaluator.evaluate_with(&mut controller, &genome, false)?;
+            let file = std::fs::File::create(path)
+                .with_context(|| format!("cannot create {}", path.display()))?;
+            controller
+                .write_logs_csv(std::io::BufWriter::new(file))
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            outcome
+        }
+        None => evaluator.evaluate(&genome, false)?,
+    };
+    println!("fitness {}", outcome.fitness);
+    println!(
+        "displacement {} voxels over {} steps ({} control updates{})",
+        outcome.displacement,
+        outcome.steps_taken,
+        outcome.control_updates,
+        if outcome.fall_penalty_applied {
+            ", fall penalty applied"
+        } else {
+            ""
+        }
+    );
+    if outcome.self_collision_steps > 0 {
+        println!(
+            "note: EvoGym's self-collision abort fired in {} steps",
+            outcome.self_collision_steps
+        );
+    }
+    if let Termination::NonFinitePosition { after_steps, point } = outcome.termination {
+        println!(
+            "diverged: point {point} became NaN or infinite after {after_steps} steps; \
+             the episode scores the worst fitness"
+        );
+    }
+    Ok(())
+}
