@@ -4,3 +4,4 @@
 //! [`cli::run`]. The core modules never print, read the environment or exit.
 
 pub mod cli;
+pub mod optim;
