@@ -3,6 +3,8 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod optbench;
+
 /// spikewalk: simulate, evolve and record voxel soft robots, bit-identical to EvoGym.
 #[derive(Debug, Parser)]
 #[command(name = "spikewalk", version, about, long_about = None)]
@@ -13,9 +15,14 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Run the optimizer acceptance protocol (CMA-ES on a test function over several seeds).
+    Optbench(optbench::Args),
+}
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Optbench(args) => optbench::run(args),
+    }
 }
