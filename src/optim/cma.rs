@@ -150,21 +150,6 @@ impl Cma {
         self.core.p_c.as_slice()
     }
 
-    /// Replaces the bounds (`None` removes them); the mean is not checked against them,
-    /// as in the reference's `set_bounds`.
-    pub fn set_bounds(&mut self, bounds: Option<super::Bounds>) -> Result<(), OptimError> {
-        if let Some(b) = &bounds {
-            if b.dim() != self.core.dim() {
-                return Err(OptimError::BoundsDimension {
-                    expected: self.core.dim(),
-                    found: b.dim(),
-                });
-            }
-        }
-        self.core.bounds = bounds;
-        Ok(())
-    }
-
     /// The cached (B, D), computing it first if needed (§2.2).
     fn decomposition(&mut self) -> &Decomposition {
         if self.decomposition.is_none() {

@@ -220,14 +220,6 @@ impl OptimRng {
         }
     }
 
-    /// The mode this generator runs in.
-    pub fn mode(&self) -> RngMode {
-        match self {
-            OptimRng::Xoshiro256(_) => RngMode::Xoshiro256,
-            OptimRng::Numpy(_) => RngMode::Numpy,
-        }
-    }
-
     /// One standard normal.
     pub fn standard_normal(&mut self) -> f64 {
         match self {

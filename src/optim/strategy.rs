@@ -152,20 +152,25 @@ impl EsCore {
         &mut self,
         mut direction: impl FnMut(&mut OptimRng) -> DVector<f64>,
     ) -> Vec<f64> {
-        let mut sample = |core: &mut Self| {
-            let y = direction(&mut core.rng);
-            (&core.mean + y * core.sigma).data.into()
+        let Self {
+            mean,
+            sigma,
+            rng,
+            bounds,
+            n_max_resampling,
+            ..
+        } = self;
+        let mut sample = || -> Vec<f64> { (&*mean + direction(rng) * *sigma).as_slice().to_vec() };
+        let Some(bounds) = bounds.as_ref() else {
+            return sample();
         };
-        let Some(bounds) = self.bounds.clone() else {
-            return sample(self);
-        };
-        for _ in 0..self.n_max_resampling {
-            let x: Vec<f64> = sample(self);
+        for _ in 0..*n_max_resampling {
+            let x = sample();
             if bounds.contains(&x) {
                 return x;
             }
         }
-        let mut x = sample(self);
+        let mut x = sample();
         bounds.clip(&mut x);
         x
     }
