@@ -1,6 +1,9 @@
 //! IPOP restarts (spec §6): each restart doubles λ, resets σ, draws a fresh mean and seed,
 //! and the best over all restarts is kept.
 
+mod common;
+
+use common::generation;
 use spikewalk::optim::functions::rastrigin;
 use spikewalk::optim::{
     CmaOptions, EsKind, Initializer, Ipop, IpopConfig, Optimizer, OptimizerState,
@@ -23,17 +26,9 @@ fn run(ipop: &mut Ipop, evaluations: u64) -> f64 {
     let mut spent = 0;
     let mut lowest = f64::INFINITY;
     while spent < evaluations {
-        let told: Vec<(Vec<f64>, f64)> = ipop
-            .ask_population()
-            .into_iter()
-            .map(|x| {
-                let f = rastrigin(&x);
-                (x, f)
-            })
-            .collect();
+        let told = generation(ipop, rastrigin);
         spent += told.len() as u64;
         lowest = told.iter().map(|p| p.1).fold(lowest, f64::min);
-        ipop.tell(&told).unwrap();
     }
     lowest
 }

@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
 use super::strategy::{chi_n, CmaOptions, EsCore, StrategyParameters, EPS};
-use super::termination::{self, Snapshot, StopReason};
+use super::termination::StopReason;
 use super::{OptimError, Optimizer, OptimizerState};
 
 /// The constants of full CMA-ES for dimension `dim` and population `population_size`
@@ -261,17 +261,7 @@ impl Optimizer for Cma {
         } = &*self;
         let Decomposition { b, d } = decomposition.as_ref().expect("computed above");
         let diagonal: Vec<f64> = c.diagonal().iter().copied().collect();
-        termination::check(&Snapshot {
-            generation: core.generation,
-            funhist: &core.funhist,
-            sigma: core.sigma,
-            tolx: core.tolx,
-            mean: core.mean.as_slice(),
-            cov_diagonal: &diagonal,
-            p_c: core.p_c.as_slice(),
-            d: d.as_slice(),
-            axis: &|k, i| b[(k, i)],
-        })
+        core.stop_reason(&diagonal, d.as_slice(), &|k, i| b[(k, i)])
     }
 
     fn state(&self) -> OptimizerState {

@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use super::strategy::{chi_n, CmaOptions, EsCore, StrategyParameters, EPS};
-use super::termination::{self, Snapshot, StopReason};
+use super::termination::StopReason;
 use super::{OptimError, Optimizer, OptimizerState};
 
 /// The constants of separable CMA-ES (spec §3.1): μ positive weights only, and a rank-μ
@@ -194,19 +194,9 @@ impl Optimizer for SepCma {
     /// The §4 criteria; the principal axes are the coordinate axes, scaled by D_i.
     fn stop_reason(&mut self) -> Option<StopReason> {
         self.d();
-        let core = &self.core;
         let d = &self.d.as_ref().expect("computed above").0;
-        termination::check(&Snapshot {
-            generation: core.generation,
-            funhist: &core.funhist,
-            sigma: core.sigma,
-            tolx: core.tolx,
-            mean: core.mean.as_slice(),
-            cov_diagonal: self.c.as_slice(),
-            p_c: core.p_c.as_slice(),
-            d: d.as_slice(),
-            axis: &|_, _| 1.0,
-        })
+        self.core
+            .stop_reason(self.c.as_slice(), d.as_slice(), &|_, _| 1.0)
     }
 
     fn state(&self) -> OptimizerState {

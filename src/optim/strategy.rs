@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::bounds::Bounds;
 use super::rng::{OptimRng, RngMode};
-use super::termination::{FunHistory, TOLX_FACTOR};
+use super::termination::{self, FunHistory, Snapshot, StopReason, TOLX_FACTOR};
 use super::OptimError;
 
 /// Means and told solutions must stay below this in absolute value.
@@ -269,6 +269,27 @@ impl EsCore {
         let p = &self.params;
         let delta = (1.0 - h_sigma) * p.c_c * (2.0 - p.c_c);
         1.0 + p.c1 * delta - p.c1 - p.c_mu * p.sum_weights
+    }
+
+    /// The §4 criteria given the variant's view of C: its diagonal, D, and coordinate k of
+    /// principal axis i as `axis(k, i)`.
+    pub(crate) fn stop_reason(
+        &self,
+        cov_diagonal: &[f64],
+        d: &[f64],
+        axis: &dyn Fn(usize, usize) -> f64,
+    ) -> Option<StopReason> {
+        termination::check(&Snapshot {
+            generation: self.generation,
+            funhist: &self.funhist,
+            sigma: self.sigma,
+            tolx: self.tolx,
+            mean: self.mean.as_slice(),
+            cov_diagonal,
+            p_c: self.p_c.as_slice(),
+            d,
+            axis,
+        })
     }
 
     /// Checks that a deserialized core is consistent with its own dimension.
