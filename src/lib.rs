@@ -10,6 +10,7 @@ pub mod episode;
 pub mod evaluate;
 pub mod genome;
 pub mod numeric;
+pub mod optim;
 pub mod physics;
 pub mod trace;
 pub mod world;

@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod optbench;
 pub mod run;
 pub mod trace;
 
@@ -22,6 +23,8 @@ pub enum Command {
     Trace(trace::TraceArgs),
     /// Evaluate one genome under a preset and print its fitness.
     Run(run::RunArgs),
+    /// Run the optimizer acceptance protocol (CMA-ES on a test function over several seeds).
+    Optbench(optbench::Args),
 }
 
 /// Runs the parsed command line.
@@ -29,6 +32,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Trace(args) => trace::run(args),
         Command::Run(args) => run::run(args),
+        Command::Optbench(args) => optbench::run(args),
     }
 }
 
