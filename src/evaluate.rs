@@ -30,6 +30,9 @@ pub enum EvaluateError {
     /// The episode could not be run.
     #[error(transparent)]
     Episode(#[from] EpisodeError),
+    /// A thread pool could not be started.
+    #[error("cannot start the thread pool: {0}")]
+    Pool(String),
     /// The robot file describes nothing to control.
     #[error("{}: the robot has no actuators, so there is nothing to control", path.display())]
     NoActuators {

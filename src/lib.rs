@@ -3,6 +3,7 @@
 //! The library does the work; the binary (`main.rs`) only parses arguments and calls
 //! [`cli::run`]. The core modules never print, read the environment or exit.
 
+pub mod bench;
 pub mod cli;
 pub mod config;
 pub mod control;

@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod bench;
 pub mod optbench;
 pub mod run;
 pub mod trace;
@@ -23,6 +24,8 @@ pub enum Command {
     Trace(trace::TraceArgs),
     /// Evaluate one genome under a preset and print its fitness.
     Run(run::RunArgs),
+    /// Measure the simulator's and the evaluation pipeline's speed on this machine.
+    Bench(bench::BenchArgs),
     /// Run the optimizer acceptance protocol (CMA-ES on a test function over several seeds).
     Optbench(optbench::Args),
 }
@@ -33,6 +36,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Trace(args) => trace::run(args),
         Command::Run(args) => run::run(args),
         Command::Optbench(args) => optbench::run(args),
+        Command::Bench(args) => bench::run(args),
     }
 }
 

@@ -109,9 +109,15 @@ impl ObjectPair<'_> {
         }
         match (self.a.tree.nodes[na], self.b.tree.nodes[nb]) {
             (TreeNode::Leaf(va), TreeNode::Leaf(vb)) => {
+                // Only voxels of one object can share corners; a voxel against itself
+                // shares all four, so it has nothing to test.
+                let same_object = std::ptr::eq(self.a, self.b);
+                if same_object && va == vb {
+                    return;
+                }
                 let (main, reference) = (&self.a.voxels[va], &self.b.voxels[vb]);
-                voxel_collision(self.input, main, reference, forces);
-                voxel_collision(self.input, reference, main, forces);
+                voxel_collision(self.input, main, reference, same_object, forces);
+                voxel_collision(self.input, reference, main, same_object, forces);
             }
             (TreeNode::Leaf(_), TreeNode::Branch(b1, b2)) => {
                 self.traverse(na, b1, forces);
@@ -183,15 +189,18 @@ pub fn count_self_collisions_by_tree(object: &ObjectModel, boxes: &[BoundingBox]
     count(object, boxes, root, root)
 }
 
-/// `resolve_boxel_collisions(main, ref)`: each corner of `main` inside `reference`.
+/// `resolve_boxel_collisions(main, ref)`: each corner of `main` inside `reference`, except
+/// corners the two share (possible only when `may_share`: both in one object).
 fn voxel_collision(
     input: &ContactInput<'_>,
     main: &Voxel,
     reference: &Voxel,
+    may_share: bool,
     forces: &mut Forces<'_>,
 ) {
-    for (slot, &p) in main.points.iter().enumerate() {
-        if reference.points.contains(&p) {
+    for slot in 0..4 {
+        let p = main.points[slot];
+        if may_share && reference.points.contains(&p) {
             continue;
         }
         if point_in_voxel(input, p, reference) {

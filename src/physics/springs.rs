@@ -39,22 +39,36 @@ pub fn add_spring_forces(
     fx: &mut [f64],
     fy: &mut [f64],
 ) {
-    for e in edges.iter().flat_map(Clone::clone) {
-        let (a, b) = (model.edge_a[e], model.edge_b[e]);
-        let (qx, qy) = (x[a] - x[b], y[a] - y[b]);
-        let dist = (qx * qx + qy * qy).sqrt();
-        let magnitude = (dist - rest[e]) * model.stiffness[e] / dist;
-        edge_fx[e] = qx * magnitude;
-        edge_fy[e] = qy * magnitude;
+    for range in edges {
+        let ends = model.edge_a[range.clone()]
+            .iter()
+            .zip(&model.edge_b[range.clone()]);
+        let params = model.stiffness[range.clone()]
+            .iter()
+            .zip(&rest[range.clone()]);
+        let out = edge_fx[range.clone()]
+            .iter_mut()
+            .zip(&mut edge_fy[range.clone()]);
+        for (((&a, &b), (&k, &rest)), (out_x, out_y)) in ends.zip(params).zip(out) {
+            let (qx, qy) = (x[a] - x[b], y[a] - y[b]);
+            let dist = (qx * qx + qy * qy).sqrt();
+            let magnitude = (dist - rest) * k / dist;
+            *out_x = qx * magnitude;
+            *out_y = qy * magnitude;
+        }
     }
-    for e in edges.iter().flat_map(Clone::clone) {
-        let a = model.edge_a[e];
-        fx[a] -= edge_fx[e];
-        fy[a] -= edge_fy[e];
+    for range in edges {
+        let forces = edge_fx[range.clone()].iter().zip(&edge_fy[range.clone()]);
+        for (&a, (&f_x, &f_y)) in model.edge_a[range.clone()].iter().zip(forces) {
+            fx[a] -= f_x;
+            fy[a] -= f_y;
+        }
     }
-    for e in edges.iter().flat_map(Clone::clone) {
-        let b = model.edge_b[e];
-        fx[b] += edge_fx[e];
-        fy[b] += edge_fy[e];
+    for range in edges {
+        let forces = edge_fx[range.clone()].iter().zip(&edge_fy[range.clone()]);
+        for (&b, (&f_x, &f_y)) in model.edge_b[range.clone()].iter().zip(forces) {
+            fx[b] += f_x;
+            fy[b] += f_y;
+        }
     }
 }

@@ -1,0 +1,149 @@
+//! Benchmarks of the simulator and the evaluation pipeline (`spikewalk bench`): every figure
+//! is the median of several timed runs, measured in the same process so ratios are fair.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::evaluate::{EvaluateError, Evaluator};
+use crate::physics::{Simulation, SUBSTEPS_PER_STEP};
+use crate::world::Model;
+
+/// One benchmark figure: the median of `runs` and the runs themselves.
+#[derive(Debug, Clone, Serialize)]
+pub struct Figure {
+    /// What was measured.
+    pub name: String,
+    /// Unit of `median` and `runs`.
+    pub unit: &'static str,
+    /// Median over the runs.
+    pub median: f64,
+    /// Every run's value.
+    pub runs: Vec<f64>,
+}
+
+impl Figure {
+    fn new(name: impl Into<String>, unit: &'static str, runs: Vec<f64>) -> Self {
+        Figure {
+            name: name.into(),
+            unit,
+            median: median(&runs),
+            runs,
+        }
+    }
+}
+
+/// Median of a non-empty list (mean of the middle two for even lengths).
+pub fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    if n % 2 == 1 {
+        sorted[n / 2]
+    } else {
+        (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0
+    }
+}
+
+/// EvoGym's square schedule: 1.6 for 12 steps, 0.6 for 12, repeated.
+fn square_action(step: usize) -> f64 {
+    if (step / 12) % 2 == 0 {
+        1.6
+    } else {
+        0.6
+    }
+}
+
+/// Wall time (s) of `steps` physics steps of the square schedule on a fresh simulation.
+pub fn time_square_schedule(model: &Arc<Model>, steps: usize) -> f64 {
+    let mut sim = Simulation::new(Arc::clone(model));
+    let mut action = vec![0.0; sim.actuators().len()];
+    let start = Instant::now();
+    for t in 0..steps {
+        action.fill(square_action(t));
+        // The action always has one value per actuator.
+        let _ = sim.set_action(&action);
+        sim.step();
+    }
+    start.elapsed().as_secs_f64()
+}
+
+/// Substeps/s and steps/s of the square schedule on `model`, `runs` runs of `steps` steps.
+pub fn physics_rates(label: &str, model: &Arc<Model>, steps: usize, runs: usize) -> Vec<Figure> {
+    let times: Vec<f64> = (0..runs)
+        .map(|_| time_square_schedule(model, steps))
+        .collect();
+    vec![
+        Figure::new(
+            format!("{label}: substeps per second"),
+            "1/s",
+            times
+                .iter()
+                .map(|t| (steps * SUBSTEPS_PER_STEP) as f64 / t)
+                .collect(),
+        ),
+        Figure::new(
+            format!("{label}: steps per second"),
+            "1/s",
+            times.iter().map(|t| steps as f64 / t).collect(),
+        ),
+    ]
+}
+
+/// Fixed pseudo-random genomes (standard normal genes), the same on every run.
+pub fn sample_genomes(count: usize, len: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| (0..len).map(|_| StandardNormal.sample(&mut rng)).collect())
+        .collect()
+}
+
+/// Single-thread episode latency (ms) of the evaluator's configuration, `runs` episodes.
+pub fn episode_latency(evaluator: &Evaluator, runs: usize) -> Result<Figure, EvaluateError> {
+    let genomes = sample_genomes(runs, evaluator.genome_len(), 7);
+    let mut times = Vec::with_capacity(runs);
+    for genome in &genomes {
+        let start = Instant::now();
+        evaluator.fitness(genome)?;
+        times.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    Ok(Figure::new("episode latency, one thread", "ms", times))
+}
+
+/// Evaluations per second of a batch of `batch` genomes on a pool of `threads` threads.
+pub fn evaluation_throughput(
+    evaluator: &Evaluator,
+    threads: usize,
+    batch: usize,
+    runs: usize,
+) -> Result<Figure, EvaluateError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| EvaluateError::Pool(e.to_string()))?;
+    let genomes = sample_genomes(batch, evaluator.genome_len(), 11);
+    let mut rates = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        pool.install(|| {
+            genomes
+                .par_iter()
+                .map(|g| evaluator.fitness(g))
+                .collect::<Result<Vec<f64>, _>>()
+        })?;
+        rates.push(batch as f64 / start.elapsed().as_secs_f64());
+    }
+    Ok(Figure::new(
+        format!("evaluations per second, {threads} thread(s)"),
+        "1/s",
+        rates,
+    ))
+}

@@ -1,0 +1,118 @@
+//! `spikewalk bench`: how fast the simulator and the evaluation pipeline run on this machine.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::Context;
+use clap::Args;
+use serde::Serialize;
+
+use crate::bench::{episode_latency, evaluation_throughput, physics_rates, Figure};
+use crate::config::Config;
+use crate::evaluate::Evaluator;
+use crate::world::{Model, Scene};
+
+/// Arguments of `spikewalk bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Print the figures as JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Timed runs per figure (the median is reported).
+    #[arg(long, default_value_t = 5, value_name = "N")]
+    pub runs: usize,
+    /// Preset whose episodes are timed.
+    #[arg(long, default_value = "paper", value_name = "NAME|FILE")]
+    pub preset: String,
+    /// Larger robot for the physics figures, placed at (3, 1) on the preset's world.
+    #[arg(
+        long,
+        default_value = "assets/bench/large_robot.json",
+        value_name = "FILE"
+    )]
+    pub large_robot: std::path::PathBuf,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    spikewalk_version: &'static str,
+    threads_available: usize,
+    figures: Vec<Figure>,
+    peak_memory_kib: Option<u64>,
+}
+
+/// Peak resident memory of this process (Linux `VmHWM`), if the system reports it.
+fn peak_memory_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// Runs the command.
+pub fn run(args: BenchArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(args.runs > 0, "--runs must be at least 1");
+    let config = Config::from_preset_arg(&args.preset)?;
+    let evaluator = Evaluator::new(&config)?;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let large_scene = Scene::load(&config.world, Path::new(&args.large_robot), (3, 1))
+        .with_context(|| "the larger robot for the physics figures")?;
+    let large = Arc::new(Model::build(&large_scene));
+
+    let mut figures = Vec::new();
+    let progress = |what: &str| {
+        if !args.json {
+            eprintln!("measuring {what} ...");
+        }
+    };
+    progress("physics");
+    figures.extend(physics_rates("Ubot", evaluator.model(), 1000, args.runs));
+    figures.extend(physics_rates(
+        &format!("{}", args.large_robot.display()),
+        &large,
+        1000,
+        args.runs,
+    ));
+    progress("episodes");
+    figures.push(episode_latency(&evaluator, args.runs)?);
+    let batch = 12 * threads.max(2);
+    progress("evaluation throughput");
+    figures.push(evaluation_throughput(&evaluator, 1, batch, args.runs)?);
+    if threads > 1 {
+        figures.push(evaluation_throughput(
+            &evaluator, threads, batch, args.runs,
+        )?);
+    }
+    let report = Report {
+        spikewalk_version: env!("CARGO_PKG_VERSION"),
+        threads_available: threads,
+        figures,
+        peak_memory_kib: peak_memory_kib(),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    println!(
+        "spikewalk {} on {} thread(s); medians of {} runs (preset {})",
+        report.spikewalk_version, threads, args.runs, args.preset
+    );
+    for figure in &report.figures {
+        println!(
+            "{:<60} {:>12.1} {}",
+            figure.name, figure.median, figure.unit
+        );
+    }
+    if let [.., one, all] = report.figures.as_slice() {
+        if threads > 1 {
+            println!(
+                "{:<60} {:>12.2} x",
+                "parallel speed-up (all threads / one thread)",
+                all.median / one.median
+            );
+        }
+    }
+    if let Some(kib) = report.peak_memory_kib {
+        println!("{:<60} {:>12.1} MiB", "peak memory", kib as f64 / 1024.0);
+    }
+    Ok(())
+}
