@@ -55,7 +55,7 @@ pub fn median(values: &[f64]) -> f64 {
 
 /// EvoGym's square schedule: 1.6 for 12 steps, 0.6 for 12, repeated.
 fn square_action(step: usize) -> f64 {
-    if (step / 12) % 2 == 0 {
+    if (step / 12).is_multiple_of(2) {
         1.6
     } else {
         0.6
