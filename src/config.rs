@@ -86,7 +86,7 @@ pub enum BoundsRule {
     /// Unbounded (the paper).
     None,
     /// HEAD's rule: every gene in [−1e5, 1e5], genes with `(i + 1) % 3 == 0` in [0, 2e5].
-    /// Hits exactly the thresholds only for the 9-gene corners/[2] layout.
+    /// Hits exactly the thresholds only for the 9-gene corners/`[2]` layout.
     PublishedMod3,
     /// The corrected rule: [0, 2e5] on exactly the threshold genes of the actual layout.
     Aligned,
@@ -459,7 +459,7 @@ impl Config {
     }
 
     /// Genome length for a robot with `actuator_count` actuators, from the actual settings
-    /// (HEAD computed it with hidden sizes [2] whatever they were; §14).
+    /// (HEAD computed it with hidden sizes `[2]` whatever they were; §14).
     pub fn genome_len(&self, actuator_count: usize) -> Result<usize, ControlError> {
         match self.controller {
             ControllerKind::Snn => Ok(self

@@ -1,7 +1,7 @@
 //! spikewalk: evolutionary soft robotics on an EvoGym-identical voxel physics engine.
 //!
 //! The library does the work; the binary (`main.rs`) only parses arguments and calls
-//! [`cli::run`]. The core modules never print, read the environment or exit.
+//! [`cli::run()`]. The core modules never print, read the environment or exit.
 
 pub mod bench;
 pub mod cli;
