@@ -7,4 +7,5 @@ pub mod cli;
 pub mod numeric;
 pub mod physics;
 pub mod trace;
+pub mod viz;
 pub mod world;

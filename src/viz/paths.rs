@@ -1,0 +1,217 @@
+//! Every entity path, timeline and name the recording uses (spec §2), in one place.
+
+use super::messages::{MAX_ACTUATORS, MAX_INPUTS, MAX_NEURONS, NEURONS_PER_NETWORK};
+
+/// Rerun application id: a saved `.rbl` layout applies to recordings with the same id.
+pub const APP_ID: &str = "spikewalk";
+/// Timeline of evolution rows: the CMA-ES generation, 0-based.
+pub const GENERATION: &str = "generation";
+/// Timeline of replay rows: the step within a replay; every replay starts at 0.
+pub const STEP: &str = "step";
+/// Text log of the run.
+pub const EVENTS: &str = "events";
+/// The world's fixed blocks, static.
+pub const PLATFORM: &str = "world/platform";
+/// Root of the evolution plots.
+pub const FITNESS: &str = "fitness";
+/// Minimum fitness over all populations and generations so far.
+pub const BEST_SO_FAR: &str = "fitness/best_so_far";
+/// Name of the recording property that holds the run's settings (`/__properties/run`).
+pub const RUN_PROPERTY: &str = "run";
+/// Root of all replays.
+pub const REPLAY_ROOT: &str = "replay";
+
+/// A population's name, `pop03`: zero-padded to at least two digits.
+pub fn population(pop: u32) -> String {
+    format!("pop{pop:02}")
+}
+
+/// The statistics plotted per population.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PopStat {
+    /// Best fitness of the generation.
+    Best,
+    /// Mean fitness of the generation.
+    Mean,
+    /// 25 % quantile.
+    Q25,
+    /// 75 % quantile.
+    Q75,
+}
+
+impl PopStat {
+    /// The last path component: `best`, `mean`, `q25`, `q75`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PopStat::Best => "best",
+            PopStat::Mean => "mean",
+            PopStat::Q25 => "q25",
+            PopStat::Q75 => "q75",
+        }
+    }
+}
+
+/// `fitness/pop03/best` and friends.
+pub fn population_series(pop: u32, stat: PopStat) -> String {
+    format!("{FITNESS}/{}/{}", population(pop), stat.name())
+}
+
+/// Prefix of the replay of the best-so-far genome after generation `generation`:
+/// `replay/gen049`.
+pub fn replay_of_generation(generation: u64) -> String {
+    format!("{REPLAY_ROOT}/gen{generation:03}")
+}
+
+/// Prefix of the replay of population `pop`'s best genome of generation `generation`:
+/// `replay/gen049_pop03`.
+pub fn replay_of_population(generation: u64, pop: u32) -> String {
+    format!("{REPLAY_ROOT}/gen{generation:03}_{}", population(pop))
+}
+
+/// Prefix of the replay of a genome file: `replay/{label}` (`genome` when it has no
+/// generation).
+pub fn replay_of_file(label: &str) -> String {
+    format!("{REPLAY_ROOT}/{label}")
+}
+
+/// Short name of a replay for view titles: the prefix's last component (`gen049`).
+pub fn replay_short_name(prefix: &str) -> &str {
+    prefix.rsplit('/').next().unwrap_or(prefix)
+}
+
+/// Human title of a replay: `gen 049 (best)`, `gen 049 pop03`, or the label itself.
+pub fn replay_title(prefix: &str) -> String {
+    let short = replay_short_name(prefix);
+    let Some(rest) = short.strip_prefix("gen") else {
+        return short.to_owned();
+    };
+    match rest.split_once('_') {
+        None if is_digits(rest) => format!("gen {rest} (best)"),
+        Some((generation, pop)) if is_digits(generation) => format!("gen {generation} {pop}"),
+        _ => short.to_owned(),
+    }
+}
+
+fn is_digits(s: &str) -> bool {
+    !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit())
+}
+
+/// Name of neuron `k` of a network: `h0`, `h1`, `out`.
+pub fn neuron_name(k: usize) -> &'static str {
+    ["h0", "h1", "out"][k]
+}
+
+/// Every entity path of one replay, built once at replay start so frames format nothing.
+#[derive(Debug, Clone)]
+pub struct ReplayPaths {
+    /// The prefix `R`.
+    pub prefix: String,
+    /// `R/ground`: the platform's top surface near the robot.
+    pub ground: String,
+    /// `R/robot/voxels`: one closed strip per voxel.
+    pub voxels: String,
+    /// `R/robot/masses`: the point masses.
+    pub masses: String,
+    /// `R/robot/mean_x`: mean x of the point masses.
+    pub mean_x: String,
+    /// `R/fitness`: fitness of the episode so far.
+    pub fitness: String,
+    /// `R/actuators/a{i}/target`.
+    pub target: Vec<String>,
+    /// `R/actuators/a{i}/length`.
+    pub length: Vec<String>,
+    /// `R/snn/a{i}/{h0,h1,out}`, by global neuron index.
+    pub spikes: Vec<String>,
+    /// `R/membrane/a{i}/{h0,h1,out}`, by global neuron index.
+    pub membrane: Vec<String>,
+    /// `R/inputs/a{i}/d{j}`, `[actuator][input]`.
+    pub inputs: Vec<Vec<String>>,
+}
+
+impl ReplayPaths {
+    /// All paths under `prefix`.
+    pub fn new(prefix: &str) -> Self {
+        let neuron = |root: &str, n: usize| {
+            format!(
+                "{prefix}/{root}/a{}/{}",
+                n / NEURONS_PER_NETWORK,
+                neuron_name(n % NEURONS_PER_NETWORK)
+            )
+        };
+        ReplayPaths {
+            prefix: prefix.to_owned(),
+            ground: format!("{prefix}/ground"),
+            voxels: format!("{prefix}/robot/voxels"),
+            masses: format!("{prefix}/robot/masses"),
+            mean_x: format!("{prefix}/robot/mean_x"),
+            fitness: format!("{prefix}/fitness"),
+            target: (0..MAX_ACTUATORS)
+                .map(|i| format!("{prefix}/actuators/a{i}/target"))
+                .collect(),
+            length: (0..MAX_ACTUATORS)
+                .map(|i| format!("{prefix}/actuators/a{i}/length"))
+                .collect(),
+            spikes: (0..MAX_NEURONS).map(|n| neuron("snn", n)).collect(),
+            membrane: (0..MAX_NEURONS).map(|n| neuron("membrane", n)).collect(),
+            inputs: (0..MAX_ACTUATORS)
+                .map(|i| {
+                    (0..MAX_INPUTS)
+                        .map(|j| format!("{prefix}/inputs/a{i}/d{j}"))
+                        .collect()
+                })
+                .collect(),
+        }
+    }
+
+    /// Origin of the spike raster view.
+    pub fn snn_root(&self) -> String {
+        format!("{}/snn", self.prefix)
+    }
+
+    /// Origin of the membrane view.
+    pub fn membrane_root(&self) -> String {
+        format!("{}/membrane", self.prefix)
+    }
+
+    /// Origin of the inputs view.
+    pub fn inputs_root(&self) -> String {
+        format!("{}/inputs", self.prefix)
+    }
+
+    /// Origin of the actuator view.
+    pub fn actuators_root(&self) -> String {
+        format!("{}/actuators", self.prefix)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generation_seven_gets_a_zero_padded_replay_prefix() {
+        assert_eq!(replay_of_generation(7), "replay/gen007");
+        assert_eq!(replay_of_population(7, 3), "replay/gen007_pop03");
+        assert_eq!(replay_of_generation(1234), "replay/gen1234");
+        assert_eq!(population_series(12, PopStat::Best), "fitness/pop12/best");
+        assert_eq!(population_series(123, PopStat::Q75), "fitness/pop123/q75");
+    }
+
+    #[test]
+    fn replay_titles_say_which_genome_they_show() {
+        assert_eq!(replay_title("replay/gen049"), "gen 049 (best)");
+        assert_eq!(replay_title("replay/gen049_pop03"), "gen 049 pop03");
+        assert_eq!(replay_title("replay/genome"), "genome");
+        assert_eq!(replay_short_name("replay/gen049"), "gen049");
+    }
+
+    #[test]
+    fn neuron_paths_follow_the_global_index() {
+        let paths = ReplayPaths::new("replay/gen001");
+        assert_eq!(paths.spikes[0], "replay/gen001/snn/a0/h0");
+        assert_eq!(paths.spikes[11], "replay/gen001/snn/a3/out");
+        assert_eq!(paths.membrane[23], "replay/gen001/membrane/a7/out");
+        assert_eq!(paths.inputs[2][1], "replay/gen001/inputs/a2/d1");
+        assert_eq!(paths.target[5], "replay/gen001/actuators/a5/target");
+    }
+}

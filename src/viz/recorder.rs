@@ -1,0 +1,400 @@
+//! Where the recording goes, and the logging thread that owns it (spec §4, §5).
+//!
+//! ```text
+//! sim thread ──VizMsg──▶ crossbeam bounded(1024) ──▶ logger thread (owns the RecordingStream)
+//! ```
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU16, AtomicU64, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use crossbeam_channel::{Receiver, Sender, TrySendError};
+use rerun::external::re_uri::RedapUri;
+use rerun::sink::{FileSink, GrpcSink, LogSink, MemorySinkStorage};
+use rerun::{RecordingStream, RecordingStreamBuilder, SpawnError, SpawnOptions};
+
+use super::blueprint::blueprint;
+use super::logger::{ColorBy, Logger};
+use super::messages::{ReplayId, VizMsg};
+use super::paths;
+use super::VizError;
+
+/// Where a viewer is reached by default: `rerun` started on this machine.
+pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
+/// Messages the channel holds before evolution messages are dropped and replays wait.
+pub const CHANNEL_CAPACITY: usize = 1024;
+/// How long start-up waits for a viewer: the SDK gives up connecting after 5 s.
+const CONNECT_WAIT: Duration = Duration::from_secs(6);
+
+/// A live viewer to stream to.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Live {
+    /// A viewer the user already started (`rerun`), at this URL (`--connect [URL]`).
+    Connect(String),
+    /// Start `rerun` from `PATH`, or reuse a viewer already on port 9876 (`--spawn`).
+    Spawn,
+}
+
+/// Where the recording goes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Sink {
+    /// No recording and no logger thread: sending is a no-op (the fastest default).
+    None,
+    /// Kept in memory (tests): [`Finished::memory`] holds the messages.
+    Memory,
+    /// Written to an `.rrd` file (`--save FILE.rrd`).
+    File(PathBuf),
+    /// Streamed to a viewer.
+    Live(Live),
+    /// Streamed to a viewer and written to a file (`--save` with `--connect` or `--spawn`).
+    LiveAndFile(Live, PathBuf),
+}
+
+impl Sink {
+    /// The sink for the CLI options `--save`, `--connect [URL]` and `--spawn`
+    /// (`connect = Some(None)` means `--connect` without a URL).
+    pub fn from_options(
+        save: Option<PathBuf>,
+        connect: Option<Option<String>>,
+        spawn: bool,
+    ) -> Sink {
+        let live = match connect {
+            Some(url) => Some(Live::Connect(
+                url.unwrap_or_else(|| DEFAULT_CONNECT_URL.to_owned()),
+            )),
+            None if spawn => Some(Live::Spawn),
+            None => None,
+        };
+        match (live, save) {
+            (None, None) => Sink::None,
+            (None, Some(path)) => Sink::File(path),
+            (Some(live), None) => Sink::Live(live),
+            (Some(live), Some(path)) => Sink::LiveAndFile(live, path),
+        }
+    }
+}
+
+/// How a recording is set up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecorderOptions {
+    /// Shown by the viewer, e.g. `evolve seed=42 preset=paper` or `replay gen049`.
+    pub recording_name: String,
+    /// Replay prefixes known up front, for the default blueprint (later replays update it).
+    pub replays: Vec<String>,
+    /// The recording holds an evolution run (the blueprint gets the fitness plot).
+    pub evolution: bool,
+    /// What actuator voxels are coloured by (`--color-by`).
+    pub color_by: ColorBy,
+    /// Capacity of the channel to the logger.
+    pub channel_capacity: usize,
+}
+
+impl RecorderOptions {
+    /// Options for a recording named `recording_name`, with no replay known yet.
+    pub fn new(recording_name: impl Into<String>, evolution: bool) -> Self {
+        RecorderOptions {
+            recording_name: recording_name.into(),
+            replays: Vec::new(),
+            evolution,
+            color_by: ColorBy::default(),
+            channel_capacity: CHANNEL_CAPACITY,
+        }
+    }
+}
+
+/// What travels on the channel: messages, and the recorder's request to stop.
+enum Envelope {
+    Msg(VizMsg),
+    Finish,
+}
+
+/// The simulation side's handle: cheap to clone, never touches Rerun.
+///
+/// [`Self::send`] applies the spec's policy by message kind:
+/// * evolution summaries (`PopGeneration`, `BestSoFar`, `Event`) use `try_send`: when the
+///   channel is full the message is dropped and counted ([`Self::dropped`]); evolution
+///   never waits for the viewer;
+/// * everything else (run start and end, interruptions, replays) waits for room, because
+///   a replay with missing frames would be wrong. A replay is then throttled to the logger.
+///
+/// Once the logger thread has stopped (after an error, see [`Recorder::finish`]), sends
+/// return [`VizError::LoggerStopped`]; report it once and carry on without visualization.
+#[derive(Clone)]
+pub struct VizSender {
+    tx: Option<Sender<Envelope>>,
+    dropped: Arc<AtomicU64>,
+    next_replay: Arc<AtomicU16>,
+}
+
+impl VizSender {
+    fn disabled() -> Self {
+        VizSender {
+            tx: None,
+            dropped: Arc::new(AtomicU64::new(0)),
+            next_replay: Arc::new(AtomicU16::new(0)),
+        }
+    }
+
+    /// False for [`Sink::None`]: callers can skip building frames altogether.
+    pub fn is_enabled(&self) -> bool {
+        self.tx.is_some()
+    }
+
+    /// Sends `msg` with the policy of its kind (see the type's docs).
+    pub fn send(&self, msg: VizMsg) -> Result<(), VizError> {
+        let Some(tx) = &self.tx else {
+            return Ok(());
+        };
+        let droppable = matches!(
+            msg,
+            VizMsg::PopGeneration { .. } | VizMsg::BestSoFar { .. } | VizMsg::Event { .. }
+        );
+        if droppable {
+            match tx.try_send(Envelope::Msg(msg)) {
+                Ok(()) => Ok(()),
+                Err(TrySendError::Full(_)) => {
+                    self.dropped.fetch_add(1, Ordering::Relaxed);
+                    Ok(())
+                }
+                Err(TrySendError::Disconnected(_)) => Err(VizError::LoggerStopped),
+            }
+        } else {
+            tx.send(Envelope::Msg(msg))
+                .map_err(|_| VizError::LoggerStopped)
+        }
+    }
+
+    /// A fresh id for the next replay of this recording.
+    pub fn next_replay_id(&self) -> ReplayId {
+        ReplayId(self.next_replay.fetch_add(1, Ordering::Relaxed))
+    }
+
+    /// Evolution messages dropped so far because the channel was full.
+    pub fn dropped(&self) -> u64 {
+        self.dropped.load(Ordering::Relaxed)
+    }
+}
+
+/// What a finished recording reports.
+pub struct Finished {
+    /// Evolution messages dropped because the channel was full (the CLI warns with
+    /// `warning: N visualization messages dropped`).
+    pub dropped: u64,
+    /// A live viewer went away during the run (the CLI warns once).
+    pub viewer_disconnected: bool,
+    /// The messages of a [`Sink::Memory`] recording.
+    pub memory: Option<MemorySinkStorage>,
+}
+
+/// A running recording: the logger thread and the handle to feed it.
+///
+/// Finish it with [`Self::finish`] (dropping it does the same, ignoring errors): the logger
+/// drains the channel, flushes, and drops the stream, which writes the `.rrd` footer.
+///
+/// Ctrl-C: let the handler only set a flag; at the next step or evaluation boundary send
+/// [`VizMsg::Interrupted`], then call [`Self::finish`] and return from `main` (exit 130).
+/// Never `std::process::exit` while a recorder is alive: the file would lack its footer.
+pub struct Recorder {
+    sender: VizSender,
+    thread: Option<JoinHandle<Result<(), VizError>>>,
+    memory: Option<MemorySinkStorage>,
+    viewer_lost: Arc<AtomicBool>,
+}
+
+impl Recorder {
+    /// Starts a recording into `sink` and its logger thread.
+    ///
+    /// For a live sink this first checks that a viewer answers, and returns
+    /// [`VizError::NoViewer`] or [`VizError::Spawn`] before anything is recorded, and before
+    /// any file is created.
+    pub fn start(sink: Sink, options: RecorderOptions) -> Result<Recorder, VizError> {
+        let (live_url, file) = match &sink {
+            Sink::None => return Ok(Recorder::disabled()),
+            Sink::Memory => (None, None),
+            Sink::File(path) => (None, Some(path.clone())),
+            Sink::Live(live) => (Some(viewer_url(live)?), None),
+            Sink::LiveAndFile(live, path) => (Some(viewer_url(live)?), Some(path.clone())),
+        };
+        if let Some(url) = &live_url {
+            probe_viewer(url)?;
+        }
+
+        let builder = RecordingStreamBuilder::new(paths::APP_ID)
+            .recording_name(options.recording_name.clone())
+            // Decided here, not by the RERUN environment variable.
+            .enabled(true)
+            .with_default_blueprint(blueprint(&options.replays, options.evolution));
+        let mut memory = None;
+        let rec: RecordingStream = match (&live_url, &file) {
+            (None, None) => {
+                let (rec, storage) = builder.memory()?;
+                memory = Some(storage);
+                rec
+            }
+            (None, Some(path)) => builder.save(path).map_err(|source| VizError::File {
+                path: path.clone(),
+                source,
+            })?,
+            (Some(url), None) => builder.connect_grpc_opts(url.clone())?,
+            (Some(url), Some(path)) => {
+                let file_sink = FileSink::new(path).map_err(|e| VizError::File {
+                    path: path.clone(),
+                    source: e.into(),
+                })?;
+                builder.set_sinks((GrpcSink::new(proxy_uri(url)?), file_sink))?
+            }
+        };
+
+        let viewer_lost = Arc::new(AtomicBool::new(false));
+        let logger = Logger::new(
+            rec,
+            options.color_by,
+            options.replays.clone(),
+            options.evolution,
+            live_url.is_some(),
+            Arc::clone(&viewer_lost),
+        );
+        let (tx, rx) = crossbeam_channel::bounded(options.channel_capacity.max(1));
+        let thread = std::thread::Builder::new()
+            .name("spikewalk-viz".to_owned())
+            .spawn(move || run_logger(logger, rx))
+            .map_err(VizError::Thread)?;
+        Ok(Recorder {
+            sender: VizSender {
+                tx: Some(tx),
+                ..VizSender::disabled()
+            },
+            thread: Some(thread),
+            memory,
+            viewer_lost,
+        })
+    }
+
+    /// A recorder that records nothing ([`Sink::None`]).
+    pub fn disabled() -> Recorder {
+        Recorder {
+            sender: VizSender::disabled(),
+            thread: None,
+            memory: None,
+            viewer_lost: Arc::new(AtomicBool::new(false)),
+        }
+    }
+
+    /// A handle for the simulation side (clone it for other threads).
+    pub fn sender(&self) -> VizSender {
+        self.sender.clone()
+    }
+
+    /// True once a live viewer has gone away; the run goes on without live view.
+    pub fn viewer_disconnected(&self) -> bool {
+        self.viewer_lost.load(Ordering::Relaxed)
+    }
+
+    /// Drains the channel, flushes, closes the stream (writing the file's footer) and joins
+    /// the logger thread. Returns the logger's error if it stopped early.
+    ///
+    /// Messages sent from other threads after this call are refused with
+    /// [`VizError::LoggerStopped`].
+    pub fn finish(mut self) -> Result<Finished, VizError> {
+        let result = self.stop();
+        result.map(|()| Finished {
+            dropped: self.sender.dropped(),
+            viewer_disconnected: self.viewer_disconnected(),
+            memory: self.memory.take(),
+        })
+    }
+
+    fn stop(&mut self) -> Result<(), VizError> {
+        let Some(thread) = self.thread.take() else {
+            return Ok(());
+        };
+        if let Some(tx) = self.sender.tx.take() {
+            // Fails only when the logger already stopped; its result says why.
+            let _ = tx.send(Envelope::Finish);
+        }
+        thread.join().map_err(|_| VizError::LoggerPanicked)?
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        // Best effort: an early return in the caller still gets a readable file.
+        let _ = self.stop();
+    }
+}
+
+/// The logger thread: logs until finished or until every sender is gone, then flushes and
+/// drops the stream. On a logging error it stops taking messages but still closes the file.
+fn run_logger(mut logger: Logger, rx: Receiver<Envelope>) -> Result<(), VizError> {
+    let mut result = Ok(());
+    loop {
+        match rx.recv() {
+            Ok(Envelope::Msg(msg)) => {
+                if let Err(e) = logger.handle(msg) {
+                    result = Err(e);
+                    break;
+                }
+            }
+            Ok(Envelope::Finish) => {
+                // Whatever was queued before the finish request still belongs to the run.
+                while let Ok(Envelope::Msg(msg)) = rx.try_recv() {
+                    if let Err(e) = logger.handle(msg) {
+                        result = Err(e);
+                        break;
+                    }
+                }
+                break;
+            }
+            Err(_) => break,
+        }
+    }
+    drop(rx);
+    let flushed = logger.flush();
+    // Dropping the stream is what writes the .rrd footer.
+    drop(logger.into_stream());
+    result.and(flushed)
+}
+
+/// The URL to reach the viewer at; spawns it first for [`Live::Spawn`].
+fn viewer_url(live: &Live) -> Result<String, VizError> {
+    match live {
+        Live::Connect(url) => {
+            proxy_uri(url)?;
+            Ok(url.clone())
+        }
+        Live::Spawn => {
+            let options = SpawnOptions {
+                wait_for_bind: true,
+                ..SpawnOptions::default()
+            };
+            let info = rerun::spawn(&options).map_err(|e| match e {
+                SpawnError::ExecutableNotFoundInPath { .. }
+                | SpawnError::ExecutableNotFound { .. } => {
+                    VizError::Spawn("`rerun` is not on PATH".to_owned())
+                }
+                SpawnError::Io(e) => VizError::Spawn(e.to_string()),
+            })?;
+            Ok(format!("rerun+http://127.0.0.1:{}/proxy", info.port))
+        }
+    }
+}
+
+fn proxy_uri(url: &str) -> Result<rerun::external::re_uri::ProxyUri, VizError> {
+    match url.parse::<RedapUri>() {
+        Ok(RedapUri::Proxy(uri)) => Ok(uri),
+        _ => Err(VizError::BadUrl(url.to_owned())),
+    }
+}
+
+/// Checks that a viewer answers at `url`, without recording anything: an empty gRPC sink
+/// connects and flushes. The SDK gives up after its 5 s connect timeout.
+fn probe_viewer(url: &str) -> Result<(), VizError> {
+    let sink = GrpcSink::new(proxy_uri(url)?);
+    sink.flush_blocking(CONNECT_WAIT)
+        .map_err(|_| VizError::NoViewer {
+            url: url.to_owned(),
+            waited_secs: 5,
+        })
+}
