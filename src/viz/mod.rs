@@ -53,10 +53,7 @@ pub enum VizError {
         waited_secs: u64,
     },
     /// The viewer could not be started.
-    #[error(
-        "could not start a Rerun viewer: {0}. Install it with 'pip install rerun-sdk==0.36.3', \
-         or use --save FILE.rrd"
-    )]
+    #[error("could not start a Rerun viewer: {0}")]
     Spawn(String),
     /// The URL is not a viewer's gRPC proxy URL.
     #[error("{0:?} is not a Rerun viewer URL (expected e.g. rerun+http://127.0.0.1:9876/proxy)")]

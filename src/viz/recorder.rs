@@ -27,6 +27,8 @@ pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
 pub const CHANNEL_CAPACITY: usize = 1024;
 /// How long start-up waits for a viewer: the SDK gives up connecting after 5 s.
 const CONNECT_WAIT: Duration = Duration::from_secs(6);
+/// How long a spawned viewer may take to listen before the connection check starts.
+const SPAWN_WAIT: Duration = Duration::from_secs(15);
 
 /// A live viewer to stream to.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -218,7 +220,15 @@ impl Recorder {
             Sink::LiveAndFile(live, path) => (Some(viewer_url(live)?), Some(path.clone())),
         };
         if let Some(url) = &live_url {
-            probe_viewer(url)?;
+            probe_viewer(url).map_err(|e| match sink {
+                Sink::Live(Live::Spawn) | Sink::LiveAndFile(Live::Spawn, _) => {
+                    VizError::Spawn(format!(
+                        "`rerun` started but no viewer answered at {url} (is there a display?). \
+                         Use --save FILE.rrd instead"
+                    ))
+                }
+                _ => e,
+            })?;
         }
 
         let builder = RecordingStreamBuilder::new(paths::APP_ID)
@@ -365,19 +375,34 @@ fn viewer_url(live: &Live) -> Result<String, VizError> {
             Ok(url.clone())
         }
         Live::Spawn => {
-            let options = SpawnOptions {
-                wait_for_bind: true,
-                ..SpawnOptions::default()
-            };
+            // Not `wait_for_bind`: a viewer that cannot bind trips a debug assertion in the
+            // SDK; the probe that follows waits for the viewer instead.
+            let options = SpawnOptions::default();
             let info = rerun::spawn(&options).map_err(|e| match e {
                 SpawnError::ExecutableNotFoundInPath { .. }
-                | SpawnError::ExecutableNotFound { .. } => {
-                    VizError::Spawn("`rerun` is not on PATH".to_owned())
-                }
+                | SpawnError::ExecutableNotFound { .. } => VizError::Spawn(
+                    "`rerun` is not on PATH. Install it with 'pip install rerun-sdk==0.36.3', \
+                         or use --save FILE.rrd"
+                        .to_owned(),
+                ),
                 SpawnError::Io(e) => VizError::Spawn(e.to_string()),
             })?;
+            wait_for_port(info.port, SPAWN_WAIT);
             Ok(format!("rerun+http://127.0.0.1:{}/proxy", info.port))
         }
+    }
+}
+
+/// Waits until something listens on the local `port`, at most `limit` (a viewer's window
+/// and GPU set-up can take seconds).
+fn wait_for_port(port: u16, limit: Duration) {
+    let addr = std::net::SocketAddr::from(([127, 0, 0, 1], port));
+    let started = std::time::Instant::now();
+    while started.elapsed() < limit {
+        if std::net::TcpStream::connect_timeout(&addr, Duration::from_millis(500)).is_ok() {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(200));
     }
 }
 
