@@ -1,8 +1,9 @@
 //! The default layout a user sees on opening a recording (spec §3), built in Rust.
 
+use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
-    Blueprint, ContainerLike, Grid, Horizontal, Spatial2DView, Tabs, TextLogView, TimePanel,
-    TimeSeriesView, Vertical,
+    Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial2DView,
+    Tabs, TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 
 use super::paths::{self, ReplayPaths};
@@ -10,23 +11,36 @@ use super::paths::{self, ReplayPaths};
 /// The default blueprint for a recording holding `replays` (prefixes, oldest first) and,
 /// when `evolution` is set, the fitness plots of an evolution run.
 ///
-/// Left (3 parts of 5): one robot view per replay, all on the shared `step` cursor, so
-/// generations move side by side. Right: the newest replay's network on top (spikes,
-/// membranes and inputs; one tab per replay, newest first so it is the one shown), its
-/// actuator lengths, the fitness plot and the event log. The time panel selects `step`
-/// when there is a replay, `generation` otherwise.
+/// Left (3 parts of 5): one robot view per replay (alone, stacked for 2–3, a 2-column grid
+/// from 4), all on the shared `step` cursor, so generations move side by side. Right: tabs
+/// with the spike raster, membranes and inputs of every replay (newest first, its raster
+/// shown), the newest replay's actuator lengths, the fitness plot (evolution per
+/// generation, each replay's fitness so far per step) and the event log. The time panel
+/// selects `step` when there is a replay, `generation` otherwise; side panels start
+/// collapsed.
 pub fn blueprint(replays: &[String], evolution: bool) -> Blueprint {
     let replay_paths: Vec<ReplayPaths> = replays.iter().map(|r| ReplayPaths::new(r)).collect();
 
     let mut right: Vec<ContainerLike> = Vec::new();
     let mut right_shares: Vec<f32> = Vec::new();
     if let Some(newest) = replay_paths.last() {
-        let tabs: Vec<ContainerLike> = replay_paths
-            .iter()
-            .rev()
-            .map(|r| network_tab(r).into())
-            .collect();
-        right.push(Tabs::new(tabs).with_name("network").into());
+        // One tab per view, newest replay first; its raster is the tab shown.
+        let mut tabs: Vec<ContainerLike> = Vec::new();
+        let mut active = None;
+        for replay in replay_paths.iter().rev() {
+            for view in network_views(replay) {
+                let view: ContainerLike = view.into();
+                if let (None, ContainerLike::View(v)) = (&active, &view) {
+                    active = Some(v.blueprint_path().to_string());
+                }
+                tabs.push(view);
+            }
+        }
+        let mut network = Tabs::new(tabs).with_name("network");
+        if let Some(active) = active {
+            network = network.with_active_tab(active);
+        }
+        right.push(network.into());
         right_shares.push(3.0);
         let short = paths::replay_short_name(&newest.prefix);
         right.push(
@@ -34,7 +48,7 @@ pub fn blueprint(replays: &[String], evolution: bool) -> Blueprint {
                 .with_origin(newest.actuators_root())
                 .into(),
         );
-        right_shares.push(1.5);
+        right_shares.push(2.0);
     }
     if evolution || !replay_paths.is_empty() {
         let mut contents = Vec::new();
@@ -48,10 +62,11 @@ pub fn blueprint(replays: &[String], evolution: bool) -> Blueprint {
                 .with_contents(contents)
                 .into(),
         );
-        right_shares.push(1.0);
+        right_shares.push(if replay_paths.is_empty() { 2.0 } else { 1.0 });
     }
     right.push(TextLogView::new("events").with_origin(paths::EVENTS).into());
-    right_shares.push(1.0);
+    // Events sit on the generation timeline, so they are empty while `step` is shown.
+    right_shares.push(if replay_paths.is_empty() { 1.0 } else { 0.7 });
     let right = Vertical::new(right).with_row_shares(right_shares);
 
     let root: ContainerLike = if replay_paths.is_empty() {
@@ -74,7 +89,15 @@ pub fn blueprint(replays: &[String], evolution: bool) -> Blueprint {
     } else {
         paths::STEP
     };
-    Blueprint::new(root).with_time_panel(TimePanel::new().with_timeline(timeline))
+    // Side panels collapsed: the views get the whole window; one click opens them.
+    Blueprint::new(root)
+        .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
+        .with_time_panel(
+            TimePanel::new()
+                .with_timeline(timeline)
+                .with_state(PanelState::Collapsed),
+        )
 }
 
 /// The robot of one replay with its ground line.
@@ -84,20 +107,118 @@ fn robot_view(replay: &ReplayPaths) -> Spatial2DView {
         .with_contents(["$origin/robot/**", "$origin/ground"])
 }
 
-/// One replay's network: the spike raster, the membrane levels and the inputs.
-fn network_tab(replay: &ReplayPaths) -> Vertical {
+/// One replay's network views: the spike raster, the membrane levels and the inputs.
+fn network_views(replay: &ReplayPaths) -> [TimeSeriesView; 3] {
     let short = paths::replay_short_name(&replay.prefix);
-    Vertical::new([
-        TimeSeriesView::new(format!("spikes {short}"))
-            .with_origin(replay.snn_root())
-            .into(),
-        TimeSeriesView::new(format!("membrane {short}"))
-            .with_origin(replay.membrane_root())
-            .into(),
-        TimeSeriesView::new(format!("inputs {short}"))
-            .with_origin(replay.inputs_root())
-            .into(),
-    ])
-    .with_name(short)
-    .with_row_shares([2.0, 1.0, 1.0])
+    [
+        TimeSeriesView::new(format!("spikes {short}")).with_origin(replay.snn_root()),
+        TimeSeriesView::new(format!("membrane {short}")).with_origin(replay.membrane_root()),
+        TimeSeriesView::new(format!("inputs {short}")).with_origin(replay.inputs_root()),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeSet;
+
+    use rerun::blueprint::BlueprintActivation;
+    use rerun::external::arrow::array::{Array as _, StringArray};
+    use rerun::log::{Chunk, LogMsg};
+
+    use super::*;
+
+    /// `(entity path, value)` of every text `component` row of the blueprint store.
+    fn texts(bp: &Blueprint, component: &'static str) -> Vec<(String, String)> {
+        let (rec, storage) = rerun::RecordingStreamBuilder::new(paths::APP_ID)
+            .enabled(true)
+            .memory()
+            .unwrap();
+        bp.send(&rec, BlueprintActivation::default()).unwrap();
+        let mut out = Vec::new();
+        for msg in storage.take() {
+            let LogMsg::ArrowMsg(store, arrow) = msg else {
+                continue;
+            };
+            if store.kind() != rerun::StoreKind::Blueprint {
+                continue;
+            }
+            let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+            if let Some(values) = chunk.raw_component_array(component.into()) {
+                let values = values.as_any().downcast_ref::<StringArray>().unwrap();
+                for i in 0..values.len() {
+                    out.push((chunk.entity_path().to_string(), values.value(i).to_owned()));
+                }
+            }
+        }
+        out
+    }
+
+    fn view_names(bp: &Blueprint) -> BTreeSet<String> {
+        texts(bp, "ViewBlueprint:display_name")
+            .into_iter()
+            .map(|(_, name)| name)
+            .collect()
+    }
+
+    #[test]
+    fn two_replays_get_a_robot_view_each_and_their_network_tabs_newest_first() {
+        let replays = [
+            paths::replay_of_generation(7),
+            paths::replay_of_generation(9),
+        ];
+        let bp = blueprint(&replays, true);
+        let expected: BTreeSet<String> = [
+            "gen 007 (best)",
+            "gen 009 (best)",
+            "spikes gen009",
+            "membrane gen009",
+            "inputs gen009",
+            "spikes gen007",
+            "membrane gen007",
+            "inputs gen007",
+            "actuators gen009",
+            "fitness",
+            "events",
+        ]
+        .map(str::to_owned)
+        .into();
+        assert_eq!(view_names(&bp), expected);
+        let origins: BTreeSet<String> = texts(&bp, "ViewBlueprint:space_origin")
+            .into_iter()
+            .map(|(_, origin)| origin)
+            .collect();
+        assert!(origins.contains("/replay/gen009/snn"), "{origins:?}");
+        assert!(origins.contains("/replay/gen007"), "{origins:?}");
+        let spikes_view = texts(&bp, "ViewBlueprint:display_name")
+            .into_iter()
+            .find(|(_, name)| name == "spikes gen009")
+            .map(|(path, _)| path)
+            .unwrap();
+        let active = texts(&bp, "ContainerBlueprint:active_tab");
+        assert_eq!(active.len(), 1);
+        assert_eq!(
+            format!("/{}", active[0].1.trim_start_matches('/')),
+            spikes_view
+        );
+        let timeline = texts(&bp, "TimePanelBlueprint:timeline");
+        assert_eq!(timeline.len(), 1);
+        assert_eq!(timeline[0].1, "step");
+    }
+
+    #[test]
+    fn an_evolution_without_replays_shows_fitness_and_events_on_the_generation_timeline() {
+        let bp = blueprint(&[], true);
+        let expected: BTreeSet<String> = ["fitness", "events"].map(str::to_owned).into();
+        assert_eq!(view_names(&bp), expected);
+        assert_eq!(texts(&bp, "TimePanelBlueprint:timeline")[0].1, "generation");
+    }
+
+    #[test]
+    fn a_replay_without_evolution_still_plots_its_fitness_so_far() {
+        let bp = blueprint(&[paths::replay_of_file("genome")], false);
+        let names = view_names(&bp);
+        assert!(names.contains("genome"), "{names:?}");
+        assert!(names.contains("fitness"), "{names:?}");
+        assert!(names.contains("spikes genome"), "{names:?}");
+    }
 }

@@ -10,11 +10,12 @@ pub const RIGID: Rgb = [64, 64, 64];
 /// Soft voxels.
 pub const SOFT: Rgb = [160, 160, 160];
 /// Point masses.
-pub const MASS: Rgb = [48, 48, 48];
+pub const MASS: Rgb = [96, 96, 96];
 /// The platform and the ground line.
 pub const PLATFORM: Rgb = [128, 128, 128];
-/// The best-so-far fitness line.
-pub const BEST_SO_FAR: Rgb = [0, 0, 0];
+/// The best-so-far fitness line: white, the spec's black made visible on the viewer's
+/// dark background.
+pub const BEST_SO_FAR: Rgb = [255, 255, 255];
 
 /// tab10, one colour per network `a0..a7`.
 pub const NETWORK: [Rgb; 8] = [

@@ -62,6 +62,9 @@ struct Replay {
     min_x: f32,
     max_x: f32,
     ground_logged: bool,
+    /// Voxel indices in drawing order: passive voxels first, so that the actuators'
+    /// colours stay on top where outlines share an edge.
+    draw_order: Vec<usize>,
     strips: Vec<[[f32; 2]; 5]>,
     strip_colors: Vec<Color>,
 }
@@ -316,10 +319,11 @@ impl Logger {
         }
         let paths = ReplayPaths::new(&prefix);
         self.log_replay_styles(&paths, &topology)?;
-        let strip_colors = topology
-            .voxels
+        let mut draw_order: Vec<usize> = (0..topology.voxels.len()).collect();
+        draw_order.sort_by_key(|&v| topology.voxels[v].actuator.is_some());
+        let strip_colors = draw_order
             .iter()
-            .map(|v| color(colors::material(v.kind)))
+            .map(|&v| color(colors::material(topology.voxels[v].kind)))
             .collect();
         self.replays.insert(
             replay,
@@ -328,6 +332,7 @@ impl Logger {
                 generation,
                 every: u64::from(every.max(1)),
                 strips: vec![[[0.0; 2]; 5]; topology.voxels.len()],
+                draw_order,
                 strip_colors,
                 topology,
                 platform,
@@ -446,12 +451,13 @@ impl Logger {
                 let [x, y] = frame.pos[p];
                 [x, -y]
             };
-            for ((voxel, strip), strip_color) in topology
-                .voxels
+            for ((&v, strip), strip_color) in replay
+                .draw_order
                 .iter()
                 .zip(replay.strips.iter_mut())
                 .zip(replay.strip_colors.iter_mut())
             {
+                let voxel = &topology.voxels[v];
                 // Physics order TL, TR, BL, BR; a closed outline goes TL, TR, BR, BL, TL.
                 let [tl, tr, bl, br] = voxel.corners.map(usize::from);
                 *strip = [flip(tl), flip(tr), flip(br), flip(bl), flip(tl)];

@@ -131,7 +131,7 @@ pub fn synthetic_replay(
             }
             truth.samples.push(step);
         }
-        toy.update(step, &mut sample, 1.2);
+        toy.update(step, &mut sample, 2.0);
         for (count, n) in truth.spikes.iter_mut().zip(0..) {
             if sample.spikes & (1 << n) != 0 {
                 *count += 1;
