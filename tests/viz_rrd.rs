@@ -236,3 +236,51 @@ fn cli_options_map_to_sinks() {
         Sink::LiveAndFile(Live::Spawn, file)
     );
 }
+
+#[test]
+fn the_same_run_saved_twice_gives_the_same_chunks() {
+    let dir = temp_dir("viz-golden");
+    let save = |name: &str| {
+        let path = dir.join(name);
+        let recorder = Recorder::start(
+            Sink::File(path.clone()),
+            RecorderOptions::new("golden", true),
+        )
+        .unwrap();
+        let viz = recorder.sender();
+        synthetic_evolution(&viz, 2, 2).unwrap();
+        synthetic_replay(&viz, &paths::replay_of_generation(1), 1, 1000, 1).unwrap();
+        drop(viz);
+        recorder.finish().unwrap();
+        path
+    };
+    let (a, b) = (save("a.rrd"), save("b.rrd"));
+    let shape = |path: &Path| {
+        let mut chunks: Vec<(String, usize, bool)> = recording_chunks(&decode_rrd(path))
+            .iter()
+            .map(|c| (path_of(c), c.num_rows(), c.is_static()))
+            .collect();
+        chunks.sort();
+        chunks
+    };
+    assert_eq!(shape(&a), shape(&b), "no time-based chunking");
+    match Command::new("rerun")
+        .args([
+            "rrd",
+            "compare",
+            "--unordered",
+            "--ignore-timeline",
+            "log_time",
+        ])
+        .args([&a, &b])
+        .output()
+    {
+        Ok(out) => assert!(
+            out.status.success(),
+            "rerun rrd compare: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ),
+        Err(_) => eprintln!("SKIPPED: `rerun rrd compare` (no `rerun` on PATH)"),
+    }
+    std::fs::remove_dir_all(dir).ok();
+}

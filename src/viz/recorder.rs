@@ -12,6 +12,7 @@ use std::time::Duration;
 
 use crossbeam_channel::{Receiver, Sender, TrySendError};
 use rerun::external::re_uri::RedapUri;
+use rerun::log::ChunkBatcherConfig;
 use rerun::sink::{FileSink, GrpcSink, LogSink, MemorySinkStorage};
 use rerun::{RecordingStream, RecordingStreamBuilder, SpawnError, SpawnOptions};
 
@@ -27,6 +28,18 @@ pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
 pub const CHANNEL_CAPACITY: usize = 1024;
 /// How long start-up waits for a viewer: the SDK gives up connecting after 5 s.
 const CONNECT_WAIT: Duration = Duration::from_secs(6);
+/// Batching for files and memory: chunks are cut by row count (at most 1024 rows per
+/// entity) and at our own flushes (once per generation, at each replay's end), never by
+/// time or by the SDK's byte estimate, which both vary between runs. So the same run gives
+/// the same chunks, and `rerun rrd compare --unordered --ignore-timeline log_time` matches
+/// two runs (the order of chunks in the file still varies). Live sinks keep the SDK's
+/// low-latency default.
+const REPRODUCIBLE_BATCHING: ChunkBatcherConfig = ChunkBatcherConfig {
+    flush_tick: Duration::MAX,
+    flush_num_bytes: u64::MAX,
+    flush_num_rows: 1024,
+    ..ChunkBatcherConfig::DEFAULT
+};
 /// How long a spawned viewer may take to listen before the connection check starts.
 const SPAWN_WAIT: Duration = Duration::from_secs(15);
 
@@ -231,11 +244,14 @@ impl Recorder {
             })?;
         }
 
-        let builder = RecordingStreamBuilder::new(paths::APP_ID)
+        let mut builder = RecordingStreamBuilder::new(paths::APP_ID)
             .recording_name(options.recording_name.clone())
             // Decided here, not by the RERUN environment variable.
             .enabled(true)
             .with_default_blueprint(blueprint(&options.replays, options.evolution));
+        if live_url.is_none() {
+            builder = builder.batcher_config(REPRODUCIBLE_BATCHING);
+        }
         let mut memory = None;
         let rec: RecordingStream = match (&live_url, &file) {
             (None, None) => {
