@@ -14,4 +14,5 @@ pub mod numeric;
 pub mod optim;
 pub mod physics;
 pub mod trace;
+pub mod viz;
 pub mod world;
