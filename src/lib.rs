@@ -10,6 +10,7 @@ pub mod control;
 pub mod episode;
 pub mod evaluate;
 pub mod genome;
+pub mod lesion;
 pub mod numeric;
 pub mod optim;
 pub mod physics;
