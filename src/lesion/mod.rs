@@ -10,14 +10,23 @@
 //! - [`measures`]: mean absolute difference, spike-difference fraction, van Rossum distance.
 //! - [`transfer_entropy`]: transfer entropy between binary spike trains.
 //! - [`matrix`]: a matrix with labelled axes (lesioned × affected, source × target).
+//! - [`study`]: the driver that runs the episodes and builds the matrices.
 
 pub mod matrix;
 pub mod measures;
 pub mod silence;
+pub mod study;
 pub mod transfer_entropy;
 
 pub use matrix::LabelledMatrix;
 pub use silence::{LesionMode, Lesioned, NEUTRAL_ACTION};
+pub use study::{
+    run_lesion_study, LesionMatrices, LesionSettings, LesionStudy, RunSummary, StudyRecords,
+    DEFAULT_VAN_ROSSUM_TAU,
+};
+
+use crate::control::ControlError;
+use crate::evaluate::EvaluateError;
 
 /// Why a lesion study could not be run or written.
 #[derive(Debug, thiserror::Error)]
@@ -30,4 +39,26 @@ pub enum LesionError {
         /// Actuators of the robot.
         actuator_count: usize,
     },
+    /// The van Rossum time constant must be a positive, finite number of control updates.
+    #[error("the van Rossum time constant must be positive and finite, found {0}")]
+    VanRossumTau(f64),
+    /// Spike trains and transfer entropy need at least two control updates.
+    #[error(
+        "{steps} steps with control_every = {control_every} give {updates} control update(s); \
+         a lesion study needs at least 2"
+    )]
+    TooFewUpdates {
+        /// Episode steps.
+        steps: usize,
+        /// Control cadence.
+        control_every: usize,
+        /// Control updates that gives.
+        updates: usize,
+    },
+    /// An episode could not be evaluated.
+    #[error(transparent)]
+    Evaluate(#[from] EvaluateError),
+    /// The telemetry observer of an open-loop run could not be built or driven.
+    #[error(transparent)]
+    Control(#[from] ControlError),
 }
