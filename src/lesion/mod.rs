@@ -11,12 +11,16 @@
 //! - [`transfer_entropy`]: transfer entropy between binary spike trains.
 //! - [`matrix`]: a matrix with labelled axes (lesioned × affected, source × target).
 //! - [`study`]: the driver that runs the episodes and builds the matrices.
+//! - [`output`]: the CSV matrices and the JSON summary.
 
 pub mod matrix;
 pub mod measures;
+pub mod output;
 pub mod silence;
 pub mod study;
 pub mod transfer_entropy;
+
+use std::path::PathBuf;
 
 pub use matrix::LabelledMatrix;
 pub use silence::{LesionMode, Lesioned, NEUTRAL_ACTION};
@@ -61,4 +65,20 @@ pub enum LesionError {
     /// The telemetry observer of an open-loop run could not be built or driven.
     #[error(transparent)]
     Control(#[from] ControlError),
+    /// A file or directory could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file or directory.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A CSV file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: csv::Error,
+    },
 }
