@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 
 pub mod bench;
+pub mod lesion;
 pub mod optbench;
 pub mod run;
 pub mod trace;
@@ -28,6 +29,9 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Run the optimizer acceptance protocol (CMA-ES on a test function over several seeds).
     Optbench(optbench::Args),
+    /// Silence each actuator's network in turn and measure how the others change
+    /// (morphological communication), plus transfer entropy between the intact networks.
+    Lesion(lesion::LesionArgs),
 }
 
 /// Runs the parsed command line.
@@ -37,6 +41,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Run(args) => run::run(args),
         Command::Optbench(args) => optbench::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Lesion(args) => lesion::run(args),
     }
 }
 

@@ -1,0 +1,249 @@
+//! `spikewalk lesion`: silence each actuator's network in turn and write the influence
+//! matrices, the transfer entropy between the intact networks and a summary.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+
+use super::run::{load_genome, LoadedGenome};
+use crate::evaluate::Evaluator;
+use crate::lesion::output::write_outputs;
+use crate::lesion::{
+    run_lesion_study, LabelledMatrix, LesionMode, LesionSettings, LesionStudy,
+    DEFAULT_VAN_ROSSUM_TAU,
+};
+
+/// Arguments of `spikewalk lesion`.
+#[derive(Debug, Args)]
+pub struct LesionArgs {
+    /// Genome: a genome file (.json, as `evolve` writes) or a CSV in the published study's
+    /// layout (generation,best_fitness,best_so_far,weight0..).
+    #[arg(long, value_name = "FILE")]
+    pub genome: PathBuf,
+    /// Preset name (paper, exp-framework) or a config file. Default: the config stored in
+    /// the genome file, or `paper` for a CSV.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub preset: Option<String>,
+    /// With a CSV genome: the row of this generation [default: the row with the lowest
+    /// best_fitness].
+    #[arg(long, value_name = "G")]
+    pub generation: Option<usize>,
+    /// What the silenced actuator is held at: hold = the action its network commanded at the
+    /// first control update (step 0), neutral = 1.0, no-spike = 0.6 (never spiking).
+    #[arg(long, value_enum, default_value_t = ModeArg::Hold)]
+    pub mode: ModeArg,
+    /// Episode length in steps [default: the config's, 1000].
+    #[arg(long, value_name = "N")]
+    pub steps: Option<usize>,
+    /// Time constant of the van Rossum spike distance, in control updates.
+    #[arg(long, value_name = "UPDATES", default_value_t = DEFAULT_VAN_ROSSUM_TAU)]
+    pub tau: f64,
+    /// Output directory [default: runs/lesion-<genome file stem>-<mode>]; files of an
+    /// earlier study there are replaced.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// `--mode` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModeArg {
+    /// Hold the action of the first control update.
+    Hold,
+    /// Hold 1.0 (the rest length).
+    Neutral,
+    /// Hold 0.6 (a network that never spikes).
+    NoSpike,
+}
+
+impl From<ModeArg> for LesionMode {
+    fn from(mode: ModeArg) -> Self {
+        match mode {
+            ModeArg::Hold => LesionMode::Hold,
+            ModeArg::Neutral => LesionMode::Neutral,
+            ModeArg::NoSpike => LesionMode::NoSpike,
+        }
+    }
+}
+
+/// The default output directory for a genome and mode.
+pub fn default_out_dir(genome: &Path, mode: LesionMode) -> PathBuf {
+    let stem = genome
+        .file_stem()
+        .map_or_else(|| "genome".into(), |s| s.to_string_lossy().into_owned());
+    PathBuf::from("runs").join(format!("lesion-{stem}-{}", mode.name()))
+}
+
+/// Runs the command.
+pub fn run(args: LesionArgs) -> anyhow::Result<()> {
+    let LoadedGenome { mut config, genome } =
+        load_genome(&args.genome, args.preset.as_deref(), args.generation)?;
+    if let Some(steps) = args.steps {
+        config.steps = steps;
+    }
+    let mode = LesionMode::from(args.mode);
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out_dir(&args.genome, mode));
+    // Fail before the episodes run if the directory cannot be made.
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let evaluator = Evaluator::new(&config)?;
+    let settings = LesionSettings {
+        mode,
+        van_rossum_tau: args.tau,
+        keep_records: false,
+    };
+    let study = run_lesion_study(&evaluator, &genome, &settings)?;
+    let written = write_outputs(&study, &out, &args.genome.display().to_string())?;
+    print_summary(&study);
+    println!("wrote {} files to {}", written.len(), out.display());
+    Ok(())
+}
+
+fn print_summary(study: &LesionStudy) {
+    let intact = &study.intact;
+    println!(
+        "intact: fitness {:.4} (displacement {:.4} voxels, {} control updates)",
+        intact.fitness, intact.displacement, intact.control_updates
+    );
+    if let Some(counts) = &intact.output_spike_counts {
+        let silent: Vec<&str> = study
+            .labels
+            .iter()
+            .zip(counts)
+            .filter(|(_, &count)| count == 0)
+            .map(|(label, _)| label.as_str())
+            .collect();
+        if !silent.is_empty() {
+            println!(
+                "never spike in the intact run: {} (a no-spike lesion of these changes nothing)",
+                silent.join(", ")
+            );
+        }
+    }
+    println!(
+        "lesion mode {}: {}",
+        study.mode.name(),
+        study.mode.description()
+    );
+
+    let matrices = &study.matrices;
+    let input_effect = matrices.input_mad.off_diagonal_row_means();
+    let spike_effect = matrices
+        .spike_difference
+        .as_ref()
+        .map(LabelledMatrix::off_diagonal_row_means);
+    let output_effect = matrices.output_mad.off_diagonal_row_means();
+    println!(
+        "{:<8} {:>6} {:>12} {:>10} {:>16} {:>16}",
+        "lesioned",
+        "held",
+        "fitness",
+        "change",
+        "others' inputs",
+        if spike_effect.is_some() {
+            "others' spikes"
+        } else {
+            "others' actions"
+        },
+    );
+    for (index, run) in study.lesions.iter().enumerate() {
+        let others = spike_effect
+            .as_ref()
+            .map_or(output_effect[index], |effect| effect[index]);
+        println!(
+            "{:<8} {:>6} {:>12.4} {:>+10.4} {:>16.6} {:>16.4}{}{}",
+            study.labels[index],
+            run.held_action
+                .map_or_else(String::new, |a| format!("{a:.3}")),
+            run.fitness,
+            run.fitness_change,
+            input_effect[index],
+            others,
+            if run.identical_to_intact {
+                "  (bit-identical to intact)"
+            } else {
+                ""
+            },
+            if run.diverged { "  (diverged)" } else { "" },
+        );
+    }
+    println!(
+        "(others' inputs: mean absolute difference of the other networks' inputs; {})",
+        if spike_effect.is_some() {
+            "others' spikes: mean fraction of control updates at which another network's \
+             output spike differs"
+        } else {
+            "others' actions: mean absolute difference of the other actuators' actions"
+        }
+    );
+    // "Influence" is the spike change where there are spikes, else the input change.
+    let (matrix, effect, describe): (_, _, fn(f64) -> String) = match &matrices.spike_difference {
+        Some(matrix) => (matrix, spike_effect.clone().unwrap_or_default(), |value| {
+            format!("output spike at {:.1}% of control updates", value * 100.0)
+        }),
+        None => (&matrices.input_mad, input_effect.clone(), |value| {
+            format!("inputs by {value:.4} (mean absolute difference)")
+        }),
+    };
+    let most_influential = effect
+        .iter()
+        .enumerate()
+        .filter(|(_, value)| !value.is_nan())
+        .max_by(|a, b| a.1.total_cmp(b.1));
+    match (most_influential, matrix.largest_off_diagonal().first()) {
+        (Some((lesioned, &mean)), Some(&(single, affected, value))) if value > 0.0 => {
+            println!(
+                "most influential lesion: silencing {} changes the other networks' {} on average",
+                study.labels[lesioned],
+                describe(mean)
+            );
+            println!(
+                "largest single effect: silencing {} changes {}'s {}",
+                study.labels[single],
+                study.labels[affected],
+                describe(value)
+            );
+        }
+        _ => println!(
+            "no lesion changed another network's {}",
+            if matrices.spike_difference.is_some() {
+                "output spikes"
+            } else {
+                "inputs"
+            }
+        ),
+    }
+    let (worst, change) = study
+        .lesions
+        .iter()
+        .enumerate()
+        .filter(|(_, run)| !run.fitness_change.is_nan())
+        .map(|(index, run)| (index, run.fitness_change))
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .unwrap_or((0, f64::NAN));
+    println!(
+        "largest fitness change: silencing {} ({change:+.4})",
+        study.labels[worst]
+    );
+    if let Some(entropy) = &study.transfer_entropy {
+        let pairs: Vec<String> = entropy
+            .largest_off_diagonal()
+            .iter()
+            .filter(|cell| cell.2 > 0.0)
+            .take(3)
+            .map(|&(source, target, bits)| {
+                format!(
+                    "{} -> {} {bits:.4}",
+                    study.labels[source], study.labels[target]
+                )
+            })
+            .collect();
+        if pairs.is_empty() {
+            println!("transfer entropy (intact): 0 bits between every pair");
+        } else {
+            println!("most transfer entropy (intact, bits): {}", pairs.join(", "));
+        }
+    }
+}
