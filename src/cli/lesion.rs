@@ -39,8 +39,8 @@ pub struct LesionArgs {
     /// Time constant of the van Rossum spike distance, in control updates.
     #[arg(long, value_name = "UPDATES", default_value_t = DEFAULT_VAN_ROSSUM_TAU)]
     pub tau: f64,
-    /// Output directory [default: runs/lesion-<genome file stem>-<mode>]; files of an
-    /// earlier study there are replaced.
+    /// Output directory [default: runs/lesion-STEM-MODE, STEM the genome file name without
+    /// its extension]; files of an earlier study there are replaced.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }

@@ -1,7 +1,7 @@
 //! Writing a study: one CSV per matrix, the fitness table and a JSON summary.
 //!
 //! Files in the output directory:
-//! - `<measure>.csv` for every matrix of [`LesionMatrices`](super::LesionMatrices):
+//! - `<measure>.csv` for every matrix of [`LesionMatrices`]:
 //!   `input_mad`, `output_mad`, and for spiking controllers `spike_difference`,
 //!   `neuron_spike_difference`, `van_rossum`. Header `lesioned\affected,a0,…`, one row per
 //!   lesioned actuator, its label first.
