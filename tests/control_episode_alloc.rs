@@ -1,11 +1,11 @@
 //! The episode's step loop allocates nothing: an episode ten times longer makes exactly as
-//! many allocations. A counting global allocator sees every allocation of this test binary,
-//! so this file holds a single test.
+//! many allocations. A counting global allocator counts each thread's allocations on its
+//! own, so the test harness's threads (or another test) cannot disturb a measurement.
 
 mod control_support;
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use control_support::{seeded_genome, snn_settings, InchwormBody};
 use spikewalk::control::snn::Homeostasis;
@@ -14,18 +14,30 @@ use spikewalk::episode::{run_episode, Body, EpisodeSettings, FallPenalty};
 
 struct CountingAllocator;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// Allocations made by this thread (const-initialised: reading it never allocates).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count_allocation() {
+    // During thread teardown the slot may be gone; such allocations are not ours to count.
+    let _ = ALLOCATIONS.try_with(|count| count.set(count.get() + 1));
+}
+
+fn allocations_so_far() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count_allocation();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count_allocation();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -77,9 +89,9 @@ fn allocations_of_episode(kind: Kind, control_every: usize, steps: usize, record
         fall_penalty: FallPenalty::FeetUpUnlessAirborne,
         record,
     };
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations_so_far();
     let outcome = run_episode(&mut body, &mut controller, &genome, &settings).unwrap();
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = allocations_so_far();
     assert_eq!(outcome.steps_taken, steps);
     after - before
 }
@@ -98,4 +110,26 @@ fn step_loop_does_not_allocate() {
             }
         }
     }
+}
+
+/// Allocations of a whole real-physics episode (simulation and controller built inside).
+fn allocations_of_physics_episode(steps: usize) -> usize {
+    let mut config = spikewalk::config::Config::builtin("paper").unwrap();
+    config.steps = steps;
+    let evaluator = spikewalk::evaluate::Evaluator::new(&config).unwrap();
+    let genome = seeded_genome(evaluator.genome_len(), 3);
+    let before = allocations_so_far();
+    let outcome = evaluator.evaluate(&genome, false).unwrap();
+    let after = allocations_so_far();
+    assert_eq!(outcome.steps_taken, steps);
+    after - before
+}
+
+#[test]
+fn physics_episode_allocates_nothing_per_step() {
+    assert_eq!(
+        allocations_of_physics_episode(120),
+        allocations_of_physics_episode(1200),
+        "allocations grow with the number of physics steps"
+    );
 }
