@@ -14,6 +14,7 @@ pub mod lesion;
 pub mod numeric;
 pub mod optim;
 pub mod physics;
+pub mod replay;
 pub mod trace;
 pub mod viz;
 pub mod world;

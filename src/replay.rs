@@ -1,0 +1,160 @@
+//! Replays: re-simulate a genome with a full per-step record and send it to the recorder as
+//! plain frames (the logging thread turns them into Rerun rows; spec recording.md §2b).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use crate::episode::{EpisodeOutcome, EpisodeRecord, TARGET_DISTANCE};
+use crate::evaluate::{EvaluateError, Evaluator};
+use crate::numeric::numpy_mean;
+use crate::viz::messages::{MAX_ACTUATORS, MAX_INPUTS, MAX_NEURONS, MAX_POINTS};
+use crate::viz::{Frame, ReplayRecorder, VizError, VizMsg, VizSender};
+
+/// Why a replay failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// The genome could not be evaluated.
+    #[error(transparent)]
+    Evaluate(#[from] EvaluateError),
+    /// The recording failed.
+    #[error(transparent)]
+    Viz(#[from] VizError),
+    /// The robot is larger than a replay frame holds.
+    #[error(
+        "replay frames hold at most {MAX_POINTS} points, {MAX_ACTUATORS} actuators, \
+         {MAX_NEURONS} neurons and {MAX_INPUTS} inputs per network; this robot has {points} \
+         points, {actuators} actuators, {neurons} neurons per network and {inputs} inputs"
+    )]
+    TooLarge {
+        /// Robot points.
+        points: usize,
+        /// Actuators.
+        actuators: usize,
+        /// Neurons per network.
+        neurons: usize,
+        /// Inputs per network.
+        inputs: usize,
+    },
+}
+
+/// One replay to record: which genome, under which prefix.
+#[derive(Debug, Clone)]
+pub struct ReplayRequest {
+    /// Entity prefix, e.g. from [`crate::viz::paths::replay_of_generation`].
+    pub prefix: String,
+    /// The generation the genome comes from (0 when unknown).
+    pub generation: u64,
+    /// The genes.
+    pub genome: Vec<f64>,
+    /// The fitness recorded when the genome was evaluated, to check the replay against.
+    pub evaluated_fitness: Option<f64>,
+}
+
+/// Re-simulates `request.genome`, sends its start, one frame per step (`every` thins the
+/// logged per-step rows; spikes are always kept) and its end. Returns the episode outcome,
+/// or `None` when `cancel` was raised (checked between frames; the replay is left open).
+pub fn record_replay(
+    sender: &VizSender,
+    evaluator: &Evaluator,
+    request: &ReplayRequest,
+    every: u32,
+    cancel: &AtomicBool,
+) -> Result<Option<EpisodeOutcome>, ReplayError> {
+    let outcome = evaluator.evaluate(&request.genome, true)?;
+    let record = outcome
+        .record
+        .as_ref()
+        .expect("evaluate(record = true) keeps the record");
+    let too_large = record.point_count > MAX_POINTS
+        || record.actuator_count > MAX_ACTUATORS
+        || record.neurons_per_actuator * record.actuator_count > MAX_NEURONS
+        || record.inputs_per_actuator > MAX_INPUTS;
+    if too_large {
+        return Err(ReplayError::TooLarge {
+            points: record.point_count,
+            actuators: record.actuator_count,
+            neurons: record.neurons_per_actuator,
+            inputs: record.inputs_per_actuator,
+        });
+    }
+    let sim = evaluator.simulation();
+    let replay = ReplayRecorder::start(
+        sender,
+        request.prefix.clone(),
+        request.generation,
+        every,
+        &sim,
+        record.inputs_per_actuator,
+    )?;
+    let id = replay.id();
+    let initial_mean = numpy_mean(record.positions(0).0);
+    let mut update = 0;
+    let mut membrane = [0.0f32; MAX_NEURONS];
+    for t in 0..record.position_rows() {
+        if cancel.load(Ordering::Relaxed) {
+            return Ok(None);
+        }
+        let mut frame = Box::new(Frame::new(id, t as u64));
+        let (xs, ys) = record.positions(t);
+        for ((slot, &x), &y) in frame.pos.iter_mut().zip(xs).zip(ys) {
+            *slot = [x as f32, y as f32];
+        }
+        // The last position row has no step after it: it shows the last action in force.
+        let action_rows = record.actions.len() / record.actuator_count.max(1);
+        if let Some(last) = action_rows.checked_sub(1) {
+            for (slot, &a) in frame.target.iter_mut().zip(record.action(t.min(last))) {
+                *slot = a as f32;
+            }
+        }
+        for (slot, &l) in frame.length.iter_mut().zip(record.lengths(t)) {
+            *slot = l as f32;
+        }
+        if record.control_steps.get(update) == Some(&t) {
+            write_update(record, update, &mut frame, &mut membrane);
+            update += 1;
+        }
+        frame.membrane = membrane;
+        frame.fitness = TARGET_DISTANCE - (numpy_mean(xs) - initial_mean);
+        sender.send(VizMsg::Frame(frame))?;
+    }
+    replay.end(
+        outcome.fitness,
+        outcome.displacement,
+        outcome.steps_taken as u64,
+        request.evaluated_fitness,
+    )?;
+    Ok(Some(outcome))
+}
+
+/// Spikes, inputs and membrane levels (÷ threshold) of control update `update`.
+fn write_update(
+    record: &EpisodeRecord,
+    update: usize,
+    frame: &mut Frame,
+    membrane: &mut [f32; MAX_NEURONS],
+) {
+    if record.neurons_per_actuator > 0 {
+        let spikes = record.spikes_at(update);
+        let levels = record.levels_at(update);
+        let thresholds = record.thresholds_at(update);
+        for n in 0..spikes.len() {
+            if spikes[n] == 1.0 {
+                frame.spikes |= 1 << n;
+            }
+            membrane[n] = if thresholds[n] > 0.0 {
+                (levels[n] / thresholds[n]) as f32
+            } else {
+                f32::NAN
+            };
+        }
+    }
+    if record.inputs_per_actuator > 0 {
+        let fed = record.fed_inputs_at(update);
+        let mut inputs = [[0.0f32; MAX_INPUTS]; MAX_ACTUATORS];
+        for (a, row) in fed.chunks(record.inputs_per_actuator).enumerate() {
+            for (slot, &v) in inputs[a].iter_mut().zip(row) {
+                *slot = v as f32;
+            }
+        }
+        frame.inputs = Some(inputs);
+    }
+}
