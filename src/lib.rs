@@ -14,3 +14,12 @@ pub mod optim;
 pub mod physics;
 pub mod trace;
 pub mod world;
+
+/// The crate's version, as recorded in run manifests.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The git commit this build was made from, if git could tell (see `build.rs`).
+pub fn git_revision() -> Option<&'static str> {
+    let revision = env!("SPIKEWALK_GIT_REVISION");
+    (!revision.is_empty()).then_some(revision)
+}
