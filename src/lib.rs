@@ -8,6 +8,7 @@ pub mod config;
 pub mod control;
 pub mod episode;
 pub mod evaluate;
+pub mod evolve;
 pub mod genome;
 pub mod numeric;
 pub mod optim;

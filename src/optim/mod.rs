@@ -30,7 +30,7 @@ pub mod ipop;
 pub mod rmhc;
 pub mod rng;
 pub mod sep_cma;
-mod serde_f64;
+pub(crate) mod serde_f64;
 mod strategy;
 mod termination;
 

@@ -1,0 +1,459 @@
+//! The files of a run directory, and how they are written so that a crash or an interrupt
+//! never leaves one half-written.
+//!
+//! ```text
+//! DIR/manifest.json      resolved config, seeds, version, git revision, status, sessions
+//! DIR/run_<i>.csv        per population, the published layout: generation,best_fitness,best_so_far,weight0..
+//! DIR/summary.csv        generation,population,best,mean,median,worst,best_so_far,sigma
+//! DIR/best.json          the best genome so far, as a genome file
+//! DIR/checkpoint         optimizer states and generators (JSON), the commit point of a generation
+//! ```
+//!
+//! A run of one population out of N (`--population-index I`) writes `DIR/run_<I>.csv` and
+//! keeps its own manifest, summary, best genome and checkpoint in `DIR/population_<I>/`, so
+//! that many tasks can share one directory; `merge` then builds the top-level files.
+//!
+//! Whole files (checkpoint, manifest, best genome) are replaced atomically: written to a
+//! temporary file in the same directory, synced, renamed over the old one. The CSV files
+//! grow by appending one generation's rows at a time, synced before the checkpoint is
+//! written; rows beyond the checkpoint (from a killed process) are cut off on resume.
+
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use serde::{Deserialize, Serialize};
+
+use super::error::EvolveError;
+use super::observer::{PopulationReport, RunStatus};
+use crate::config::Config;
+use crate::optim::StopReason;
+
+/// Version written into manifests and checkpoints; other versions are refused.
+pub const RUN_FORMAT_VERSION: u32 = 1;
+/// The manifest file name.
+pub const MANIFEST_FILE: &str = "manifest.json";
+/// The per-generation statistics file name.
+pub const SUMMARY_FILE: &str = "summary.csv";
+/// The best-genome file name.
+pub const BEST_FILE: &str = "best.json";
+/// The checkpoint file name.
+pub const CHECKPOINT_FILE: &str = "checkpoint";
+/// The published study's best-so-far starts at the fitness of a robot that does not move.
+pub const BEST_SO_FAR_START: f64 = 100.0;
+
+/// Header of `summary.csv`.
+pub const SUMMARY_HEADER: &str = "generation,population,best,mean,median,worst,best_so_far,sigma";
+
+/// The file name of population `population`'s published-layout CSV.
+pub fn run_csv_name(population: usize) -> String {
+    format!("run_{population}.csv")
+}
+
+/// The directory name of a one-population task's own files.
+pub fn task_dir_name(population: usize) -> String {
+    format!("population_{population}")
+}
+
+/// Where a run's files live.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OutputLayout {
+    /// The run directory.
+    pub dir: PathBuf,
+    /// The one population this process runs (its files under `population_<i>/`), or
+    /// `None` for a run of all populations.
+    pub task: Option<usize>,
+}
+
+impl OutputLayout {
+    /// The directory of the manifest, summary, best genome and checkpoint.
+    pub fn state_dir(&self) -> PathBuf {
+        match self.task {
+            None => self.dir.clone(),
+            Some(population) => self.dir.join(task_dir_name(population)),
+        }
+    }
+
+    /// The manifest.
+    pub fn manifest(&self) -> PathBuf {
+        self.state_dir().join(MANIFEST_FILE)
+    }
+
+    /// The summary CSV.
+    pub fn summary(&self) -> PathBuf {
+        self.state_dir().join(SUMMARY_FILE)
+    }
+
+    /// The best genome.
+    pub fn best(&self) -> PathBuf {
+        self.state_dir().join(BEST_FILE)
+    }
+
+    /// The checkpoint.
+    pub fn checkpoint(&self) -> PathBuf {
+        self.state_dir().join(CHECKPOINT_FILE)
+    }
+
+    /// Population `population`'s published-layout CSV (always in the run directory).
+    pub fn run_csv(&self, population: usize) -> PathBuf {
+        self.dir.join(run_csv_name(population))
+    }
+}
+
+/// An I/O error on `path`.
+pub(crate) fn io_error(path: &Path) -> impl FnOnce(io::Error) -> EvolveError + '_ {
+    move |source| EvolveError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Replaces `path` by `contents` atomically: a temporary file in the same directory is
+/// written and synced, then renamed over `path`, and the directory entry is synced.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), EvolveError> {
+    let name = path
+        .file_name()
+        .map(|name| name.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temporary = path.with_file_name(format!(".{name}.tmp"));
+    let mut file = File::create(&temporary).map_err(io_error(&temporary))?;
+    file.write_all(contents).map_err(io_error(&temporary))?;
+    file.sync_all().map_err(io_error(&temporary))?;
+    drop(file);
+    fs::rename(&temporary, path).map_err(io_error(path))?;
+    sync_parent(path)
+}
+
+/// Syncs the directory holding `path`, so a rename or a new file survives a power loss.
+fn sync_parent(path: &Path) -> Result<(), EvolveError> {
+    #[cfg(unix)]
+    if let Some(parent) = path.parent() {
+        let parent = if parent.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            parent
+        };
+        File::open(parent)
+            .and_then(|dir| dir.sync_all())
+            .map_err(io_error(parent))?;
+    }
+    #[cfg(not(unix))]
+    let _ = path;
+    Ok(())
+}
+
+/// A CSV file that grows by whole, synced blocks of rows.
+#[derive(Debug)]
+pub(crate) struct CsvAppender {
+    path: PathBuf,
+    file: File,
+}
+
+impl CsvAppender {
+    /// Creates (or empties) `path` and writes `header`.
+    pub(crate) fn create(path: &Path, header: &str) -> Result<Self, EvolveError> {
+        write_atomic(path, format!("{header}\n").as_bytes())?;
+        Self::open(path)
+    }
+
+    /// Opens an existing file for appending.
+    pub(crate) fn open(path: &Path) -> Result<Self, EvolveError> {
+        let file = OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(io_error(path))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            file,
+        })
+    }
+
+    /// Appends `rows` (each ending in a newline) and syncs them.
+    pub(crate) fn append(&mut self, rows: &str) -> Result<(), EvolveError> {
+        self.file
+            .write_all(rows.as_bytes())
+            .map_err(io_error(&self.path))?;
+        self.file.sync_data().map_err(io_error(&self.path))
+    }
+}
+
+/// Keeps the header of the CSV at `path` and the complete rows whose first field (the
+/// generation) is below `generations`, dropping the rest (rows written after the last
+/// checkpoint, or a row cut short by a kill). The file must start with `header`.
+pub(crate) fn truncate_csv(
+    path: &Path,
+    header: &str,
+    generations: usize,
+) -> Result<(), EvolveError> {
+    let text = fs::read_to_string(path).map_err(io_error(path))?;
+    let mut lines = text.split_inclusive('\n');
+    if lines.next().map(str::trim_end) != Some(header) {
+        return Err(EvolveError::Corrupt {
+            path: path.to_path_buf(),
+            what: "does not start with the expected header".into(),
+        });
+    }
+    let mut kept = format!("{header}\n");
+    for line in lines {
+        if !line.ends_with('\n') {
+            break;
+        }
+        let generation = line.split(',').next().and_then(|g| g.parse::<usize>().ok());
+        match generation {
+            Some(generation) if generation < generations => kept.push_str(line),
+            Some(_) => {}
+            None => {
+                return Err(EvolveError::Corrupt {
+                    path: path.to_path_buf(),
+                    what: format!("row `{}` has no generation number", line.trim_end()),
+                })
+            }
+        }
+    }
+    if kept.len() != text.len() {
+        write_atomic(path, kept.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// A float as the CSV files write it: the shortest text that reads back to the same bits
+/// (`100.0`, `0.125`, `1e-7`, `inf`).
+pub fn format_float(value: f64) -> String {
+    format!("{value:?}")
+}
+
+/// The header of a published-layout CSV for genomes of `genome_len` genes.
+pub fn run_csv_header(genome_len: usize) -> String {
+    let mut header = String::from("generation,best_fitness,best_so_far");
+    for gene in 0..genome_len {
+        header.push_str(&format!(",weight{gene}"));
+    }
+    header
+}
+
+/// One row of a published-layout CSV.
+pub(crate) fn run_csv_row(generation: usize, report: &PopulationReport) -> String {
+    let mut row = format!(
+        "{generation},{},{}",
+        format_float(report.fitness.best),
+        format_float(report.best_so_far)
+    );
+    for gene in &report.best_genome {
+        row.push(',');
+        row.push_str(&format_float(*gene));
+    }
+    row.push('\n');
+    row
+}
+
+/// One row of `summary.csv` (sigma is empty for the hill climber).
+pub(crate) fn summary_row(generation: usize, report: &PopulationReport) -> String {
+    let stats = &report.fitness;
+    format!(
+        "{generation},{},{},{},{},{},{},{}\n",
+        report.population,
+        format_float(stats.best),
+        format_float(stats.mean),
+        format_float(stats.median),
+        format_float(stats.worst),
+        format_float(report.best_so_far),
+        report.sigma.map(format_float).unwrap_or_default()
+    )
+}
+
+/// One process's work on a run directory.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Session {
+    /// When it started (UTC, RFC 3339).
+    pub started: String,
+    /// When it ended, if it did.
+    pub finished: Option<String>,
+    /// Threads that evaluated candidates.
+    pub threads: usize,
+    /// The populations it ran.
+    pub populations: Vec<usize>,
+    /// The generation it started at (0, or where it resumed).
+    pub first_generation: usize,
+    /// Generations complete when it last wrote the manifest.
+    pub completed_generations: usize,
+    /// How it ended (`running` while it runs, or if it was killed).
+    pub status: RunStatus,
+}
+
+/// Where one population stands.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PopulationProgress {
+    /// The population.
+    pub population: usize,
+    /// Its optimizer seed, derived from (base seed, index).
+    pub seed: u64,
+    /// Generations it has completed.
+    pub completed_generations: usize,
+    /// Set when its optimizer's termination criterion ended it early.
+    pub stopped: Option<StopReason>,
+}
+
+/// `manifest.json`: what a run is and how far it got. Everything but `sessions` is
+/// determined by the configuration and the results, so two runs of the same configuration
+/// have equal manifests apart from their sessions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// [`RUN_FORMAT_VERSION`].
+    pub format_version: u32,
+    /// spikewalk's version.
+    pub spikewalk_version: String,
+    /// The git commit of the build, if known.
+    pub git_revision: Option<String>,
+    /// The base seed (also in the config).
+    pub seed: u64,
+    /// Populations in the whole run (N).
+    pub population_count: usize,
+    /// Generations per population.
+    pub generations: usize,
+    /// Evaluations per population and generation.
+    pub evaluations_per_population: usize,
+    /// Genes per genome.
+    pub genome_len: usize,
+    /// `complete` once every generation ran (or every optimizer stopped).
+    pub status: RunStatus,
+    /// Generations complete (the most any population has done).
+    pub completed_generations: usize,
+    /// The populations this manifest covers (all of them, or one task's).
+    pub populations: Vec<PopulationProgress>,
+    /// The resolved configuration.
+    pub config: Config,
+    /// Every process that worked on the run, oldest first.
+    pub sessions: Vec<Session>,
+}
+
+impl Manifest {
+    /// Reads a manifest.
+    pub fn read(path: &Path) -> Result<Self, EvolveError> {
+        let text = fs::read_to_string(path).map_err(io_error(path))?;
+        let manifest: Manifest =
+            serde_json::from_str(&text).map_err(|source| EvolveError::Corrupt {
+                path: path.to_path_buf(),
+                what: format!("not a valid manifest: {source}"),
+            })?;
+        if manifest.format_version != RUN_FORMAT_VERSION {
+            return Err(EvolveError::Corrupt {
+                path: path.to_path_buf(),
+                what: format!(
+                    "manifest format version {} is not supported (expected {RUN_FORMAT_VERSION})",
+                    manifest.format_version
+                ),
+            });
+        }
+        Ok(manifest)
+    }
+
+    /// Writes the manifest atomically.
+    pub fn write(&self, path: &Path) -> Result<(), EvolveError> {
+        let text = serde_json::to_string_pretty(self).expect("a manifest always serialises");
+        write_atomic(path, format!("{text}\n").as_bytes())
+    }
+}
+
+/// `time` as UTC in RFC 3339 with whole seconds, e.g. `2025-06-01T12:34:56Z`.
+pub fn utc_timestamp(time: SystemTime) -> String {
+    let (date, [hour, minute, second]) = utc_parts(time);
+    format!("{date}T{hour:02}:{minute:02}:{second:02}Z")
+}
+
+/// `time` as a directory name, UTC, e.g. `2025-06-01_12-34-56`.
+pub fn utc_dir_name(time: SystemTime) -> String {
+    let (date, [hour, minute, second]) = utc_parts(time);
+    format!("{date}_{hour:02}-{minute:02}-{second:02}")
+}
+
+/// The date (`YYYY-MM-DD`) and time of day of `time` in UTC.
+fn utc_parts(time: SystemTime) -> (String, [u64; 3]) {
+    let seconds = time
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0);
+    let days = (seconds / 86_400) as i64;
+    let of_day = seconds % 86_400;
+    let (year, month, day) = civil_from_days(days);
+    (
+        format!("{year:04}-{month:02}-{day:02}"),
+        [of_day / 3600, of_day / 60 % 60, of_day % 60],
+    )
+}
+
+/// The proleptic Gregorian date of `days` since 1970-01-01 (Howard Hinnant's algorithm).
+fn civil_from_days(days: i64) -> (i64, u32, u32) {
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let day_of_era = z.rem_euclid(146_097);
+    let year_of_era =
+        (day_of_era - day_of_era / 1460 + day_of_era / 36_524 - day_of_era / 146_096) / 365;
+    let day_of_year = day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
+    let shifted_month = (5 * day_of_year + 2) / 153;
+    let day = (day_of_year - (153 * shifted_month + 2) / 5 + 1) as u32;
+    let month = if shifted_month < 10 {
+        shifted_month + 3
+    } else {
+        shifted_month - 9
+    } as u32;
+    let year = year_of_era + era * 400 + i64::from(month <= 2);
+    (year, month, day)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::Duration;
+
+    use super::*;
+
+    #[test]
+    fn timestamps_are_utc_calendar_dates() {
+        assert_eq!(utc_timestamp(UNIX_EPOCH), "1970-01-01T00:00:00Z");
+        // 2000-02-29 (a leap day) 12:34:56 UTC.
+        let leap_day = UNIX_EPOCH + Duration::from_secs(951_827_696);
+        assert_eq!(utc_timestamp(leap_day), "2000-02-29T12:34:56Z");
+        assert_eq!(utc_dir_name(leap_day), "2000-02-29_12-34-56");
+        // 2024-12-31T23:59:59Z.
+        let new_year_eve = UNIX_EPOCH + Duration::from_secs(1_735_689_599);
+        assert_eq!(utc_timestamp(new_year_eve), "2024-12-31T23:59:59Z");
+    }
+
+    #[test]
+    fn floats_are_written_round_trip_exact() {
+        for value in [
+            100.0,
+            0.1,
+            1e-7,
+            -3.25e300,
+            f64::INFINITY,
+            97.123_456_789_012_34,
+        ] {
+            let text = format_float(value);
+            assert_eq!(
+                text.parse::<f64>().unwrap().to_bits(),
+                value.to_bits(),
+                "{text}"
+            );
+        }
+    }
+
+    #[test]
+    fn truncation_keeps_complete_rows_below_the_checkpoint() {
+        let dir = std::env::temp_dir().join(format!("spikewalk-truncate-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("rows.csv");
+        fs::write(&path, "generation,x\n0,a\n1,b\n2,c\n3,partial").unwrap();
+        truncate_csv(&path, "generation,x", 2).unwrap();
+        assert_eq!(
+            fs::read_to_string(&path).unwrap(),
+            "generation,x\n0,a\n1,b\n"
+        );
+        assert!(matches!(
+            truncate_csv(&path, "other,header", 2),
+            Err(EvolveError::Corrupt { .. })
+        ));
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}
