@@ -7,6 +7,7 @@
 //!   never prints.
 //! - [`outputs`]: the run directory's files and how they are written.
 //! - [`checkpoint`]: the state a resumed run continues from.
+//! - [`merge`]: the run-level files rebuilt from one-population tasks.
 //!
 //! ```no_run
 //! use std::sync::atomic::AtomicBool;
@@ -24,11 +25,13 @@
 pub mod checkpoint;
 pub mod driver;
 mod error;
+pub mod merge;
 pub mod observer;
 pub mod outputs;
 
 pub use driver::{population_seed, Evolution, EvolutionSettings};
 pub use error::EvolveError;
+pub use merge::{merge, MergeReport};
 pub use observer::{
     BestRecord, EvaluationProgress, EventLevel, EvolutionObserver, FitnessStats, GenerationReport,
     NoObserver, PopulationReport, RunEvent, RunOutcome, RunStart, RunStatus,

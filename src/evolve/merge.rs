@@ -1,0 +1,217 @@
+//! `merge`: the run-level `summary.csv`, `best.json` and `manifest.json` rebuilt from the
+//! files of one-population tasks (`--population-index`) that shared a directory. When all
+//! tasks are complete the result equals what one run of all populations writes, apart from
+//! the manifest's `sessions`.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use super::driver::{best_genome_file, best_of};
+use super::error::EvolveError;
+use super::observer::{BestRecord, RunStatus};
+use super::outputs::{
+    io_error, task_dir_name, write_atomic, Manifest, OutputLayout, SUMMARY_HEADER,
+};
+use crate::genome::{read_published_csv, CsvRow};
+
+/// What `merge` found and wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MergeReport {
+    /// The merged manifest, as written to `DIR/manifest.json`.
+    pub manifest: Manifest,
+    /// Populations of the run without a task directory (not started, or elsewhere).
+    pub missing: Vec<usize>,
+    /// The best genome over the tasks, as written to `DIR/best.json` (none before any task
+    /// completed a generation).
+    pub best: Option<BestRecord>,
+    /// Rows written to `DIR/summary.csv`.
+    pub summary_rows: usize,
+}
+
+/// Rebuilds `dir`'s `summary.csv`, `best.json` and `manifest.json` from its
+/// `population_<i>/` task directories and `run_<i>.csv` files.
+pub fn merge(dir: &Path) -> Result<MergeReport, EvolveError> {
+    let tasks = find_tasks(dir)?;
+    if tasks.is_empty() {
+        return Err(EvolveError::Invalid {
+            what: format!(
+                "{} has no population_<i>/ directories of --population-index runs to merge",
+                dir.display()
+            ),
+        });
+    }
+    let layouts: Vec<OutputLayout> = tasks
+        .iter()
+        .map(|&index| OutputLayout {
+            dir: dir.to_path_buf(),
+            task: Some(index),
+        })
+        .collect();
+    let manifests = layouts
+        .iter()
+        .map(|layout| Manifest::read(&layout.manifest()))
+        .collect::<Result<Vec<_>, _>>()?;
+    let first = &manifests[0];
+    for (layout, manifest) in layouts.iter().zip(&manifests) {
+        let index = layout.task.expect("task layouts");
+        let path = layout.manifest();
+        let inconsistent = |what: String| EvolveError::Corrupt {
+            path: path.clone(),
+            what,
+        };
+        if manifest.config != first.config {
+            return Err(inconsistent(format!(
+                "its config differs from {}'s; tasks of one run must share it",
+                layouts[0].manifest().display()
+            )));
+        }
+        if manifest.population_count != first.population_count
+            || manifest.populations.len() != 1
+            || manifest.populations[0].population != index
+        {
+            return Err(inconsistent(format!(
+                "does not describe population {index} of a {}-population run",
+                first.population_count
+            )));
+        }
+    }
+    let missing: Vec<usize> = (0..first.population_count)
+        .filter(|index| !tasks.contains(index))
+        .collect();
+
+    let (summary, summary_rows) = merged_summary(&layouts)?;
+    write_atomic(&dir.join(super::outputs::SUMMARY_FILE), summary.as_bytes())?;
+
+    let mut bests = Vec::new();
+    for layout in &layouts {
+        let index = layout.task.expect("task layouts");
+        if let Some(best) = population_best(&layout.run_csv(index), index)? {
+            bests.push(best);
+        }
+    }
+    let best = best_of(bests);
+    let top = OutputLayout {
+        dir: dir.to_path_buf(),
+        task: None,
+    };
+    if let Some(best) = &best {
+        let text = best_genome_file(&first.config, best).to_json_string();
+        write_atomic(&top.best(), format!("{text}\n").as_bytes())?;
+    }
+
+    let all_complete = missing.is_empty()
+        && manifests
+            .iter()
+            .all(|manifest| manifest.status == RunStatus::Complete);
+    let status = if all_complete {
+        RunStatus::Complete
+    } else if manifests
+        .iter()
+        .any(|manifest| manifest.status == RunStatus::Interrupted)
+    {
+        RunStatus::Interrupted
+    } else {
+        RunStatus::Running
+    };
+    let manifest = Manifest {
+        status,
+        completed_generations: manifests
+            .iter()
+            .map(|manifest| manifest.completed_generations)
+            .max()
+            .unwrap_or(0),
+        populations: manifests
+            .iter()
+            .flat_map(|manifest| manifest.populations.iter().cloned())
+            .collect(),
+        sessions: manifests
+            .iter()
+            .flat_map(|manifest| manifest.sessions.iter().cloned())
+            .collect(),
+        ..first.clone()
+    };
+    manifest.write(&top.manifest())?;
+    Ok(MergeReport {
+        manifest,
+        missing,
+        best,
+        summary_rows,
+    })
+}
+
+/// The population indices of `dir`'s `population_<i>/` directories, ascending.
+fn find_tasks(dir: &Path) -> Result<Vec<usize>, EvolveError> {
+    let entries = fs::read_dir(dir).map_err(io_error(dir))?;
+    let mut tasks = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(io_error(dir))?;
+        let name = entry.file_name();
+        let Some(index) = name
+            .to_str()
+            .and_then(|name| name.strip_prefix("population_"))
+            .and_then(|number| number.parse::<usize>().ok())
+        else {
+            continue;
+        };
+        // Only the canonical spelling (population_3, not population_03) is a task.
+        if entry.path().is_dir() && name.to_str() == Some(task_dir_name(index).as_str()) {
+            tasks.push(index);
+        }
+    }
+    tasks.sort_unstable();
+    Ok(tasks)
+}
+
+/// All tasks' summary rows, ordered by generation and then population as a run of all
+/// populations writes them; the rows are copied verbatim.
+fn merged_summary(layouts: &[OutputLayout]) -> Result<(String, usize), EvolveError> {
+    let mut rows: Vec<((usize, usize), String)> = Vec::new();
+    for layout in layouts {
+        let path = layout.summary();
+        let text = fs::read_to_string(&path).map_err(io_error(&path))?;
+        let mut lines = text.split_inclusive('\n');
+        if lines.next().map(str::trim_end) != Some(SUMMARY_HEADER) {
+            return Err(corrupt(
+                &path,
+                "does not start with the summary header".into(),
+            ));
+        }
+        for line in lines.filter(|line| line.ends_with('\n')) {
+            let mut fields = line.split(',');
+            let mut number = || fields.next().and_then(|field| field.parse::<usize>().ok());
+            let (Some(generation), Some(population)) = (number(), number()) else {
+                return Err(corrupt(&path, format!("bad row `{}`", line.trim_end())));
+            };
+            rows.push(((generation, population), line.to_owned()));
+        }
+    }
+    rows.sort_by_key(|(key, _)| *key);
+    let mut text = format!("{SUMMARY_HEADER}\n");
+    for (_, line) in &rows {
+        text.push_str(line);
+    }
+    Ok((text, rows.len()))
+}
+
+/// Population `index`'s best genome from its published-layout CSV (the earliest of the
+/// lowest `best_fitness` rows), or `None` if it has no rows yet.
+fn population_best(path: &PathBuf, index: usize) -> Result<Option<BestRecord>, EvolveError> {
+    let text = fs::read_to_string(path).map_err(io_error(path))?;
+    if text.lines().nth(1).is_none() {
+        return Ok(None);
+    }
+    let row = read_published_csv(path, CsvRow::Best)?;
+    Ok(Some(BestRecord {
+        fitness: row.best_fitness,
+        genome: row.genome,
+        generation: row.generation,
+        population: index,
+    }))
+}
+
+fn corrupt(path: &Path, what: String) -> EvolveError {
+    EvolveError::Corrupt {
+        path: path.to_path_buf(),
+        what,
+    }
+}
