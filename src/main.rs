@@ -6,7 +6,7 @@ fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {}", spikewalk::cli::error_line(&err));
-            std::process::ExitCode::FAILURE
+            std::process::ExitCode::from(spikewalk::cli::exit_code(&err))
         }
     }
 }

@@ -3,7 +3,10 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod evolve;
+pub mod merge;
 pub mod optbench;
+mod progress;
 pub mod run;
 pub mod trace;
 
@@ -23,6 +26,10 @@ pub enum Command {
     Trace(trace::TraceArgs),
     /// Evaluate one genome under a preset and print its fitness.
     Run(run::RunArgs),
+    /// Evolve controllers: many CMA-ES populations in parallel, reproducible and resumable.
+    Evolve(evolve::EvolveArgs),
+    /// Rebuild summary.csv, best.json and manifest.json from --population-index tasks.
+    Merge(merge::MergeArgs),
     /// Run the optimizer acceptance protocol (CMA-ES on a test function over several seeds).
     Optbench(optbench::Args),
 }
@@ -33,6 +40,25 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Trace(args) => trace::run(args),
         Command::Run(args) => run::run(args),
         Command::Optbench(args) => optbench::run(args),
+        Command::Evolve(args) => evolve::run(args),
+        Command::Merge(args) => merge::run(args),
+    }
+}
+
+/// A run stopped by Ctrl-C; the message says how to resume it.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct Interrupted {
+    /// What is complete and the command that continues it.
+    pub message: String,
+}
+
+/// The exit status for a failed command: 130 (as for SIGINT) after an interrupt, else 1.
+pub fn exit_code(error: &anyhow::Error) -> u8 {
+    if error.is::<Interrupted>() {
+        130
+    } else {
+        1
     }
 }
 

@@ -64,12 +64,12 @@ impl EvolutionSettings {
         let optimizer = &self.config.optimizer;
         if optimizer.generations == 0 {
             return Err(EvolveError::Invalid {
-                what: "the number of generations must be at least 1".into(),
+                what: "optimizer.generations (--generations) must be at least 1".into(),
             });
         }
         if self.threads == 0 {
             return Err(EvolveError::Invalid {
-                what: "the number of threads must be at least 1".into(),
+                what: "the number of evaluation threads (--threads) must be at least 1".into(),
             });
         }
         if let Some(index) = self.population_index {

@@ -1,0 +1,347 @@
+//! `spikewalk evolve`: evolve controllers for a robot, many populations in parallel,
+//! reproducibly and resumably.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::SystemTime;
+
+use anyhow::{bail, Context};
+use clap::{Args, ValueEnum};
+
+use super::progress::stderr_observer;
+use super::Interrupted;
+use crate::config::{Config, OptimizerKind};
+use crate::evolve::outputs::{utc_dir_name, BEST_FILE};
+use crate::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
+
+/// Populations of the bare `spikewalk evolve` (the paper: 30).
+pub const QUICK_POPULATIONS: usize = 2;
+/// Generations of the bare `spikewalk evolve` (the paper: 100).
+pub const QUICK_GENERATIONS: usize = 20;
+/// Where runs go without `--out`.
+pub const RUNS_DIR: &str = "runs";
+/// The link to the newest run in [`RUNS_DIR`].
+pub const LATEST_LINK: &str = "latest";
+
+/// Arguments of `spikewalk evolve`.
+#[derive(Debug, Args)]
+pub struct EvolveArgs {
+    /// Preset name (paper, exp-framework) or a config file. Without it: the paper preset
+    /// scaled down to 2 populations x 20 generations (unless --populations and
+    /// --generations say otherwise), about a minute on 2 cores.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub preset: Option<String>,
+    /// Robot file (EvoGym JSON) [default: the preset's, robots/ubot.json].
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
+    /// World file (EvoGym JSON) [default: the preset's, robots/platform.json].
+    #[arg(long, value_name = "FILE")]
+    pub world: Option<PathBuf>,
+    /// Independent populations N, each seeded from (seed, population index).
+    #[arg(long, value_name = "N")]
+    pub populations: Option<usize>,
+    /// Generations per population. With --resume it may differ from the run's, to extend it.
+    #[arg(long, value_name = "G")]
+    pub generations: Option<usize>,
+    /// Candidates per generation (CMA-ES popsize, at least 2; the hill climber evaluates
+    /// one per generation).
+    #[arg(long, value_name = "L")]
+    pub popsize: Option<usize>,
+    /// Initial step size sigma (> 0); for the hill climber, the spread of initial and
+    /// resampled genes.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub sigma: Option<f64>,
+    /// Optimizer [default: the preset's; paper: cma].
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub optimizer: Option<OptimizerArg>,
+    /// Base seed of the run [default: the preset's, 42].
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Episode length in physics steps [default: the preset's, 1000].
+    #[arg(long, value_name = "N")]
+    pub steps: Option<usize>,
+    /// Threads evaluating candidates [default: all cores]. Results do not depend on it.
+    #[arg(long, value_name = "T")]
+    pub threads: Option<usize>,
+    /// Run directory [default: runs/<UTC date-time>, with runs/latest pointing at it; with
+    /// --resume: runs/latest].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Run only population I of the N (same seed as in the full run), for one task of a job
+    /// array; needs --out, shared by all tasks. Combine with `spikewalk merge DIR`.
+    #[arg(long, value_name = "I")]
+    pub population_index: Option<usize>,
+    /// Continue the run in --out (or runs/latest) from its checkpoint; ends bit-identical
+    /// to an uninterrupted run. Other flags must match the run's config.
+    #[arg(long)]
+    pub resume: bool,
+}
+
+/// `--optimizer` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OptimizerArg {
+    /// Full CMA-ES (the paper).
+    Cma,
+    /// Separable CMA-ES (the published code's HEAD).
+    SepCma,
+    /// Random-mutation hill climber.
+    Rmhc,
+}
+
+impl From<OptimizerArg> for OptimizerKind {
+    fn from(arg: OptimizerArg) -> Self {
+        match arg {
+            OptimizerArg::Cma => OptimizerKind::Cma,
+            OptimizerArg::SepCma => OptimizerKind::SepCma,
+            OptimizerArg::Rmhc => OptimizerKind::Rmhc,
+        }
+    }
+}
+
+impl EvolveArgs {
+    /// Lays the flags over `config` and checks the result.
+    fn apply(&self, config: &mut Config) -> anyhow::Result<()> {
+        if let Some(robot) = &self.robot {
+            config.robot = robot.clone();
+        }
+        if let Some(world) = &self.world {
+            config.world = world.clone();
+        }
+        if let Some(steps) = self.steps {
+            config.steps = steps;
+        }
+        let optimizer = &mut config.optimizer;
+        if let Some(populations) = self.populations {
+            optimizer.populations = populations;
+        }
+        if let Some(generations) = self.generations {
+            optimizer.generations = generations;
+        }
+        if let Some(popsize) = self.popsize {
+            optimizer.popsize = popsize;
+        }
+        if let Some(sigma) = self.sigma {
+            optimizer.sigma = sigma;
+        }
+        if let Some(kind) = self.optimizer {
+            optimizer.kind = kind.into();
+        }
+        if let Some(seed) = self.seed {
+            optimizer.seed = seed;
+        }
+        config.validate("command line")?;
+        Ok(())
+    }
+}
+
+/// Runs the command.
+pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
+    let threads = match args.threads {
+        Some(0) => bail!("--threads must be at least 1"),
+        Some(threads) => threads,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let evolution = if args.resume {
+        resume(&args, threads)?
+    } else {
+        create(&args, threads)?
+    };
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&cancel);
+    ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            eprintln!("\nsecond Ctrl-C: quitting at once");
+            std::process::exit(130);
+        }
+        eprintln!("\nCtrl-C: dropping the generation in flight (Ctrl-C again to quit at once)");
+    })
+    .context("cannot install the Ctrl-C handler")?;
+    let mut observer = stderr_observer();
+    let outcome = evolution.run(observer.as_mut(), &cancel)?;
+    report(&outcome)
+}
+
+/// A new run, from the preset (or the quick default) and the flags.
+fn create(args: &EvolveArgs, threads: usize) -> anyhow::Result<Evolution> {
+    let mut config = match &args.preset {
+        Some(preset) => Config::from_preset_arg(preset)?,
+        None => Config::builtin("paper")?,
+    };
+    let quick = args.preset.is_none();
+    if quick {
+        config.optimizer.populations = QUICK_POPULATIONS;
+        config.optimizer.generations = QUICK_GENERATIONS;
+    }
+    args.apply(&mut config)?;
+    if quick && (args.populations.is_none() || args.generations.is_none()) {
+        let optimizer = &config.optimizer;
+        let duration = if (optimizer.populations, optimizer.generations)
+            == (QUICK_POPULATIONS, QUICK_GENERATIONS)
+        {
+            ", about a minute on 2 cores"
+        } else {
+            ""
+        };
+        println!(
+            "quick run: the paper preset scaled down to {} populations x {} generations{duration} \
+             (the paper evolves 30 x 100). The full study: spikewalk evolve --populations 30 \
+             --generations 100",
+            optimizer.populations, optimizer.generations
+        );
+    }
+    let default_out = args.out.is_none();
+    let out_dir = match &args.out {
+        Some(out) => out.clone(),
+        None if args.population_index.is_some() => bail!(
+            "--population-index needs --out DIR: the directory every task of the run writes into"
+        ),
+        None => new_run_dir(Path::new(RUNS_DIR)),
+    };
+    let evolution = Evolution::create(EvolutionSettings {
+        config,
+        out_dir: out_dir.clone(),
+        population_index: args.population_index,
+        threads,
+    })?;
+    if default_out {
+        link_latest(Path::new(RUNS_DIR), &out_dir);
+    }
+    Ok(evolution)
+}
+
+/// A resumed run: the checkpoint's config (or `--preset`'s) with the flags laid over it.
+fn resume(args: &EvolveArgs, threads: usize) -> anyhow::Result<Evolution> {
+    let out_dir = match &args.out {
+        Some(out) => out.clone(),
+        None => {
+            let latest = Path::new(RUNS_DIR).join(LATEST_LINK);
+            std::fs::canonicalize(&latest).with_context(|| {
+                format!(
+                    "--resume without --out continues {}, which does not exist",
+                    latest.display()
+                )
+            })?
+        }
+    };
+    let mut config = match &args.preset {
+        Some(preset) => Config::from_preset_arg(preset)?,
+        None => Evolution::stored_config(&out_dir, args.population_index)?,
+    };
+    args.apply(&mut config)?;
+    Ok(Evolution::resume(EvolutionSettings {
+        config,
+        out_dir,
+        population_index: args.population_index,
+        threads,
+    })?)
+}
+
+/// `runs/<UTC date-time>`, with a numeric suffix if that name is taken.
+fn new_run_dir(runs: &Path) -> PathBuf {
+    let name = utc_dir_name(SystemTime::now());
+    let mut dir = runs.join(&name);
+    let mut suffix = 2;
+    while dir.exists() {
+        dir = runs.join(format!("{name}-{suffix}"));
+        suffix += 1;
+    }
+    dir
+}
+
+/// Points `runs/latest` at `dir` (a relative symlink, replaced atomically). Best effort:
+/// the run does not depend on it.
+fn link_latest(runs: &Path, dir: &Path) {
+    #[cfg(unix)]
+    {
+        let Some(name) = dir.file_name() else {
+            return;
+        };
+        let temporary = runs.join(".latest.tmp");
+        let _ = std::fs::remove_file(&temporary);
+        let linked = std::os::unix::fs::symlink(name, &temporary)
+            .and_then(|()| std::fs::rename(&temporary, runs.join(LATEST_LINK)));
+        if let Err(error) = linked {
+            eprintln!(
+                "warning: cannot point {} at {}: {error}",
+                runs.join(LATEST_LINK).display(),
+                dir.display()
+            );
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = (runs, dir);
+}
+
+/// Prints the result, or turns an interrupt into an error that names the resume command.
+fn report(outcome: &RunOutcome) -> anyhow::Result<()> {
+    let dir = outcome.out_dir.display().to_string();
+    let task = outcome
+        .population_index
+        .map(|index| format!(" --population-index {index}"))
+        .unwrap_or_default();
+    if outcome.status == RunStatus::Interrupted {
+        let program = std::env::args()
+            .next()
+            .unwrap_or_else(|| "spikewalk".into());
+        return Err(Interrupted {
+            message: format!(
+                "interrupted: {} of {} generations are complete in {dir}; resume with: {} \
+                 evolve --resume --out {}{task}",
+                outcome.completed_generations,
+                outcome.generations,
+                shell_quote(&program),
+                shell_quote(&dir)
+            ),
+        }
+        .into());
+    }
+    let seconds = outcome.session_elapsed.as_secs_f64();
+    println!(
+        "done: {} generations complete in {dir} ({} evaluations in {:.1} s, {:.1}/s)",
+        outcome.completed_generations,
+        outcome.session_evaluations,
+        seconds,
+        outcome.session_evaluations as f64 / seconds.max(1e-9)
+    );
+    if let Some(best) = &outcome.best {
+        println!(
+            "best fitness {} (displacement {} voxels), population {}, generation {}",
+            best.fitness,
+            100.0 - best.fitness,
+            best.population,
+            best.generation
+        );
+    }
+    let best_file = match outcome.population_index {
+        Some(index) => outcome
+            .out_dir
+            .join(crate::evolve::outputs::task_dir_name(index))
+            .join(BEST_FILE),
+        None => outcome.out_dir.join(BEST_FILE),
+    };
+    println!(
+        "replay it: spikewalk run --genome {}",
+        shell_quote(&best_file.display().to_string())
+    );
+    if outcome.population_index.is_some() {
+        println!(
+            "when every task is done: spikewalk merge {}",
+            shell_quote(&dir)
+        );
+    }
+    Ok(())
+}
+
+/// `text` as one shell word.
+fn shell_quote(text: &str) -> String {
+    let plain = !text.is_empty()
+        && text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "/._-+=:,@".contains(c));
+    if plain {
+        text.to_owned()
+    } else {
+        format!("'{}'", text.replace('\'', r"'\''"))
+    }
+}
