@@ -117,3 +117,95 @@ pub fn assert_rel(what: &str, actual: f64, expected: f64, rel: f64) {
         "{what}: {actual} vs expected {expected} (relative tolerance {rel})"
     );
 }
+
+// Evolution test helpers.
+
+/// A fresh, empty directory under the system temp dir, unique to this test process.
+pub fn fresh_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("spikewalk-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// The paper preset, made small enough for tests: the shipped Ubot world by absolute
+/// path, 150-step episodes, 4 candidates per generation.
+pub fn small_evolution_config(populations: usize, generations: usize) -> spikewalk::config::Config {
+    let mut config = spikewalk::config::Config::builtin("paper").expect("paper preset");
+    config.robot = robot_file("ubot.json");
+    config.world = robot_file("platform.json");
+    config.steps = 150;
+    config.optimizer.popsize = 4;
+    config.optimizer.populations = populations;
+    config.optimizer.generations = generations;
+    config
+}
+
+/// Every file under `dir`, as paths relative to it, sorted.
+pub fn files_under(dir: &Path) -> Vec<PathBuf> {
+    fn walk(root: &Path, dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).expect("readable dir") {
+            let path = entry.expect("dir entry").path();
+            if path.is_dir() {
+                walk(root, &path, out);
+            } else {
+                out.push(path.strip_prefix(root).expect("under root").to_path_buf());
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(dir, dir, &mut files);
+    files.sort();
+    files
+}
+
+/// A manifest without its `sessions` (start and end times, threads), the only part that
+/// differs between equal runs.
+pub fn manifest_without_sessions(path: &Path) -> serde_json::Value {
+    let mut manifest = read_json(path);
+    manifest
+        .as_object_mut()
+        .expect("manifest is an object")
+        .remove("sessions")
+        .expect("manifest has sessions");
+    manifest
+}
+
+/// Asserts that `a` and `b` hold the same files, byte for byte, except that manifests are
+/// compared without their sessions. `skip` names files (relative paths) not compared.
+pub fn assert_same_run_files(a: &Path, b: &Path, skip: &[&str]) {
+    let keep = |files: Vec<PathBuf>| -> Vec<PathBuf> {
+        files
+            .into_iter()
+            .filter(|f| !skip.iter().any(|s| f == Path::new(s)))
+            .collect()
+    };
+    let files = keep(files_under(a));
+    assert_eq!(
+        files,
+        keep(files_under(b)),
+        "{} and {} hold different files",
+        a.display(),
+        b.display()
+    );
+    assert!(!files.is_empty(), "{} holds no files", a.display());
+    for file in &files {
+        if file.file_name().is_some_and(|n| n == "manifest.json") {
+            assert_eq!(
+                manifest_without_sessions(&a.join(file)),
+                manifest_without_sessions(&b.join(file)),
+                "{} differs beyond its sessions",
+                file.display()
+            );
+        } else {
+            let same = std::fs::read(a.join(file)).unwrap() == std::fs::read(b.join(file)).unwrap();
+            assert!(
+                same,
+                "{} differs between {} and {}",
+                file.display(),
+                a.display(),
+                b.display()
+            );
+        }
+    }
+}
