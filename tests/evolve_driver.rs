@@ -407,3 +407,39 @@ fn observer_reports_match_the_files_and_each_other() {
     assert_eq!(file.population, Some(best.population));
     fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn population_whose_optimizer_stops_is_finished_and_the_run_completes() {
+    // sigma = 1e5 trips CMA-ES's TolXUp (sigma * max D > 1e4) at its first tell.
+    let mut config = small_evolution_config(2, 3);
+    config.optimizer.sigma = 1e5;
+    let dir = fresh_dir("driver-stop");
+    let mut recorder = Recorder::default();
+    let outcome = Evolution::create(settings(&config, &dir, 2))
+        .unwrap()
+        .run(&mut recorder, &AtomicBool::new(false))
+        .unwrap();
+    assert_eq!(outcome.status, RunStatus::Complete);
+    assert_eq!(outcome.completed_generations, 1);
+    let stopped: Vec<(usize, usize)> = recorder
+        .events
+        .iter()
+        .filter_map(|event| match event {
+            RunEvent::PopulationStopped {
+                generation,
+                population,
+                ..
+            } => Some((*generation, *population)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(stopped, [(0, 0), (0, 1)]);
+    let manifest = Manifest::read(&dir.join("manifest.json")).unwrap();
+    assert!(manifest.populations.iter().all(|p| p.stopped.is_some()));
+    let rows = fs::read_to_string(dir.join("run_1.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 2, "header and generation 0 only");
+    fs::remove_dir_all(dir).unwrap();
+}
