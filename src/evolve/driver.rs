@@ -304,6 +304,8 @@ impl Evolution {
                 stopped: None,
             });
         }
+        // Everything that can fail without touching the disk comes first.
+        let pool = thread_pool(settings.threads)?;
         let state_dir = layout.state_dir();
         std::fs::create_dir_all(&state_dir).map_err(io_error(&state_dir))?;
         let header = run_csv_header(evaluator.genome_len());
@@ -329,7 +331,7 @@ impl Evolution {
             sessions: vec![new_session(&settings, 0)],
         };
         let evolution = Evolution {
-            pool: thread_pool(settings.threads)?,
+            pool,
             threads: settings.threads,
             config,
             layout,
@@ -424,6 +426,7 @@ impl Evolution {
                 stopped: state.stopped,
             });
         }
+        let pool = thread_pool(settings.threads)?;
         let completed = checkpoint.completed_generations;
         let header = run_csv_header(evaluator.genome_len());
         let mut run_csvs = Vec::new();
@@ -444,7 +447,7 @@ impl Evolution {
         let evaluations_per_population = populations[0].optimizer.get().population_size();
         let best = overall_best(&populations);
         let evolution = Evolution {
-            pool: thread_pool(settings.threads)?,
+            pool,
             threads: settings.threads,
             config,
             layout,
