@@ -5,7 +5,6 @@ mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
-use std::sync::OnceLock;
 use std::time::Duration;
 
 use clap::CommandFactory;
@@ -171,14 +170,11 @@ fn bad_evolve_input_is_a_clear_error_not_a_panic() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
-/// An uninterrupted 8-generation small run, shared by the interrupt tests.
-fn reference_run() -> &'static PathBuf {
-    static REFERENCE: OnceLock<PathBuf> = OnceLock::new();
-    REFERENCE.get_or_init(|| {
-        let dir = fresh_dir("cli-reference");
-        run_ok(&small_run_args(8, &dir));
-        dir
-    })
+/// An uninterrupted 8-generation small run into a fresh directory named `name`.
+fn reference_run(name: &str) -> PathBuf {
+    let dir = fresh_dir(name);
+    run_ok(&small_run_args(8, &dir));
+    dir
 }
 
 /// Starts a small 8-generation run and waits until its manifest shows a complete
@@ -239,8 +235,11 @@ fn ctrl_c_names_a_resume_command_that_completes_the_run_identically() {
         "{}",
         String::from_utf8_lossy(&resumed.stderr)
     );
-    assert_same_run_files(reference_run(), &dir, &[]);
-    std::fs::remove_dir_all(dir).unwrap();
+    let reference = reference_run("cli-ctrl-c-reference");
+    assert_same_run_files(&reference, &dir, &[]);
+    for dir in [reference, dir] {
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 }
 
 #[test]
@@ -257,8 +256,11 @@ fn killed_run_resumes_to_the_uninterrupted_result() {
         "--out".into(),
         path_arg(&dir),
     ]);
-    assert_same_run_files(reference_run(), &dir, &[]);
-    std::fs::remove_dir_all(dir).unwrap();
+    let reference = reference_run("cli-kill-reference");
+    assert_same_run_files(&reference, &dir, &[]);
+    for dir in [reference, dir] {
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 }
 
 #[test]
