@@ -9,6 +9,7 @@ pub mod config;
 pub mod control;
 pub mod episode;
 pub mod evaluate;
+pub mod evolve;
 pub mod genome;
 pub mod lesion;
 pub mod numeric;
@@ -18,3 +19,12 @@ pub mod replay;
 pub mod trace;
 pub mod viz;
 pub mod world;
+
+/// The crate's version, as recorded in run manifests.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The git commit this build was made from, if git could tell (see `build.rs`).
+pub fn git_revision() -> Option<&'static str> {
+    let revision = env!("SPIKEWALK_GIT_REVISION");
+    (!revision.is_empty()).then_some(revision)
+}

@@ -4,8 +4,11 @@
 use clap::{Parser, Subcommand};
 
 pub mod bench;
+pub mod evolve;
 pub mod lesion;
+pub mod merge;
 pub mod optbench;
+mod progress;
 pub mod run;
 pub mod trace;
 
@@ -25,6 +28,10 @@ pub enum Command {
     Trace(trace::TraceArgs),
     /// Evaluate one genome under a preset and print its fitness.
     Run(run::RunArgs),
+    /// Evolve controllers: many CMA-ES populations in parallel, reproducible and resumable.
+    Evolve(evolve::EvolveArgs),
+    /// Rebuild summary.csv, best.json and manifest.json from --population-index tasks.
+    Merge(merge::MergeArgs),
     /// Measure the simulator's and the evaluation pipeline's speed on this machine.
     Bench(bench::BenchArgs),
     /// Run the optimizer acceptance protocol (CMA-ES on a test function over several seeds).
@@ -42,6 +49,25 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Optbench(args) => optbench::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Lesion(args) => lesion::run(args),
+        Command::Evolve(args) => evolve::run(args),
+        Command::Merge(args) => merge::run(args),
+    }
+}
+
+/// A run stopped by Ctrl-C; the message says how to resume it.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct Interrupted {
+    /// What is complete and the command that continues it.
+    pub message: String,
+}
+
+/// The exit status for a failed command: 130 (as for SIGINT) after an interrupt, else 1.
+pub fn exit_code(error: &anyhow::Error) -> u8 {
+    if error.is::<Interrupted>() {
+        130
+    } else {
+        1
     }
 }
 
