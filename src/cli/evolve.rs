@@ -10,10 +10,13 @@ use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 
 use super::progress::stderr_observer;
+use super::viz_args::{describe_sink, VizArgs};
 use super::Interrupted;
 use crate::config::{Config, OptimizerKind};
 use crate::evolve::outputs::{utc_dir_name, BEST_FILE};
+use crate::evolve::recording::RecordingObserver;
 use crate::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
+use crate::viz::{Recorder, RecorderOptions, Sink};
 
 /// Populations of the bare `spikewalk evolve` (the paper: 30).
 pub const QUICK_POPULATIONS: usize = 2;
@@ -76,6 +79,13 @@ pub struct EvolveArgs {
     /// to an uninterrupted run. Other flags must match the run's config.
     #[arg(long)]
     pub resume: bool,
+    /// Also replay the best genome so far into the recording every M generations (the
+    /// final best is always replayed).
+    #[arg(long, value_name = "M")]
+    pub replay_every: Option<usize>,
+    /// Where the Rerun recording goes [default: DIR/recording.rrd].
+    #[command(flatten)]
+    pub viz: VizArgs,
 }
 
 /// `--optimizer` values.
@@ -142,10 +152,28 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
         Some(threads) => threads,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    if args.replay_every == Some(0) {
+        bail!("--replay-every must be at least 1");
+    }
+    // A viewer that cannot be reached is an error before any work; a file needs the run
+    // directory, so it is opened once the run exists.
+    let wants_viewer = args.viz.connect.is_some() || args.viz.spawn;
+    let recorder = if wants_viewer {
+        Some(start_recorder(args.viz.sink(Path::new("unused.rrd")))?)
+    } else {
+        None
+    };
     let evolution = if args.resume {
         resume(&args, threads)?
     } else {
         create(&args, threads)?
+    };
+    let sink = args
+        .viz
+        .sink(&recording_path(evolution.out_dir(), args.resume));
+    let recorder = match recorder {
+        Some(recorder) => recorder,
+        None => start_recorder(sink.clone())?,
     };
     let cancel = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&cancel);
@@ -157,9 +185,54 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
         eprintln!("\nCtrl-C: dropping the generation in flight (Ctrl-C again to quit at once)");
     })
     .context("cannot install the Ctrl-C handler")?;
-    let mut observer = stderr_observer();
-    let outcome = evolution.run(observer.as_mut(), &cancel)?;
+    let mut progress = stderr_observer();
+    let mut observer = RecordingObserver::new(
+        progress.as_mut(),
+        recorder.sender(),
+        evolution.evaluator().clone(),
+        args.replay_every,
+        Arc::clone(&cancel),
+    );
+    let outcome = evolution.run(&mut observer, &cancel);
+    let recording_error = observer.into_error();
+    let finished = recorder.finish();
+    let outcome = outcome?;
+    if let Some(error) = recording_error {
+        eprintln!("warning: the recording is incomplete: {error}");
+    }
+    match finished {
+        Ok(finished) if finished.dropped > 0 => eprintln!(
+            "note: {} evolution summaries were dropped while the viewer was busy",
+            finished.dropped
+        ),
+        Ok(_) => {}
+        Err(error) => eprintln!("warning: the recording could not be finished: {error}"),
+    }
+    if !matches!(sink, Sink::None) {
+        println!("{}", describe_sink(&sink));
+    }
     report(&outcome)
+}
+
+/// Starts the recorder of an evolution run.
+fn start_recorder(sink: Sink) -> anyhow::Result<Recorder> {
+    Ok(Recorder::start(
+        sink,
+        RecorderOptions::new("spikewalk evolve", true),
+    )?)
+}
+
+/// `DIR/recording.rrd`, or for a resumed run a new `DIR/recording-resumed-N.rrd` so the
+/// earlier session's recording is kept.
+fn recording_path(dir: &Path, resumed: bool) -> PathBuf {
+    let first = dir.join("recording.rrd");
+    if !resumed || !first.exists() {
+        return first;
+    }
+    (1..)
+        .map(|n| dir.join(format!("recording-resumed-{n}.rrd")))
+        .find(|path| !path.exists())
+        .unwrap_or(first)
 }
 
 /// A new run, from the preset (or the quick default) and the flags.

@@ -9,8 +9,10 @@ pub mod lesion;
 pub mod merge;
 pub mod optbench;
 mod progress;
+pub mod replay;
 pub mod run;
 pub mod trace;
+pub mod viz_args;
 
 /// spikewalk: simulate, evolve and record voxel soft robots, bit-identical to EvoGym.
 #[derive(Debug, Parser)]
@@ -32,6 +34,8 @@ pub enum Command {
     Evolve(evolve::EvolveArgs),
     /// Rebuild summary.csv, best.json and manifest.json from --population-index tasks.
     Merge(merge::MergeArgs),
+    /// Replay a genome, or chosen generations of a run, into a Rerun recording.
+    Replay(replay::ReplayArgs),
     /// Measure the simulator's and the evaluation pipeline's speed on this machine.
     Bench(bench::BenchArgs),
     /// Run the optimizer acceptance protocol (CMA-ES on a test function over several seeds).
@@ -48,6 +52,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Run(args) => run::run(args),
         Command::Optbench(args) => optbench::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Replay(args) => replay::run(args),
         Command::Lesion(args) => lesion::run(args),
         Command::Evolve(args) => evolve::run(args),
         Command::Merge(args) => merge::run(args),

@@ -46,10 +46,17 @@ pub fn describe_sink(sink: &Sink) -> String {
     match sink {
         Sink::None => "no recording".to_owned(),
         Sink::Memory => "an in-memory recording".to_owned(),
-        Sink::File(path) => format!("recording saved to {} (open: rerun {})", path.display(), path.display()),
+        Sink::File(path) => format!(
+            "recording saved to {} (open: rerun {})",
+            path.display(),
+            path.display()
+        ),
         Sink::Live(_) => "recording streamed to the viewer".to_owned(),
         Sink::LiveAndFile(_, path) => {
-            format!("recording streamed to the viewer and saved to {}", path.display())
+            format!(
+                "recording streamed to the viewer and saved to {}",
+                path.display()
+            )
         }
     }
 }

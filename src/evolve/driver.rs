@@ -466,6 +466,21 @@ impl Evolution {
         Ok(evolution)
     }
 
+    /// The run's resolved configuration.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The evaluator the run scores genomes with (shared, cheap to clone).
+    pub fn evaluator(&self) -> &Evaluator {
+        &self.evaluator
+    }
+
+    /// The run directory.
+    pub fn out_dir(&self) -> &std::path::Path {
+        &self.layout.dir
+    }
+
     /// The run's properties, as [`EvolutionObserver::on_start`] receives them.
     pub fn start_report(&self) -> RunStart {
         RunStart {

@@ -28,6 +28,7 @@ mod error;
 pub mod merge;
 pub mod observer;
 pub mod outputs;
+pub mod recording;
 
 pub use driver::{population_seed, Evolution, EvolutionSettings};
 pub use error::EvolveError;

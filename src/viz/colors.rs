@@ -16,6 +16,8 @@ pub const PLATFORM: Rgb = [128, 128, 128];
 /// The best-so-far fitness line: white, the spec's black made visible on the viewer's
 /// dark background.
 pub const BEST_SO_FAR: Rgb = [255, 255, 255];
+/// The band of the populations' best fitness (quantiles across populations).
+pub const POPULATION_BAND: Rgb = [150, 150, 150];
 
 /// tab10, one colour per network `a0..a7`.
 pub const NETWORK: [Rgb; 8] = [

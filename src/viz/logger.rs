@@ -127,6 +127,12 @@ impl Logger {
                 pop,
                 fitness,
             } => self.best_so_far(generation, pop, fitness),
+            VizMsg::PopulationBand {
+                generation,
+                q25,
+                median,
+                q75,
+            } => self.population_band(generation, [q25, median, q75]),
             VizMsg::Event {
                 generation,
                 level,
@@ -220,6 +226,19 @@ impl Logger {
                 )?;
             }
         }
+        for (path, name, width) in [
+            (paths::BAND_Q25, "populations q25", 1.0),
+            (paths::BAND_MEDIAN, "populations median", 2.0),
+            (paths::BAND_Q75, "populations q75", 1.0),
+        ] {
+            self.rec.log_static(
+                path,
+                &SeriesLines::new()
+                    .with_names([name])
+                    .with_widths([width])
+                    .with_colors([color(colors::POPULATION_BAND)]),
+            )?;
+        }
         self.rec.log_static(
             paths::BEST_SO_FAR,
             &SeriesLines::new()
@@ -283,6 +302,17 @@ impl Logger {
         }
         // Once per generation, so a killed run loses at most one generation of rows.
         self.flush()
+    }
+
+    fn population_band(&mut self, generation: u64, band: [f64; 3]) -> Result<(), VizError> {
+        self.at_generation(generation);
+        for (path, value) in [paths::BAND_Q25, paths::BAND_MEDIAN, paths::BAND_Q75]
+            .into_iter()
+            .zip(band)
+        {
+            self.rec.log(path, &Scalars::single(value))?;
+        }
+        Ok(())
     }
 
     fn event(&self, generation: u64, level: EventLevel, text: &str) -> Result<(), VizError> {

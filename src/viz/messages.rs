@@ -183,6 +183,18 @@ pub enum VizMsg {
         /// Its fitness.
         fitness: f64,
     },
+    /// The spread of the populations' best fitness in one generation: the 25 %, 50 % and
+    /// 75 % quantiles across populations (the percentile band of the fitness plot).
+    PopulationBand {
+        /// Generation just finished.
+        generation: u64,
+        /// 25 % quantile of the populations' best fitness.
+        q25: f64,
+        /// Median.
+        median: f64,
+        /// 75 % quantile.
+        q75: f64,
+    },
     /// A line for the `events` log (for example a CMA-ES restart).
     Event {
         /// Generation the event belongs to.

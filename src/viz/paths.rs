@@ -16,6 +16,12 @@ pub const PLATFORM: &str = "world/platform";
 pub const FITNESS: &str = "fitness";
 /// Minimum fitness over all populations and generations so far.
 pub const BEST_SO_FAR: &str = "fitness/best_so_far";
+/// The populations' best fitness quantiles across populations, per generation.
+pub const BAND_Q25: &str = "fitness/populations/q25";
+/// Median of the populations' best fitness.
+pub const BAND_MEDIAN: &str = "fitness/populations/median";
+/// 75 % quantile of the populations' best fitness.
+pub const BAND_Q75: &str = "fitness/populations/q75";
 /// Name of the recording property that holds the run's settings (`/__properties/run`).
 pub const RUN_PROPERTY: &str = "run";
 /// Root of all replays.

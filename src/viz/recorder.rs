@@ -164,7 +164,10 @@ impl VizSender {
         };
         let droppable = matches!(
             msg,
-            VizMsg::PopGeneration { .. } | VizMsg::BestSoFar { .. } | VizMsg::Event { .. }
+            VizMsg::PopGeneration { .. }
+                | VizMsg::PopulationBand { .. }
+                | VizMsg::BestSoFar { .. }
+                | VizMsg::Event { .. }
         );
         if droppable {
             match tx.try_send(Envelope::Msg(msg)) {

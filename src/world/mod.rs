@@ -115,12 +115,37 @@ pub struct Scene {
     pub objects: Vec<PlacedObject>,
 }
 
+/// The robots and worlds shipped in `robots/`, built into the binary so that presets that
+/// name them work from any directory.
+const SHIPPED: [(&str, &str); 3] = [
+    ("robots/ubot.json", include_str!("../../robots/ubot.json")),
+    (
+        "robots/platform.json",
+        include_str!("../../robots/platform.json"),
+    ),
+    (
+        "robots/small_bot.json",
+        include_str!("../../robots/small_bot.json"),
+    ),
+];
+
+/// Reads an EvoGym JSON file; a shipped file (`robots/ubot.json`, ...) that is not found
+/// relative to the working directory is read from the copy built into the binary.
+pub fn read_objects(path: &Path) -> Result<Vec<ObjectShape>, WorldError> {
+    if !path.exists() {
+        if let Some((_, text)) = SHIPPED.iter().find(|(name, _)| Path::new(name) == path) {
+            return json::parse_str(text, path);
+        }
+    }
+    json::read_file(path)
+}
+
 impl Scene {
     /// Loads a world file and a robot file, placing the robot's bounding box with its
     /// bottom-left cell at `at`, as the paper's `add_from_array("robot", ..., x, y)` does.
     pub fn load(world: &Path, robot: &Path, at: (i64, i64)) -> Result<Self, WorldError> {
-        let world_objects = json::read_file(world)?;
-        let robot_objects = json::read_file(robot)?;
+        let world_objects = read_objects(world)?;
+        let robot_objects = read_objects(robot)?;
         Self::assemble(world, world_objects, robot, robot_objects, at)
     }
 

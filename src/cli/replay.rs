@@ -1,0 +1,247 @@
+//! `spikewalk replay`: re-simulate a genome, or the best genomes of chosen generations of a
+//! run, into a Rerun recording (one view per replay, in sync on the `step` timeline).
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use anyhow::{bail, Context};
+use clap::Args;
+
+use super::run::load_genome;
+use super::viz_args::{describe_sink, VizArgs};
+use super::Interrupted;
+use crate::evaluate::Evaluator;
+use crate::evolve::outputs::{run_csv_name, Manifest, BEST_FILE, MANIFEST_FILE};
+use crate::genome::{read_published_csv, CsvRow, GenomeFile};
+use crate::replay::{record_replay, ReplayRequest};
+use crate::viz::{paths, Recorder, RecorderOptions, VizMsg};
+
+/// Arguments of `spikewalk replay`.
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["genome", "run"])))]
+pub struct ReplayArgs {
+    /// A genome file (.json, as `evolve` writes best.json) or a published-layout CSV.
+    #[arg(long, value_name = "FILE")]
+    pub genome: Option<PathBuf>,
+    /// A run directory of `spikewalk evolve`: replay the best genome of each generation
+    /// listed in --generations.
+    #[arg(long, value_name = "DIR")]
+    pub run: Option<PathBuf>,
+    /// With --run: comma-separated generations (0-based, as in run_<i>.csv) and/or `best`
+    /// (the run's best.json), e.g. `0,10,50,best`.
+    #[arg(
+        long,
+        value_name = "LIST|best",
+        default_value = "best",
+        requires = "run"
+    )]
+    pub generations: String,
+    /// Preset name or config file [default: the genome file's or the run's config].
+    #[arg(long, value_name = "NAME|FILE")]
+    pub preset: Option<String>,
+    /// Episode length in steps [default: the config's].
+    #[arg(long, value_name = "N")]
+    pub steps: Option<usize>,
+    /// Log the per-step rows every K-th step only (spikes are always logged).
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub every: u32,
+    /// Where the recording goes [default: --save replay.rrd].
+    #[command(flatten)]
+    pub viz: VizArgs,
+}
+
+/// What to replay: the genome and the fitness it had when it was evaluated.
+struct Selected {
+    generation: u64,
+    prefix: String,
+    genome: Vec<f64>,
+    evaluated_fitness: Option<f64>,
+}
+
+/// Runs the command.
+pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
+    if args.every == 0 {
+        bail!("--every must be at least 1");
+    }
+    let (mut config, selected) = match (&args.genome, &args.run) {
+        (Some(genome), None) => select_genome(genome, args.preset.as_deref())?,
+        (None, Some(run)) => select_from_run(run, &args.generations, args.preset.as_deref())?,
+        _ => bail!("give either --genome FILE or --run DIR"),
+    };
+    if let Some(steps) = args.steps {
+        config.steps = steps;
+    }
+    let evaluator = Evaluator::new(&config)?;
+    for replay in &selected {
+        evaluator.check_genome(&replay.genome)?;
+    }
+    // A changed episode length cannot reproduce the evaluated fitness: do not check it.
+    let check_fitness = args.steps.is_none();
+
+    let sink = args.viz.sink(Path::new("replay.rrd"));
+    let mut options = RecorderOptions::new(format!("spikewalk replay {}", selected.len()), false);
+    options.replays = selected.iter().map(|s| s.prefix.clone()).collect();
+    let recorder = Recorder::start(sink.clone(), options)?;
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&cancel);
+    ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\nCtrl-C: closing the recording (Ctrl-C again to quit at once)");
+    })
+    .context("cannot install the Ctrl-C handler")?;
+
+    let sender = recorder.sender();
+    let mut interrupted = None;
+    let mut result = Ok(());
+    for replay in &selected {
+        let request = ReplayRequest {
+            prefix: replay.prefix.clone(),
+            generation: replay.generation,
+            genome: replay.genome.clone(),
+            evaluated_fitness: replay.evaluated_fitness.filter(|_| check_fitness),
+        };
+        match record_replay(&sender, &evaluator, &request, args.every, &cancel) {
+            Ok(Some(outcome)) => {
+                let check = match request.evaluated_fitness {
+                    Some(f) if f.to_bits() == outcome.fitness.to_bits() => {
+                        " (reproduces the evaluated fitness)"
+                    }
+                    Some(_) => " (WARNING: differs from the evaluated fitness)",
+                    None => "",
+                };
+                println!(
+                    "{}: fitness {} (displacement {} voxels){check}",
+                    replay.prefix, outcome.fitness, outcome.displacement
+                );
+            }
+            Ok(None) => {
+                interrupted = Some(replay.generation);
+                break;
+            }
+            Err(error) => {
+                result = Err(error);
+                break;
+            }
+        }
+    }
+    if let Some(generation) = interrupted {
+        let _ = sender.send(VizMsg::Interrupted {
+            generation,
+            step: None,
+        });
+    }
+    drop(sender);
+    let finished = recorder.finish();
+    result?;
+    finished?;
+    if interrupted.is_some() {
+        return Err(Interrupted {
+            message: format!("interrupted; {}", describe_sink(&sink)),
+        }
+        .into());
+    }
+    println!("{}", describe_sink(&sink));
+    Ok(())
+}
+
+/// One genome file: its label is its generation if known, else `genome`.
+fn select_genome(
+    path: &Path,
+    preset: Option<&str>,
+) -> anyhow::Result<(crate::config::Config, Vec<Selected>)> {
+    let loaded = load_genome(path, preset, None)?;
+    let (generation, fitness) = if path.extension().is_some_and(|e| e == "json") {
+        let file = GenomeFile::read(path)?;
+        (file.generation, file.fitness)
+    } else {
+        (None, None)
+    };
+    let label = generation.map_or("genome".to_owned(), |g| format!("gen{g:03}"));
+    Ok((
+        loaded.config,
+        vec![Selected {
+            generation: generation.unwrap_or(0) as u64,
+            prefix: paths::replay_of_file(&label),
+            genome: loaded.genome,
+            evaluated_fitness: fitness,
+        }],
+    ))
+}
+
+/// The best genome of each listed generation of a run (over all populations), and/or the
+/// run's best.json.
+fn select_from_run(
+    dir: &Path,
+    list: &str,
+    preset: Option<&str>,
+) -> anyhow::Result<(crate::config::Config, Vec<Selected>)> {
+    let manifest = Manifest::read(&dir.join(MANIFEST_FILE))
+        .with_context(|| format!("{} is not a spikewalk evolve run", dir.display()))?;
+    let config = match preset {
+        Some(preset) => crate::config::Config::from_preset_arg(preset)?,
+        None => manifest.config.clone(),
+    };
+    let mut selected: Vec<Selected> = Vec::new();
+    for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let pick = if item == "best" {
+            let file = GenomeFile::read(&dir.join(BEST_FILE))?;
+            let generation = file.generation.unwrap_or(0) as u64;
+            Selected {
+                generation,
+                prefix: paths::replay_of_file("best"),
+                genome: file.genome,
+                evaluated_fitness: file.fitness,
+            }
+        } else {
+            let generation: usize = item.parse().with_context(|| {
+                format!("--generations: {item:?} is neither a generation number nor `best`")
+            })?;
+            best_of_generation(dir, manifest.population_count, generation)?
+        };
+        if !selected.iter().any(|s| s.prefix == pick.prefix) {
+            selected.push(pick);
+        }
+    }
+    if selected.is_empty() {
+        bail!("--generations lists nothing to replay");
+    }
+    Ok((config, selected))
+}
+
+/// The lowest best_fitness row of `generation` over every population's run_<i>.csv.
+fn best_of_generation(
+    dir: &Path,
+    populations: usize,
+    generation: usize,
+) -> anyhow::Result<Selected> {
+    let mut best: Option<Selected> = None;
+    for population in 0..populations {
+        let path = dir.join(run_csv_name(population));
+        if !path.exists() {
+            continue;
+        }
+        let Ok(row) = read_published_csv(&path, CsvRow::Generation(generation)) else {
+            continue;
+        };
+        if best
+            .as_ref()
+            .is_none_or(|b| row.best_fitness < b.evaluated_fitness.unwrap_or(f64::INFINITY))
+        {
+            best = Some(Selected {
+                generation: generation as u64,
+                prefix: paths::replay_of_generation(generation as u64),
+                genome: row.genome,
+                evaluated_fitness: Some(row.best_fitness),
+            });
+        }
+    }
+    best.with_context(|| {
+        format!(
+            "no population of {} has a row for generation {generation}",
+            dir.display()
+        )
+    })
+}
