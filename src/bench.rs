@@ -147,3 +147,45 @@ pub fn evaluation_throughput(
         rates,
     ))
 }
+
+/// Wall time (ms) of replaying one genome: the episode with its full per-step record, and,
+/// with `recording` set, also sent to a recorder writing that .rrd file and closed.
+pub fn replay_wall_time(
+    evaluator: &Evaluator,
+    recording: Option<&std::path::Path>,
+    runs: usize,
+) -> Result<Figure, crate::replay::ReplayError> {
+    use crate::replay::{record_replay, ReplayRequest};
+    use crate::viz::{Recorder, RecorderOptions, Sink};
+    let genome = sample_genomes(1, evaluator.genome_len(), 13).remove(0);
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        match recording {
+            None => {
+                evaluator.evaluate(&genome, true)?;
+            }
+            Some(path) => {
+                let recorder = Recorder::start(
+                    Sink::File(path.to_path_buf()),
+                    RecorderOptions::new("bench", false),
+                )?;
+                let request = ReplayRequest {
+                    prefix: crate::viz::paths::replay_of_file("bench"),
+                    generation: 0,
+                    genome: genome.clone(),
+                    evaluated_fitness: None,
+                };
+                record_replay(&recorder.sender(), evaluator, &request, 1, &cancel)?;
+                recorder.finish()?;
+            }
+        }
+        times.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    let name = match recording {
+        None => "replay wall time, no recording",
+        Some(_) => "replay wall time, recorded to .rrd",
+    };
+    Ok(Figure::new(name, "ms", times))
+}

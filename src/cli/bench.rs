@@ -7,7 +7,9 @@ use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 
-use crate::bench::{episode_latency, evaluation_throughput, physics_rates, Figure};
+use crate::bench::{
+    episode_latency, evaluation_throughput, physics_rates, replay_wall_time, Figure,
+};
 use crate::config::Config;
 use crate::evaluate::Evaluator;
 use crate::world::{Model, Scene};
@@ -82,6 +84,19 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             &evaluator, threads, batch, args.runs,
         )?);
     }
+    progress("replay with and without recording");
+    let plain = replay_wall_time(&evaluator, None, args.runs)?;
+    let rrd = std::env::temp_dir().join(format!("spikewalk-bench-{}.rrd", std::process::id()));
+    let recorded = replay_wall_time(&evaluator, Some(&rrd), args.runs);
+    let _ = std::fs::remove_file(&rrd);
+    let recorded = recorded?;
+    let overhead = Figure {
+        name: "recording overhead (recorded / plain - 1)".into(),
+        unit: "%",
+        median: (recorded.median / plain.median - 1.0) * 100.0,
+        runs: Vec::new(),
+    };
+    figures.extend([plain, recorded, overhead]);
     let report = Report {
         spikewalk_version: env!("CARGO_PKG_VERSION"),
         threads_available: threads,
@@ -102,12 +117,19 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
             figure.name, figure.median, figure.unit
         );
     }
-    if let [.., one, all] = report.figures.as_slice() {
+    let throughput = |threads: usize| {
+        report
+            .figures
+            .iter()
+            .find(|f| f.name == format!("evaluations per second, {threads} thread(s)"))
+            .map(|f| f.median)
+    };
+    if let (Some(one), Some(all)) = (throughput(1), throughput(threads)) {
         if threads > 1 {
             println!(
                 "{:<60} {:>12.2} x",
                 "parallel speed-up (all threads / one thread)",
-                all.median / one.median
+                all / one
             );
         }
     }
