@@ -394,7 +394,7 @@ fn report(outcome: &RunOutcome) -> anyhow::Result<()> {
         None => outcome.out_dir.join(BEST_FILE),
     };
     println!(
-        "replay it: spikewalk run --genome {}",
+        "replay it: spikewalk replay --genome {}",
         shell_quote(&best_file.display().to_string())
     );
     if outcome.population_index.is_some() {
