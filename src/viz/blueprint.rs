@@ -3,7 +3,7 @@
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
     Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial2DView,
-    Tabs, TextLogView, TimePanel, TimeSeriesView, Vertical,
+    Tabs, TensorView, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 
 use super::paths::{self, ReplayPaths};
@@ -19,10 +19,27 @@ use super::paths::{self, ReplayPaths};
 /// selects `step` when there is a replay, `generation` otherwise; side panels start
 /// collapsed.
 pub fn blueprint(replays: &[String], evolution: bool) -> Blueprint {
+    blueprint_with_matrices(replays, evolution, &[])
+}
+
+/// [`blueprint()`] plus, when `matrices` (names, see [`paths::matrix`]) is not empty, a
+/// `matrices` tab group at the bottom right: per matrix its colour-mapped tensor (rows and
+/// columns named by the dimension names) beside its table of labels and values. From 7
+/// replays on (a lesion study's intact run and one per actuator) the robot views form a
+/// 3-column grid.
+pub fn blueprint_with_matrices(
+    replays: &[String],
+    evolution: bool,
+    matrices: &[String],
+) -> Blueprint {
     let replay_paths: Vec<ReplayPaths> = replays.iter().map(|r| ReplayPaths::new(r)).collect();
 
+    // With matrices (a lesion study) they take the bottom right and the robot grid gives
+    // up some width; the newest replay's actuators and the events become network tabs.
+    let with_matrices = !matrices.is_empty();
     let mut right: Vec<ContainerLike> = Vec::new();
     let mut right_shares: Vec<f32> = Vec::new();
+    let mut events = Some(TextLogView::new("events").with_origin(paths::EVENTS));
     if let Some(newest) = replay_paths.last() {
         // One tab per view, newest replay first; its raster is the tab shown.
         let mut tabs: Vec<ContainerLike> = Vec::new();
@@ -36,19 +53,24 @@ pub fn blueprint(replays: &[String], evolution: bool) -> Blueprint {
                 tabs.push(view);
             }
         }
+        let short = paths::replay_short_name(&newest.prefix);
+        let mut actuators = Some(
+            TimeSeriesView::new(format!("actuators {short}")).with_origin(newest.actuators_root()),
+        );
+        if with_matrices {
+            tabs.extend(actuators.take().map(ContainerLike::from));
+            tabs.extend(events.take().map(ContainerLike::from));
+        }
         let mut network = Tabs::new(tabs).with_name("network");
         if let Some(active) = active {
             network = network.with_active_tab(active);
         }
         right.push(network.into());
         right_shares.push(3.0);
-        let short = paths::replay_short_name(&newest.prefix);
-        right.push(
-            TimeSeriesView::new(format!("actuators {short}"))
-                .with_origin(newest.actuators_root())
-                .into(),
-        );
-        right_shares.push(2.0);
+        if let Some(actuators) = actuators {
+            right.push(actuators.into());
+            right_shares.push(2.0);
+        }
     }
     if evolution || !replay_paths.is_empty() {
         let mut contents = Vec::new();
@@ -62,11 +84,25 @@ pub fn blueprint(replays: &[String], evolution: bool) -> Blueprint {
                 .with_contents(contents)
                 .into(),
         );
-        right_shares.push(if replay_paths.is_empty() { 2.0 } else { 1.0 });
+        right_shares.push(match (replay_paths.is_empty(), with_matrices) {
+            (true, _) => 2.0,
+            (false, true) => 2.0,
+            (false, false) => 1.0,
+        });
     }
-    right.push(TextLogView::new("events").with_origin(paths::EVENTS).into());
-    // Events sit on the generation timeline, so they are empty while `step` is shown.
-    right_shares.push(if replay_paths.is_empty() { 1.0 } else { 0.7 });
+    if with_matrices {
+        let tabs: Vec<ContainerLike> = matrices
+            .iter()
+            .map(|name| matrix_views(name).into())
+            .collect();
+        right.push(Tabs::new(tabs).with_name("matrices").into());
+        right_shares.push(6.0);
+    }
+    if let Some(events) = events {
+        right.push(events.into());
+        // Events sit on the generation timeline, so they are empty while `step` is shown.
+        right_shares.push(if replay_paths.is_empty() { 1.0 } else { 0.7 });
+    }
     let right = Vertical::new(right).with_row_shares(right_shares);
 
     let root: ContainerLike = if replay_paths.is_empty() {
@@ -77,10 +113,15 @@ pub fn blueprint(replays: &[String], evolution: bool) -> Blueprint {
         let left: ContainerLike = match robots.len() {
             1 => robots.into_iter().next().expect("one view"),
             2..=3 => Vertical::new(robots).into(),
-            _ => Grid::new(robots).with_grid_columns(2).into(),
+            4..=6 => Grid::new(robots).with_grid_columns(2).into(),
+            _ => Grid::new(robots).with_grid_columns(3).into(),
         };
         Horizontal::new([left, right.into()])
-            .with_column_shares([3.0, 2.0])
+            .with_column_shares(if with_matrices {
+                [5.0, 6.0]
+            } else {
+                [3.0, 2.0]
+            })
             .into()
     };
 
@@ -105,6 +146,18 @@ fn robot_view(replay: &ReplayPaths) -> Spatial2DView {
     Spatial2DView::new(paths::replay_title(&replay.prefix))
         .with_origin(replay.prefix.as_str())
         .with_contents(["$origin/robot/**", "$origin/ground"])
+}
+
+/// One matrix: its tensor beside its table.
+fn matrix_views(name: &str) -> Horizontal {
+    Horizontal::new([
+        ContainerLike::from(TensorView::new(name).with_origin(paths::matrix(name))),
+        TextDocumentView::new(format!("{name} values"))
+            .with_origin(paths::matrix_table(name))
+            .into(),
+    ])
+    .with_column_shares([2.0, 3.0])
+    .with_name(name)
 }
 
 /// One replay's network views: the spike raster, the membrane levels and the inputs.
@@ -203,6 +256,38 @@ mod tests {
         let timeline = texts(&bp, "TimePanelBlueprint:timeline");
         assert_eq!(timeline.len(), 1);
         assert_eq!(timeline[0].1, "step");
+    }
+
+    #[test]
+    fn matrices_get_a_tensor_and_a_table_each_beside_nine_robot_views() {
+        let mut replays = vec![paths::replay_of_file(paths::INTACT)];
+        replays.extend((0..8).map(|i| paths::replay_of_lesion(&format!("a{i}"))));
+        let matrices = ["input_mad".to_owned(), "transfer_entropy".to_owned()];
+        let bp = blueprint_with_matrices(&replays, false, &matrices);
+        let names = view_names(&bp);
+        for name in [
+            "input_mad",
+            "input_mad values",
+            "transfer_entropy",
+            "transfer_entropy values",
+            "intact",
+            "a0 silenced",
+            "a7 silenced",
+        ] {
+            assert!(names.contains(name), "{name} missing from {names:?}");
+        }
+        let origins: BTreeSet<String> = texts(&bp, "ViewBlueprint:space_origin")
+            .into_iter()
+            .map(|(_, origin)| origin)
+            .collect();
+        assert!(origins.contains("/matrices/input_mad"), "{origins:?}");
+        assert!(origins.contains("/matrices/input_mad/table"), "{origins:?}");
+        let classes: Vec<String> = texts(&bp, "ViewBlueprint:class_identifier")
+            .into_iter()
+            .map(|(_, class)| class)
+            .collect();
+        assert_eq!(classes.iter().filter(|c| *c == "Tensor").count(), 2);
+        assert_eq!(classes.iter().filter(|c| *c == "TextDocument").count(), 2);
     }
 
     #[test]

@@ -9,17 +9,20 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use rerun::blueprint::{BlueprintActivation, BlueprintOpts};
-use rerun::components::MarkerShape;
+use rerun::components::{MarkerShape, MediaType};
+use rerun::datatypes::{TensorBuffer, TensorData};
 use rerun::external::arrow::array::{ArrayRef, BooleanArray, StringArray, UInt64Array};
+use rerun::external::arrow::buffer::ScalarBuffer;
 use rerun::{
     AnyValues, Boxes2D, Color, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines,
-    SeriesPoints, TextLog, TextLogLevel,
+    SeriesPoints, Tensor, TextDocument, TextLog, TextLogLevel,
 };
 
-use super::blueprint::blueprint;
+use super::blueprint::blueprint_with_matrices;
 use super::colors::{self, Rgb};
 use super::messages::{
-    EventLevel, Frame, Rect, ReplayId, RobotTopology, RunInfo, VizMsg, NEURONS_PER_NETWORK,
+    EventLevel, Frame, MatrixPlot, Rect, ReplayId, RobotTopology, RunInfo, VizMsg,
+    NEURONS_PER_NETWORK,
 };
 use super::paths::{self, PopStat, ReplayPaths};
 use super::VizError;
@@ -76,6 +79,8 @@ pub(crate) struct Logger {
     replays: HashMap<ReplayId, Replay>,
     /// Prefixes shown by the current blueprint, oldest first.
     prefixes: Vec<String>,
+    /// Names of the matrices shown by the current blueprint, in logging order.
+    matrices: Vec<String>,
     evolution: bool,
     quantiles: bool,
     best: Option<f64>,
@@ -102,6 +107,7 @@ impl Logger {
             color_by,
             replays: HashMap::new(),
             prefixes,
+            matrices: Vec::new(),
             evolution,
             quantiles: false,
             best: None,
@@ -148,6 +154,7 @@ impl Logger {
                 steps,
                 evaluated_fitness,
             } => self.replay_end(replay, fitness, displacement, steps, evaluated_fitness),
+            VizMsg::Matrix(matrix) => self.matrix(&matrix),
             VizMsg::Interrupted { generation, step } => {
                 let text = match step {
                     Some(step) => format!("interrupted at gen {generation}, step {step}"),
@@ -412,9 +419,42 @@ impl Logger {
         Ok(())
     }
 
+    /// A matrix as a static tensor whose dimensions carry the axis names, and its table.
+    fn matrix(&mut self, matrix: &MatrixPlot) -> Result<(), VizError> {
+        let (rows, columns) = (matrix.row_labels.len(), matrix.column_labels.len());
+        if matrix.values.len() != rows * columns {
+            return Err(VizError::MatrixShape {
+                name: matrix.name.clone(),
+                values: matrix.values.len(),
+                rows,
+                columns,
+            });
+        }
+        // f32: the viewer colour-maps float textures; the table keeps the full values.
+        let values: Vec<f32> = matrix.values.iter().map(|&v| v as f32).collect();
+        let data = TensorData::new(
+            vec![rows as u64, columns as u64],
+            TensorBuffer::F32(ScalarBuffer::from(values)),
+        )
+        .with_dim_names([matrix.row_axis.as_str(), matrix.column_axis.as_str()]);
+        self.rec.log_static(
+            paths::matrix(&matrix.name),
+            &Tensor::new(data).with_value_range(colormap_range(&matrix.values)),
+        )?;
+        self.rec.log_static(
+            paths::matrix_table(&matrix.name),
+            &TextDocument::new(matrix_markdown(matrix)).with_media_type(MediaType::markdown()),
+        )?;
+        if !self.matrices.contains(&matrix.name) {
+            self.matrices.push(matrix.name.clone());
+            self.send_blueprint()?;
+        }
+        Ok(())
+    }
+
     fn send_blueprint(&self) -> Result<(), VizError> {
         self.rec.send_blueprint_opts(&BlueprintOpts {
-            blueprint: blueprint(&self.prefixes, self.evolution),
+            blueprint: blueprint_with_matrices(&self.prefixes, self.evolution, &self.matrices),
             activation: BlueprintActivation {
                 make_active: true,
                 make_default: true,
@@ -586,6 +626,57 @@ fn log_ground(
             .with_radii([GROUND_RADIUS]),
     )?;
     Ok(())
+}
+
+/// A matrix as markdown: a title naming the axes, a table with the labels on both edges
+/// and 3 significant digits (the CSV files keep them all), then the description.
+fn matrix_markdown(matrix: &MatrixPlot) -> String {
+    let mut text = format!(
+        "**{}** (rows: {}, columns: {})\n\n|   |",
+        matrix.name, matrix.row_axis, matrix.column_axis
+    );
+    for label in &matrix.column_labels {
+        text.push_str(&format!(" {label} |"));
+    }
+    text.push_str("\n|---|");
+    text.push_str(&"---:|".repeat(matrix.column_labels.len()));
+    text.push('\n');
+    let columns = matrix.column_labels.len().max(1);
+    for (label, row) in matrix.row_labels.iter().zip(matrix.values.chunks(columns)) {
+        text.push_str(&format!("| **{label}** |"));
+        for &value in row {
+            text.push_str(&format!(" {} |", cell(value)));
+        }
+        text.push('\n');
+    }
+    text.push_str(&format!("\n{}\n", matrix.description));
+    text
+}
+
+/// The colour map's range: from 0 (or a negative minimum) to the largest finite value, so
+/// that equal colours mean equal values within a matrix and 0 is always the darkest.
+fn colormap_range(values: &[f64]) -> [f64; 2] {
+    let finite = values.iter().copied().filter(|v| v.is_finite());
+    let (low, high) = finite.fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    if high > low {
+        [low, high]
+    } else {
+        [low, low + 1.0]
+    }
+}
+
+/// A table cell: 3 significant digits, `–` for a value that is not a number.
+fn cell(value: f64) -> String {
+    if value.is_nan() {
+        "–".to_owned()
+    } else if value == 0.0 {
+        "0".to_owned()
+    } else if value.abs() >= 1e-3 && value.abs() < 1e4 {
+        let decimals = (2 - value.abs().log10().floor() as i32).max(0) as usize;
+        format!("{value:.decimals$}")
+    } else {
+        format!("{value:.3e}")
+    }
 }
 
 /// The run's settings as recording properties.

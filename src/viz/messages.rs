@@ -151,6 +151,28 @@ impl Frame {
     }
 }
 
+/// A matrix with named, labelled axes, shown as a colour-mapped tensor whose dimensions
+/// carry the axis names, beside a table of its values (the lesion study's influence
+/// matrices: lesioned actuator × affected network).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MatrixPlot {
+    /// Short name, unique in the recording; the entity paths derive from it
+    /// ([`super::paths::matrix`], [`super::paths::matrix_table`]).
+    pub name: String,
+    /// What the values are, with units (shown above the table).
+    pub description: String,
+    /// What a row is (`lesioned`, `source`): the first dimension's name.
+    pub row_axis: String,
+    /// What a column is (`affected`, `target`): the second dimension's name.
+    pub column_axis: String,
+    /// One label per row (`a0`, `a1`, …).
+    pub row_labels: Vec<String>,
+    /// One label per column.
+    pub column_labels: Vec<String>,
+    /// `rows × columns` values, row-major.
+    pub values: Vec<f64>,
+}
+
 /// One message from the simulation side to the logging thread.
 ///
 /// [`super::VizSender::send`] picks the channel policy from the variant: evolution summaries
@@ -224,6 +246,8 @@ pub enum VizMsg {
         /// replay does not reproduce it bit for bit.
         evaluated_fitness: Option<f64>,
     },
+    /// A labelled matrix, logged once (static) with its table.
+    Matrix(Box<MatrixPlot>),
     /// The user interrupted the run (first Ctrl-C); the logger logs a WARN event and flushes.
     Interrupted {
         /// Generation in progress.

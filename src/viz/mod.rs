@@ -32,7 +32,9 @@ use std::path::PathBuf;
 pub use blueprint::blueprint;
 pub use frames::{platform, robot_topology, ControllerSample, ReplayRecorder};
 pub use logger::ColorBy;
-pub use messages::{EventLevel, Frame, Rect, ReplayId, RobotTopology, RunInfo, VizMsg, VoxelQuad};
+pub use messages::{
+    EventLevel, Frame, MatrixPlot, Rect, ReplayId, RobotTopology, RunInfo, VizMsg, VoxelQuad,
+};
 pub use recorder::{
     Finished, Live, Recorder, RecorderOptions, Sink, VizSender, CHANNEL_CAPACITY,
     DEFAULT_CONNECT_URL,
@@ -87,6 +89,18 @@ pub enum VizError {
     /// The world has no robot.
     #[error("the world has no robot to record")]
     NoRobot,
+    /// A matrix's values do not match its labels.
+    #[error("matrix {name}: {values} values for {rows} row and {columns} column labels")]
+    MatrixShape {
+        /// The matrix.
+        name: String,
+        /// Values given.
+        values: usize,
+        /// Row labels.
+        rows: usize,
+        /// Column labels.
+        columns: usize,
+    },
     /// The robot does not fit a frame.
     #[error("cannot record this robot: {0}")]
     Topology(String),

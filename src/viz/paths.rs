@@ -20,6 +20,10 @@ pub const BEST_SO_FAR: &str = "fitness/best_so_far";
 pub const RUN_PROPERTY: &str = "run";
 /// Root of all replays.
 pub const REPLAY_ROOT: &str = "replay";
+/// Root of the labelled matrices (the lesion study's influence matrices).
+pub const MATRIX_ROOT: &str = "matrices";
+/// Name of the intact episode's replay in a lesion recording (`replay/intact`).
+pub const INTACT: &str = "intact";
 
 /// A population's name, `pop03`: zero-padded to at least two digits.
 pub fn population(pop: u32) -> String {
@@ -74,6 +78,21 @@ pub fn replay_of_file(label: &str) -> String {
     format!("{REPLAY_ROOT}/{label}")
 }
 
+/// Prefix of the replay of the episode with actuator `label` silenced: `replay/lesion_a3`.
+pub fn replay_of_lesion(label: &str) -> String {
+    format!("{REPLAY_ROOT}/lesion_{label}")
+}
+
+/// The colour-mapped tensor of matrix `name`: `matrices/input_mad`.
+pub fn matrix(name: &str) -> String {
+    format!("{MATRIX_ROOT}/{name}")
+}
+
+/// The table (labels and values, markdown) of matrix `name`: `matrices/input_mad/table`.
+pub fn matrix_table(name: &str) -> String {
+    format!("{MATRIX_ROOT}/{name}/table")
+}
+
 /// Short name of a replay for view titles: the prefix's last component (`gen049`).
 pub fn replay_short_name(prefix: &str) -> &str {
     prefix.rsplit('/').next().unwrap_or(prefix)
@@ -82,6 +101,9 @@ pub fn replay_short_name(prefix: &str) -> &str {
 /// Human title of a replay: `gen 049 (best)`, `gen 049 pop03`, or the label itself.
 pub fn replay_title(prefix: &str) -> String {
     let short = replay_short_name(prefix);
+    if let Some(label) = short.strip_prefix("lesion_") {
+        return format!("{label} silenced");
+    }
     let Some(rest) = short.strip_prefix("gen") else {
         return short.to_owned();
     };
@@ -203,6 +225,15 @@ mod tests {
         assert_eq!(replay_title("replay/gen049_pop03"), "gen 049 pop03");
         assert_eq!(replay_title("replay/genome"), "genome");
         assert_eq!(replay_short_name("replay/gen049"), "gen049");
+        assert_eq!(replay_title(&replay_of_lesion("a3")), "a3 silenced");
+        assert_eq!(replay_title(&replay_of_file(INTACT)), "intact");
+    }
+
+    #[test]
+    fn matrices_sit_under_their_root_with_their_tables_below() {
+        assert_eq!(matrix("input_mad"), "matrices/input_mad");
+        assert_eq!(matrix_table("input_mad"), "matrices/input_mad/table");
+        assert_eq!(replay_of_lesion("a7"), "replay/lesion_a7");
     }
 
     #[test]
