@@ -2,17 +2,23 @@
 //! matrices, the transfer entropy between the intact networks and a summary.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 
 use super::run::{load_genome, LoadedGenome};
+use super::Interrupted;
 use crate::evaluate::Evaluator;
 use crate::lesion::output::write_outputs;
+use crate::lesion::record::{record_study, replay_prefixes, Recorded};
+use crate::lesion::study::actuator_label;
 use crate::lesion::{
     run_lesion_study, LabelledMatrix, LesionMode, LesionSettings, LesionStudy,
     DEFAULT_VAN_ROSSUM_TAU,
 };
+use crate::viz::{Recorder, RecorderOptions, Sink};
 
 /// Arguments of `spikewalk lesion`.
 #[derive(Debug, Args)]
@@ -43,6 +49,18 @@ pub struct LesionArgs {
     /// its extension]; files of an earlier study there are replaced.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Also record the study for the Rerun viewer into this .rrd file (open it with
+    /// `rerun FILE.rrd`, from `pip install rerun-sdk==0.36.3`): every matrix as a labelled
+    /// tensor and table, and the intact and lesioned episodes side by side.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub save: Option<PathBuf>,
+    /// Stream the recording to a running Rerun viewer [default URL:
+    /// rerun+http://127.0.0.1:9876/proxy].
+    #[arg(long, value_name = "URL", num_args = 0..=1, conflicts_with = "spawn")]
+    pub connect: Option<Option<String>>,
+    /// Start a Rerun viewer (`rerun` on PATH) and stream the recording to it.
+    #[arg(long)]
+    pub spawn: bool,
 }
 
 /// `--mode` values.
@@ -89,16 +107,92 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
     // Fail before the episodes run if the directory cannot be made.
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let evaluator = Evaluator::new(&config)?;
+    // Recording is opt-in. The recorder starts before the episodes run, so that an
+    // unreachable viewer or an unwritable file is reported before any work.
+    let sink = Sink::from_options(args.save.clone(), args.connect.clone(), args.spawn);
+    let recording = sink != Sink::None;
+    let recorder = if recording {
+        let labels: Vec<String> = (0..evaluator.actuator_count())
+            .map(actuator_label)
+            .collect();
+        let mut options = RecorderOptions::new(
+            format!("lesion {} mode={}", args.genome.display(), mode.name()),
+            false,
+        );
+        options.replays = replay_prefixes(&labels);
+        Recorder::start(sink.clone(), options)?
+    } else {
+        Recorder::disabled()
+    };
+    let cancel = Arc::new(AtomicBool::new(false));
+    if recording {
+        let flag = Arc::clone(&cancel);
+        ctrlc::set_handler(move || {
+            if flag.swap(true, Ordering::SeqCst) {
+                eprintln!("\nsecond Ctrl-C: quitting at once");
+                std::process::exit(130);
+            }
+            eprintln!("\nCtrl-C: closing the recording (Ctrl-C again to quit at once)");
+        })
+        .context("cannot install the Ctrl-C handler")?;
+    }
+
     let settings = LesionSettings {
         mode,
         van_rossum_tau: args.tau,
-        keep_records: false,
+        keep_records: recording,
     };
     let study = run_lesion_study(&evaluator, &genome, &settings)?;
     let written = write_outputs(&study, &out, &args.genome.display().to_string())?;
     print_summary(&study);
     println!("wrote {} files to {}", written.len(), out.display());
-    Ok(())
+    if !recording {
+        return Ok(());
+    }
+    let recorded = record_study(&recorder.sender(), &evaluator, &study, 1, &cancel)?;
+    let finished = recorder.finish()?;
+    if finished.dropped > 0 {
+        eprintln!(
+            "warning: {} visualization messages dropped",
+            finished.dropped
+        );
+    }
+    if finished.viewer_disconnected {
+        eprintln!("warning: the Rerun viewer went away during the recording");
+    }
+    let target = match &sink {
+        Sink::File(path) | Sink::LiveAndFile(_, path) => format!(
+            "recording saved to {} (open: rerun {})",
+            path.display(),
+            path.display()
+        ),
+        _ => "recording streamed to the viewer".to_owned(),
+    };
+    match recorded {
+        Recorded::Complete { replays } => {
+            println!(
+                "{target}: {} matrices and {replays} replays",
+                matrix_count(&study)
+            );
+            Ok(())
+        }
+        Recorded::Interrupted {
+            replays,
+            prefix,
+            step,
+        } => Err(Interrupted {
+            message: format!(
+                "interrupted: the study's files are complete in {}; {target} with the \
+                 matrices, {replays} complete replays and {prefix} up to step {step}",
+                out.display()
+            ),
+        }
+        .into()),
+    }
+}
+
+fn matrix_count(study: &LesionStudy) -> usize {
+    study.matrices.all().len() + usize::from(study.transfer_entropy.is_some())
 }
 
 fn print_summary(study: &LesionStudy) {

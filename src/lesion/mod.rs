@@ -12,10 +12,12 @@
 //! - [`matrix`]: a matrix with labelled axes (lesioned × affected, source × target).
 //! - [`study`]: the driver that runs the episodes and builds the matrices.
 //! - [`output`]: the CSV matrices and the JSON summary.
+//! - [`record`]: the matrices and the intact and lesioned replays in a Rerun recording.
 
 pub mod matrix;
 pub mod measures;
 pub mod output;
+pub mod record;
 pub mod silence;
 pub mod study;
 pub mod transfer_entropy;
@@ -31,6 +33,8 @@ pub use study::{
 
 use crate::control::ControlError;
 use crate::evaluate::EvaluateError;
+use crate::viz::messages::{MAX_ACTUATORS, MAX_INPUTS, MAX_NEURONS, MAX_POINTS};
+use crate::viz::VizError;
 
 /// Why a lesion study could not be run or written.
 #[derive(Debug, thiserror::Error)]
@@ -65,6 +69,25 @@ pub enum LesionError {
     /// The telemetry observer of an open-loop run could not be built or driven.
     #[error(transparent)]
     Control(#[from] ControlError),
+    /// The recording failed.
+    #[error(transparent)]
+    Viz(#[from] VizError),
+    /// The robot is larger than a replay frame holds.
+    #[error(
+        "replay frames hold at most {MAX_POINTS} points, {MAX_ACTUATORS} actuators, \
+         {MAX_NEURONS} neurons and {MAX_INPUTS} inputs per network; this robot has {points} \
+         points, {actuators} actuators, {neurons} neurons per network and {inputs} inputs"
+    )]
+    TooLargeToRecord {
+        /// Robot points.
+        points: usize,
+        /// Actuators.
+        actuators: usize,
+        /// Neurons per network.
+        neurons: usize,
+        /// Inputs per network.
+        inputs: usize,
+    },
     /// A file or directory could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Write {
