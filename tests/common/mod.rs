@@ -173,13 +173,28 @@ pub fn manifest_without_sessions(path: &Path) -> serde_json::Value {
 
 /// Asserts that `a` and `b` hold the same files, byte for byte, except that manifests are
 /// compared without their sessions. `skip` names files (relative paths) not compared.
+/// Rerun recordings (`*.rrd`) are not results: each carries a fresh recording id and wall
+/// clock times, and a resumed session writes its own; `a` must still have `recording.rrd`.
 pub fn assert_same_run_files(a: &Path, b: &Path, skip: &[&str]) {
     let keep = |files: Vec<PathBuf>| -> Vec<PathBuf> {
         files
             .into_iter()
             .filter(|f| !skip.iter().any(|s| f == Path::new(s)))
+            .filter(|f| f.extension().is_none_or(|e| e != "rrd"))
             .collect()
     };
+    let recorded = |dir: &Path| {
+        files_under(dir)
+            .iter()
+            .any(|f| f.extension().is_some_and(|e| e == "rrd"))
+    };
+    assert_eq!(
+        recorded(a),
+        recorded(b),
+        "one of {} and {} has a recording and the other not",
+        a.display(),
+        b.display()
+    );
     let files = keep(files_under(a));
     assert_eq!(
         files,
