@@ -64,6 +64,53 @@ pub fn record_replay(
         .record
         .as_ref()
         .expect("evaluate(record = true) keeps the record");
+    let result = RecordedEpisode {
+        fitness: outcome.fitness,
+        displacement: outcome.displacement,
+        evaluated_fitness: request.evaluated_fitness,
+    };
+    let stopped = send_record(
+        sender,
+        evaluator,
+        &request.prefix,
+        request.generation,
+        record,
+        &result,
+        every,
+        cancel,
+    )?;
+    Ok(stopped.is_none().then_some(outcome))
+}
+
+/// The results a replay ends with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecordedEpisode {
+    /// Fitness of the episode.
+    pub fitness: f64,
+    /// Its displacement (voxels).
+    pub displacement: f64,
+    /// The fitness found when the genome was evaluated, if known: the logger warns when
+    /// the episode does not reproduce it bit for bit.
+    pub evaluated_fitness: Option<f64>,
+}
+
+/// Sends a stored episode record as a replay under `prefix`: its start (with the world of
+/// `evaluator`), one frame per position row and its end. A record maps to frames as: the
+/// robot's points; the action in force; actuator lengths; at control-update steps the
+/// spikes (bit `n = neurons·actuator + neuron`) and the fed inputs; membrane = level ÷
+/// threshold, held between updates; fitness so far = 100 − (mean x(t) − mean x(0)).
+/// Returns the first step not sent when `cancel` was raised (the replay is left open).
+#[allow(clippy::too_many_arguments)]
+pub fn send_record(
+    sender: &VizSender,
+    evaluator: &Evaluator,
+    prefix: &str,
+    generation: u64,
+    record: &EpisodeRecord,
+    result: &RecordedEpisode,
+    every: u32,
+    cancel: &AtomicBool,
+) -> Result<Option<u64>, ReplayError> {
     let too_large = record.point_count > MAX_POINTS
         || record.actuator_count > MAX_ACTUATORS
         || record.neurons_per_actuator * record.actuator_count > MAX_NEURONS
@@ -79,19 +126,21 @@ pub fn record_replay(
     let sim = evaluator.simulation();
     let replay = ReplayRecorder::start(
         sender,
-        request.prefix.clone(),
-        request.generation,
+        prefix,
+        generation,
         every,
         &sim,
         record.inputs_per_actuator,
     )?;
     let id = replay.id();
     let initial_mean = numpy_mean(record.positions(0).0);
+    let action_rows = record.actions.len() / record.actuator_count.max(1);
     let mut update = 0;
     let mut membrane = [0.0f32; MAX_NEURONS];
-    for t in 0..record.position_rows() {
+    let rows = record.position_rows();
+    for t in 0..rows {
         if cancel.load(Ordering::Relaxed) {
-            return Ok(None);
+            return Ok(Some(t as u64));
         }
         let mut frame = Box::new(Frame::new(id, t as u64));
         let (xs, ys) = record.positions(t);
@@ -99,7 +148,6 @@ pub fn record_replay(
             *slot = [x as f32, y as f32];
         }
         // The last position row has no step after it: it shows the last action in force.
-        let action_rows = record.actions.len() / record.actuator_count.max(1);
         if let Some(last) = action_rows.checked_sub(1) {
             for (slot, &a) in frame.target.iter_mut().zip(record.action(t.min(last))) {
                 *slot = a as f32;
@@ -117,12 +165,12 @@ pub fn record_replay(
         sender.send(VizMsg::Frame(frame))?;
     }
     replay.end(
-        outcome.fitness,
-        outcome.displacement,
-        outcome.steps_taken as u64,
-        request.evaluated_fitness,
+        result.fitness,
+        result.displacement,
+        rows.saturating_sub(1) as u64,
+        result.evaluated_fitness,
     )?;
-    Ok(Some(outcome))
+    Ok(None)
 }
 
 /// Spikes, inputs and membrane levels (÷ threshold) of control update `update`.

@@ -33,7 +33,6 @@ pub use study::{
 
 use crate::control::ControlError;
 use crate::evaluate::EvaluateError;
-use crate::viz::messages::{MAX_ACTUATORS, MAX_INPUTS, MAX_NEURONS, MAX_POINTS};
 use crate::viz::VizError;
 
 /// Why a lesion study could not be run or written.
@@ -72,22 +71,9 @@ pub enum LesionError {
     /// The recording failed.
     #[error(transparent)]
     Viz(#[from] VizError),
-    /// The robot is larger than a replay frame holds.
-    #[error(
-        "replay frames hold at most {MAX_POINTS} points, {MAX_ACTUATORS} actuators, \
-         {MAX_NEURONS} neurons and {MAX_INPUTS} inputs per network; this robot has {points} \
-         points, {actuators} actuators, {neurons} neurons per network and {inputs} inputs"
-    )]
-    TooLargeToRecord {
-        /// Robot points.
-        points: usize,
-        /// Actuators.
-        actuators: usize,
-        /// Neurons per network.
-        neurons: usize,
-        /// Inputs per network.
-        inputs: usize,
-    },
+    /// A replay could not be recorded (for example a robot larger than a frame holds).
+    #[error(transparent)]
+    Replay(#[from] crate::replay::ReplayError),
     /// A file or directory could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Write {

@@ -4,19 +4,15 @@
 //! The replays are built from the study's own [`EpisodeRecord`]s (kept with
 //! [`super::LesionSettings::keep_records`]), not re-simulated: a lesioned episode's actions
 //! come from the lesion wrapper, which a plain re-evaluation of the genome would not apply.
-//! A record maps to frames as in [`crate::replay`]: one frame per position row, membrane =
-//! level ÷ threshold held between control updates, spike bit `n = 3·actuator + neuron`,
-//! inputs at control-update steps, fitness so far = 100 − (mean x(t) − mean x(0)).
+//! Records become frames through [`crate::replay::send_record`], as every replay does.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use super::matrix::LabelledMatrix;
-use super::{LesionError, LesionStudy, RunSummary};
-use crate::episode::{EpisodeRecord, TARGET_DISTANCE};
+use super::{LesionError, LesionStudy};
 use crate::evaluate::Evaluator;
-use crate::numeric::numpy_mean;
-use crate::viz::messages::{MAX_ACTUATORS, MAX_INPUTS, MAX_NEURONS, MAX_POINTS};
-use crate::viz::{paths, Frame, MatrixPlot, ReplayRecorder, VizMsg, VizSender};
+use crate::replay::{send_record, RecordedEpisode};
+use crate::viz::{paths, MatrixPlot, VizMsg, VizSender};
 
 /// How far a recording of a study got.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -87,8 +83,15 @@ pub fn record_study(
         .chain(records.lesioned.iter().zip(&study.lesions));
     let mut sent = 0;
     for (prefix, (record, summary)) in replay_prefixes(&study.labels).into_iter().zip(runs) {
-        if let Some(step) = send_record(sender, evaluator, &prefix, record, summary, every, cancel)?
-        {
+        let result = RecordedEpisode {
+            fitness: summary.fitness,
+            displacement: summary.displacement,
+            evaluated_fitness: None,
+        };
+        let stopped = send_record(
+            sender, evaluator, &prefix, 0, record, &result, every, cancel,
+        )?;
+        if let Some(step) = stopped {
             sender.send(VizMsg::Interrupted {
                 generation: 0,
                 step: Some(step),
@@ -102,109 +105,4 @@ pub fn record_study(
         sent += 1;
     }
     Ok(Recorded::Complete { replays: sent })
-}
-
-/// Sends one stored episode as a replay under `prefix`: its start, one frame per position
-/// row and its end. Returns the first step not sent if `cancel` was raised (the replay is
-/// left open), else `None`.
-fn send_record(
-    sender: &VizSender,
-    evaluator: &Evaluator,
-    prefix: &str,
-    record: &EpisodeRecord,
-    summary: &RunSummary,
-    every: u32,
-    cancel: &AtomicBool,
-) -> Result<Option<u64>, LesionError> {
-    let neurons = record.neurons_per_actuator * record.actuator_count;
-    if record.point_count > MAX_POINTS
-        || record.actuator_count > MAX_ACTUATORS
-        || neurons > MAX_NEURONS
-        || record.inputs_per_actuator > MAX_INPUTS
-    {
-        return Err(LesionError::TooLargeToRecord {
-            points: record.point_count,
-            actuators: record.actuator_count,
-            neurons: record.neurons_per_actuator,
-            inputs: record.inputs_per_actuator,
-        });
-    }
-    let sim = evaluator.simulation();
-    let replay = ReplayRecorder::start(sender, prefix, 0, every, &sim, record.inputs_per_actuator)?;
-    let id = replay.id();
-    let initial_mean = numpy_mean(record.positions(0).0);
-    let action_rows = record.actions.len() / record.actuator_count.max(1);
-    let mut update = 0;
-    let mut membrane = [0.0f32; MAX_NEURONS];
-    let rows = record.position_rows();
-    for t in 0..rows {
-        if cancel.load(Ordering::Relaxed) {
-            return Ok(Some(t as u64));
-        }
-        let mut frame = Box::new(Frame::new(id, t as u64));
-        let (xs, ys) = record.positions(t);
-        for ((slot, &x), &y) in frame.pos.iter_mut().zip(xs).zip(ys) {
-            *slot = [x as f32, y as f32];
-        }
-        // The last position row has no step after it: it shows the last action in force.
-        if let Some(last) = action_rows.checked_sub(1) {
-            for (slot, &a) in frame.target.iter_mut().zip(record.action(t.min(last))) {
-                *slot = a as f32;
-            }
-        }
-        for (slot, &l) in frame.length.iter_mut().zip(record.lengths(t)) {
-            *slot = l as f32;
-        }
-        if record.control_steps.get(update) == Some(&t) {
-            write_update(record, update, &mut frame, &mut membrane);
-            update += 1;
-        }
-        frame.membrane = membrane;
-        frame.fitness = TARGET_DISTANCE - (numpy_mean(xs) - initial_mean);
-        sender.send(VizMsg::Frame(frame))?;
-    }
-    replay.end(
-        summary.fitness,
-        summary.displacement,
-        rows.saturating_sub(1) as u64,
-        None,
-    )?;
-    Ok(None)
-}
-
-/// Spikes, inputs and membrane levels (÷ threshold) of control update `update`.
-fn write_update(
-    record: &EpisodeRecord,
-    update: usize,
-    frame: &mut Frame,
-    membrane: &mut [f32; MAX_NEURONS],
-) {
-    if record.neurons_per_actuator > 0 {
-        let spikes = record.spikes_at(update);
-        let levels = record.levels_at(update);
-        let thresholds = record.thresholds_at(update);
-        for n in 0..spikes.len() {
-            if spikes[n] == 1.0 {
-                frame.spikes |= 1 << n;
-            }
-            membrane[n] = if thresholds[n] > 0.0 {
-                (levels[n] / thresholds[n]) as f32
-            } else {
-                f32::NAN
-            };
-        }
-    }
-    if record.inputs_per_actuator > 0 {
-        let mut inputs = [[0.0f32; MAX_INPUTS]; MAX_ACTUATORS];
-        for (row, values) in inputs.iter_mut().zip(
-            record
-                .fed_inputs_at(update)
-                .chunks(record.inputs_per_actuator),
-        ) {
-            for (slot, &v) in row.iter_mut().zip(values) {
-                *slot = v as f32;
-            }
-        }
-        frame.inputs = Some(inputs);
-    }
 }
