@@ -2,7 +2,6 @@
 //! reproducibly and resumably.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::SystemTime;
 
@@ -175,16 +174,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
         Some(recorder) => recorder,
         None => start_recorder(sink.clone())?,
     };
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&cancel);
-    ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            eprintln!("\nsecond Ctrl-C: quitting at once");
-            std::process::exit(130);
-        }
-        eprintln!("\nCtrl-C: dropping the generation in flight (Ctrl-C again to quit at once)");
-    })
-    .context("cannot install the Ctrl-C handler")?;
+    let cancel = super::install_interrupt_handler("dropping the generation in flight")?;
     let mut progress = stderr_observer();
     let mut observer = RecordingObserver::new(
         progress.as_mut(),

@@ -2,7 +2,7 @@
 //! matrices, the transfer entropy between the intact networks and a summary.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use anyhow::Context;
@@ -124,18 +124,12 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
     } else {
         Recorder::disabled()
     };
-    let cancel = Arc::new(AtomicBool::new(false));
-    if recording {
-        let flag = Arc::clone(&cancel);
-        ctrlc::set_handler(move || {
-            if flag.swap(true, Ordering::SeqCst) {
-                eprintln!("\nsecond Ctrl-C: quitting at once");
-                std::process::exit(130);
-            }
-            eprintln!("\nCtrl-C: closing the recording (Ctrl-C again to quit at once)");
-        })
-        .context("cannot install the Ctrl-C handler")?;
-    }
+    // Without a recording nothing needs closing: Ctrl-C keeps its default effect.
+    let cancel = if recording {
+        super::install_interrupt_handler("closing the recording")?
+    } else {
+        Arc::new(AtomicBool::new(false))
+    };
 
     let settings = LesionSettings {
         mode,

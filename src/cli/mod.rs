@@ -89,3 +89,23 @@ pub fn error_line(error: &anyhow::Error) -> String {
     }
     line
 }
+
+/// Installs the two-stage Ctrl-C handler of the long-running commands: the first Ctrl-C
+/// raises the returned flag (the command stops at its next safe point, saying `first`),
+/// a second one quits at once with status 130.
+pub fn install_interrupt_handler(
+    first: &'static str,
+) -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let cancel = std::sync::Arc::new(AtomicBool::new(false));
+    let flag = std::sync::Arc::clone(&cancel);
+    ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            eprintln!("\nsecond Ctrl-C: quitting at once");
+            std::process::exit(130);
+        }
+        eprintln!("\nCtrl-C: {first} (Ctrl-C again to quit at once)");
+    })
+    .map_err(|e| anyhow::anyhow!("cannot install the Ctrl-C handler: {e}"))?;
+    Ok(cancel)
+}

@@ -2,8 +2,6 @@
 //! run, into a Rerun recording (one view per replay, in sync on the `step` timeline).
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 use anyhow::{bail, Context};
 use clap::Args;
@@ -83,15 +81,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     let mut options = RecorderOptions::new(format!("spikewalk replay {}", selected.len()), false);
     options.replays = selected.iter().map(|s| s.prefix.clone()).collect();
     let recorder = Recorder::start(sink.clone(), options)?;
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&cancel);
-    ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("\nCtrl-C: closing the recording (Ctrl-C again to quit at once)");
-    })
-    .context("cannot install the Ctrl-C handler")?;
+    let cancel = super::install_interrupt_handler("closing the recording")?;
 
     let sender = recorder.sender();
     let mut interrupted = None;
