@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::evaluate::{EvaluateError, Evaluator};
-use crate::physics::{Simulation, SUBSTEPS_PER_STEP};
+use crate::physics::{Batch, Simulation, SUBSTEPS_PER_STEP};
 use crate::world::Model;
 
 /// One benchmark figure: the median of `runs` and the runs themselves.
@@ -72,6 +72,22 @@ pub fn time_square_schedule(model: &Arc<Model>, steps: usize) -> f64 {
         // The action always has one value per actuator.
         let _ = sim.set_action(&action);
         sim.step();
+    }
+    start.elapsed().as_secs_f64()
+}
+
+/// Wall time (s) of `steps` physics steps of the square schedule in `L` lanes in lockstep
+/// (lane `l` runs the schedule `l` steps late, so the lanes differ).
+pub fn time_square_schedule_batch<const L: usize>(model: &Arc<Model>, steps: usize) -> f64 {
+    let mut batch: Batch<L> = Batch::new(Arc::clone(model));
+    let mut action = vec![0.0; batch.actuators().len()];
+    let start = Instant::now();
+    for t in 0..steps {
+        for lane in 0..L {
+            action.fill(square_action(t + lane));
+            batch.set_lane_action(lane, &action);
+        }
+        batch.step();
     }
     start.elapsed().as_secs_f64()
 }

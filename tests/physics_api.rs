@@ -109,7 +109,8 @@ fn the_platform_never_moves() {
 
 #[test]
 fn flat_self_collision_count_equals_evogyms_tree_descent() {
-    use spikewalk::physics::contact::{count_self_collisions, count_self_collisions_by_tree};
+    use spikewalk::physics::contact::count_self_collisions;
+    use spikewalk::physics::contact::reference::count_self_collisions_by_tree;
     use spikewalk::world::bbtree::{BoundingBox, TreeNode};
     let sim = common::ubot_sim();
     let object = &sim.model().objects[sim.robot_index().unwrap()];

@@ -1,7 +1,8 @@
-//! Position-based edge-length limits (spec §5.3).
+//! Position-based edge-length limits (spec §5.3), for `L` worlds in lockstep.
 
 use std::ops::Range;
 
+use super::Lanes;
 use crate::world::{Model, VoxelType};
 
 /// Pass A limit: every edge within ±25 % of its initial length.
@@ -13,74 +14,93 @@ const RIGID_LIMIT: f64 = 0.03;
 /// Pass B correction gain.
 const RIGID_GAIN: f64 = 0.5;
 
+/// The edges pass B visits, in its order: each rigid voxel's four sides, voxel by voxel
+/// over all objects (a side shared by two rigid voxels is visited twice, as in EvoGym).
+pub fn rigid_sides(model: &Model) -> Vec<usize> {
+    model
+        .objects
+        .iter()
+        .flat_map(|object| &object.voxels)
+        .filter(|voxel| voxel.kind == VoxelType::Rigid)
+        .flat_map(|voxel| voxel.edges)
+        .collect()
+}
+
 /// `resolve_edge_constraints`: pass A on all edges from the positions before the pass,
-/// then pass B sequentially on the sides of rigid voxels (ignoring the fixed flags).
-/// `edges` are the edges that can move; the others join fixed points only.
-pub fn constrain_edges(
+/// then pass B sequentially on `rigid_sides` (ignoring the fixed flags). `edges` are the
+/// edges that can move; the others join fixed points only.
+#[inline(always)]
+pub fn constrain_edges<const L: usize>(
     model: &Model,
     edges: &[Range<usize>],
-    x: &mut [f64],
-    y: &mut [f64],
-    correction_x: &mut [f64],
-    correction_y: &mut [f64],
+    rigid_sides: &[usize],
+    (x, y): (&mut [Lanes<L>], &mut [Lanes<L>]),
+    (correction_x, correction_y): (&mut [Lanes<L>], &mut [Lanes<L>]),
 ) {
     let upper = 1.0 + SOFT_LIMIT;
     let lower = 1.0 - SOFT_LIMIT;
     for e in edges.iter().flat_map(Clone::clone) {
         let (a, b) = (model.edge_a[e], model.edge_b[e]);
-        let (qx, qy) = (x[a] - x[b], y[a] - y[b]);
-        let dist = (qx * qx + qy * qy).sqrt();
         let init = model.init_length[e];
-        let stress = dist / init;
-        let magnitude = if stress > upper {
-            (dist - init * upper) / (dist * 2.0)
-        } else if stress < lower {
-            (dist - init * lower) / (dist * 2.0)
-        } else {
-            correction_x[e] = 0.0;
-            correction_y[e] = 0.0;
-            continue;
-        };
-        correction_x[e] = qx * magnitude * SOFT_GAIN;
-        correction_y[e] = qy * magnitude * SOFT_GAIN;
+        for l in 0..L {
+            let (qx, qy) = (x[a][l] - x[b][l], y[a][l] - y[b][l]);
+            let dist = (qx * qx + qy * qy).sqrt();
+            let stress = dist / init;
+            let (over, under) = (stress > upper, stress < lower);
+            let limit = if over { upper } else { lower };
+            let magnitude = (dist - init * limit) / (dist * 2.0);
+            let inside = !over && !under;
+            correction_x[e][l] = if inside {
+                0.0
+            } else {
+                qx * magnitude * SOFT_GAIN
+            };
+            correction_y[e][l] = if inside {
+                0.0
+            } else {
+                qy * magnitude * SOFT_GAIN
+            };
+        }
     }
     for e in edges.iter().flat_map(Clone::clone) {
         let a = model.edge_a[e];
         if !model.fixed[a] {
-            x[a] -= correction_x[e];
-            y[a] -= correction_y[e];
+            for l in 0..L {
+                x[a][l] -= correction_x[e][l];
+                y[a][l] -= correction_y[e][l];
+            }
         }
     }
     for e in edges.iter().flat_map(Clone::clone) {
         let b = model.edge_b[e];
         if !model.fixed[b] {
-            x[b] += correction_x[e];
-            y[b] += correction_y[e];
+            for l in 0..L {
+                x[b][l] += correction_x[e][l];
+                y[b][l] += correction_y[e][l];
+            }
         }
     }
 
     let upper = 1.0 + RIGID_LIMIT;
     let lower = 1.0 - RIGID_LIMIT;
-    for object in &model.objects {
-        for voxel in object.voxels.iter().filter(|v| v.kind == VoxelType::Rigid) {
-            for &e in &voxel.edges {
-                let (a, b) = (model.edge_a[e], model.edge_b[e]);
-                let (qx, qy) = (x[a] - x[b], y[a] - y[b]);
-                let dist = (qx * qx + qy * qy).sqrt();
-                let init = model.init_length[e];
-                let stress = dist / init;
-                let magnitude = if stress >= upper {
-                    (dist - init * upper) / (dist * 2.0)
-                } else if stress <= lower {
-                    (dist - init * lower) / (dist * 2.0)
-                } else {
-                    continue;
-                };
-                let (cx, cy) = (qx * magnitude * RIGID_GAIN, qy * magnitude * RIGID_GAIN);
-                x[a] -= cx;
-                y[a] -= cy;
-                x[b] += cx;
-                y[b] += cy;
+    for &e in rigid_sides {
+        let (a, b) = (model.edge_a[e], model.edge_b[e]);
+        let init = model.init_length[e];
+        for l in 0..L {
+            let (qx, qy) = (x[a][l] - x[b][l], y[a][l] - y[b][l]);
+            let dist = (qx * qx + qy * qy).sqrt();
+            let stress = dist / init;
+            let (over, under) = (stress >= upper, stress <= lower);
+            let limit = if over { upper } else { lower };
+            let magnitude = (dist - init * limit) / (dist * 2.0);
+            let (cx, cy) = (qx * magnitude * RIGID_GAIN, qy * magnitude * RIGID_GAIN);
+            // Lanes within the limits keep their values untouched (adding a zero would
+            // turn a -0.0 into +0.0).
+            if over || under {
+                x[a][l] -= cx;
+                y[a][l] -= cy;
+                x[b][l] += cx;
+                y[b][l] += cy;
             }
         }
     }

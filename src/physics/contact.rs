@@ -1,6 +1,17 @@
 //! Object–object contact (spec §6): bounding-box trees, the point-in-voxel test, and the
-//! penalty, damping and friction forces, visited in EvoGym's order so sums round alike.
+//! penalty, damping and friction forces, summed in EvoGym's order so they round alike.
+//!
+//! EvoGym finds contacts by descending two bounding-box trees and applies each contact's
+//! forces as it meets it. A contact's forces depend only on the positions and velocities
+//! of the substep, never on the forces summed so far, so the order matters only for the
+//! rounding of the sums. This pass therefore *finds* contacts the cheap way — every leaf
+//! pair of moving objects checked in lockstep across lanes, static terrain queried through
+//! its tree — and then applies them in the order EvoGym's descent would have met them
+//! ([`visit_order`]). [`reference`] keeps the descent itself, to test against.
 
+use std::cmp::Ordering;
+
+use super::Lanes;
 use crate::world::bbtree::{BoundingBox, TreeNode};
 use crate::world::build::{corner, side, Model, ObjectModel, Voxel};
 
@@ -19,131 +30,607 @@ const PARALLEL_DET: f64 = 0.0001;
 /// Edges shorter than this are degenerate for the distance test.
 const DEGENERATE_LENGTH: f64 = 0.000001;
 
-/// Read-only inputs of one contact pass.
-pub struct ContactInput<'a> {
-    /// The world.
-    pub model: &'a Model,
-    /// Current x (internal units).
-    pub x: &'a [f64],
-    /// Current y.
-    pub y: &'a [f64],
-    /// Finite-difference velocity x (`vel_true`).
-    pub vx: &'a [f64],
-    /// Finite-difference velocity y.
-    pub vy: &'a [f64],
+/// Bounding boxes of one tree node in every lane.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneBox<const L: usize> {
+    /// Lower x.
+    pub min_x: Lanes<L>,
+    /// Lower y.
+    pub min_y: Lanes<L>,
+    /// Upper x.
+    pub max_x: Lanes<L>,
+    /// Upper y.
+    pub max_y: Lanes<L>,
 }
 
-/// Recomputes the tree nodes' boxes from the positions (`recompute_bbs`). Objects that
-/// cannot move keep their boxes unless `include_static` asks for them too (the first time).
-pub fn recompute_boxes(
-    model: &Model,
-    x: &[f64],
-    y: &[f64],
-    boxes: &mut [Vec<BoundingBox>],
-    include_static: bool,
-) {
-    for (object, boxes) in model.objects.iter().zip(boxes.iter_mut()) {
-        if include_static || !object.is_static {
-            recompute_object_boxes(object, x, y, boxes);
+impl<const L: usize> LaneBox<L> {
+    /// The box of lane `lane`.
+    pub fn lane(&self, lane: usize) -> BoundingBox {
+        BoundingBox {
+            min_x: self.min_x[lane],
+            min_y: self.min_y[lane],
+            max_x: self.max_x[lane],
+            max_y: self.max_y[lane],
         }
+    }
+
+    /// Which lanes overlap `other` (touching counts), as [`BoundingBox::overlaps`].
+    #[inline(always)]
+    fn overlaps(&self, other: &Self) -> [bool; L] {
+        std::array::from_fn(|l| {
+            !(self.min_x[l] > other.max_x[l]
+                || self.max_x[l] < other.min_x[l]
+                || self.min_y[l] > other.max_y[l]
+                || self.max_y[l] < other.min_y[l])
+        })
     }
 }
 
-fn recompute_object_boxes(object: &ObjectModel, x: &[f64], y: &[f64], boxes: &mut [BoundingBox]) {
+/// `std::min` / `std::max` as Eigen's coefficient-wise min and max evaluate them.
+#[inline(always)]
+fn min(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+#[inline(always)]
+fn max(a: f64, b: f64) -> f64 {
+    if a < b {
+        b
+    } else {
+        a
+    }
+}
+
+/// Boxes for every node of `object`'s tree in every lane.
+#[inline(always)]
+fn compute_object_boxes<const L: usize>(
+    object: &ObjectModel,
+    x: &[Lanes<L>],
+    y: &[Lanes<L>],
+    boxes: &mut [LaneBox<L>],
+) {
     for (i, node) in object.tree.nodes.iter().enumerate() {
         boxes[i] = match *node {
-            TreeNode::Leaf(v) => BoundingBox::of_points(&object.voxels[v].points, x, y),
-            TreeNode::Branch(a, b) => boxes[a].union(&boxes[b]),
+            TreeNode::Leaf(v) => {
+                let [p0, p1, p2, p3] = object.voxels[v].points;
+                let mut b = LaneBox {
+                    min_x: x[p0],
+                    min_y: y[p0],
+                    max_x: x[p0],
+                    max_y: y[p0],
+                };
+                for p in [p1, p2, p3] {
+                    for l in 0..L {
+                        b.min_x[l] = min(b.min_x[l], x[p][l]);
+                        b.min_y[l] = min(b.min_y[l], y[p][l]);
+                        b.max_x[l] = max(b.max_x[l], x[p][l]);
+                        b.max_y[l] = max(b.max_y[l], y[p][l]);
+                    }
+                }
+                b
+            }
+            TreeNode::Branch(a, c) => {
+                let (a, c) = (&boxes[a], &boxes[c]);
+                LaneBox {
+                    min_x: std::array::from_fn(|l| min(a.min_x[l], c.min_x[l])),
+                    min_y: std::array::from_fn(|l| min(a.min_y[l], c.min_y[l])),
+                    max_x: std::array::from_fn(|l| max(a.max_x[l], c.max_x[l])),
+                    max_y: std::array::from_fn(|l| max(a.max_y[l], c.max_y[l])),
+                }
+            }
         };
     }
 }
 
-/// `resolve_collisions`: fills `cx, cy` with this substep's contact forces. Pairs of objects
-/// that can never move (all points fixed) are skipped: their forces land only on fixed points.
-pub fn collide(
-    input: &ContactInput<'_>,
-    boxes: &[Vec<BoundingBox>],
-    cx: &mut [f64],
-    cy: &mut [f64],
+/// Recomputes the tree nodes' boxes from the positions (`recompute_bbs`). Objects that
+/// cannot move keep their boxes unless `include_static` asks for them too (the first time).
+#[inline(always)]
+pub fn recompute_boxes<const L: usize>(
+    model: &Model,
+    x: &[Lanes<L>],
+    y: &[Lanes<L>],
+    boxes: &mut [Vec<LaneBox<L>>],
+    include_static: bool,
 ) {
-    cx.fill(0.0);
-    cy.fill(0.0);
+    for (object, boxes) in model.objects.iter().zip(boxes.iter_mut()) {
+        if include_static || !object.is_static {
+            compute_object_boxes(object, x, y, boxes);
+        }
+    }
+}
+
+/// Fresh boxes for every object's tree, computed from positions.
+pub fn initial_boxes<const L: usize>(
+    model: &Model,
+    x: &[Lanes<L>],
+    y: &[Lanes<L>],
+) -> Vec<Vec<LaneBox<L>>> {
+    let empty = LaneBox {
+        min_x: [0.0; L],
+        min_y: [0.0; L],
+        max_x: [0.0; L],
+        max_y: [0.0; L],
+    };
+    let mut boxes: Vec<Vec<LaneBox<L>>> = model
+        .objects
+        .iter()
+        .map(|o| vec![empty; o.tree.nodes.len()])
+        .collect();
+    recompute_boxes(model, x, y, &mut boxes, true);
+    boxes
+}
+
+/// What EvoGym's tree descent needs to know about one object's tree.
+#[derive(Debug, Clone)]
+struct TreeIndex {
+    /// Root node.
+    root: usize,
+    /// For each leaf (= surface voxel slot), the nodes from the root down to it.
+    paths: Vec<Vec<usize>>,
+}
+
+impl TreeIndex {
+    fn of(object: &ObjectModel) -> Self {
+        let nodes = &object.tree.nodes;
+        let mut parent = vec![usize::MAX; nodes.len()];
+        for (n, node) in nodes.iter().enumerate() {
+            if let TreeNode::Branch(a, b) = *node {
+                parent[a] = n;
+                parent[b] = n;
+            }
+        }
+        let leaves = object.surface_voxels.len();
+        let paths = (0..leaves)
+            .map(|leaf| {
+                let mut path = vec![leaf];
+                while let Some(&up) = path.last().map(|&n| &parent[n]) {
+                    if up == usize::MAX {
+                        break;
+                    }
+                    path.push(up);
+                }
+                path.reverse();
+                path
+            })
+            .collect();
+        TreeIndex {
+            root: object.tree.root(),
+            paths,
+        }
+    }
+}
+
+/// How the contacts of one pair of objects are found.
+#[derive(Debug, Clone)]
+enum PairSearch {
+    /// Both objects move: every leaf pair is checked (for an object against itself, each
+    /// unordered pair of distinct leaves once).
+    Moving(Vec<(u32, u32)>),
+    /// `a` moves and `b` never does: each of `a`'s leaves queries `b`'s tree.
+    StaticB,
+    /// `a` never moves and `b` does.
+    StaticA,
+}
+
+/// One pair of objects in EvoGym's loop order (`i ≤ j`).
+#[derive(Debug, Clone)]
+struct ObjectPairPlan {
+    a: usize,
+    b: usize,
+    search: PairSearch,
+}
+
+/// Everything about contact that follows from the world alone, computed once.
+#[derive(Debug, Clone)]
+pub struct ContactPlan {
+    trees: Vec<TreeIndex>,
+    pairs: Vec<ObjectPairPlan>,
+    /// Robots (object index) with their distant leaf pairs, for the self-collision test.
+    robots: Vec<usize>,
+}
+
+impl ContactPlan {
+    /// The plan for `model`.
+    pub fn new(model: &Model) -> Self {
+        let objects = &model.objects;
+        let trees = objects.iter().map(TreeIndex::of).collect();
+        let mut pairs = Vec::new();
+        for i in 0..objects.len() {
+            for j in i..objects.len() {
+                let search = match (objects[i].is_static, objects[j].is_static) {
+                    // Forces between two objects that can never move land on fixed points.
+                    (true, true) => continue,
+                    (false, true) => PairSearch::StaticB,
+                    (true, false) => PairSearch::StaticA,
+                    (false, false) => {
+                        let (na, nb) = (
+                            objects[i].surface_voxels.len() as u32,
+                            objects[j].surface_voxels.len() as u32,
+                        );
+                        let leaf_pairs = (0..na)
+                            .flat_map(|a| (0..nb).map(move |b| (a, b)))
+                            .filter(|&(a, b)| i != j || a < b)
+                            .collect();
+                        PairSearch::Moving(leaf_pairs)
+                    }
+                };
+                pairs.push(ObjectPairPlan { a: i, b: j, search });
+            }
+        }
+        let robots = (0..objects.len())
+            .filter(|&o| objects[o].is_robot)
+            .collect();
+        ContactPlan {
+            trees,
+            pairs,
+            robots,
+        }
+    }
+}
+
+/// One contact EvoGym's descent would meet: at the visit of leaf pair (`leaf_a` of the
+/// pair's first object, `leaf_b` of its second), call `call` of `resolve_boxel_collisions`
+/// (0: the first object's voxel is the main one, 1: the second's), corner `slot`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Hit {
+    pair: u32,
+    leaf_a: u32,
+    leaf_b: u32,
+    call: u8,
+    slot: u8,
+}
+
+/// Reusable per-lane buffers of the contact pass.
+#[derive(Debug, Clone)]
+pub struct ContactScratch {
+    hits: Vec<Vec<Hit>>,
+    stack: Vec<usize>,
+}
+
+impl ContactScratch {
+    /// Buffers for `lanes` lanes.
+    pub fn new(lanes: usize) -> Self {
+        ContactScratch {
+            hits: (0..lanes).map(|_| Vec::with_capacity(64)).collect(),
+            stack: Vec::with_capacity(64),
+        }
+    }
+}
+
+/// Read-only inputs of one contact pass.
+pub struct ContactInput<'a, const L: usize> {
+    /// The world.
+    pub model: &'a Model,
+    /// Current x (internal units).
+    pub x: &'a [Lanes<L>],
+    /// Current y.
+    pub y: &'a [Lanes<L>],
+    /// Finite-difference velocity x (`vel_true`).
+    pub vx: &'a [Lanes<L>],
+    /// Finite-difference velocity y.
+    pub vy: &'a [Lanes<L>],
+}
+
+/// One lane's view of the positions and velocities.
+struct Lane<'a, const L: usize> {
+    input: &'a ContactInput<'a, L>,
+    lane: usize,
+}
+
+impl<const L: usize> Lane<'_, L> {
+    #[inline(always)]
+    fn x(&self, p: usize) -> f64 {
+        self.input.x[p][self.lane]
+    }
+    #[inline(always)]
+    fn y(&self, p: usize) -> f64 {
+        self.input.y[p][self.lane]
+    }
+    #[inline(always)]
+    fn vx(&self, p: usize) -> f64 {
+        self.input.vx[p][self.lane]
+    }
+    #[inline(always)]
+    fn vy(&self, p: usize) -> f64 {
+        self.input.vy[p][self.lane]
+    }
+}
+
+/// The voxel of leaf `leaf` of `object`.
+#[inline(always)]
+fn leaf_voxel(object: &ObjectModel, leaf: usize) -> &Voxel {
+    &object.voxels[object.surface_voxels[leaf]]
+}
+
+/// `resolve_collisions`: fills `cx, cy` with this substep's contact forces, lane by lane.
+#[inline(always)]
+pub fn collide<const L: usize>(
+    input: &ContactInput<'_, L>,
+    plan: &ContactPlan,
+    boxes: &[Vec<LaneBox<L>>],
+    scratch: &mut ContactScratch,
+    (cx, cy): (&mut [Lanes<L>], &mut [Lanes<L>]),
+) {
+    cx.fill([0.0; L]);
+    cy.fill([0.0; L]);
+    for hits in &mut scratch.hits {
+        hits.clear();
+    }
     let objects = &input.model.objects;
-    let mut forces = Forces { cx, cy };
-    for i in 0..objects.len() {
-        for j in i..objects.len() {
-            if objects[i].is_static && objects[j].is_static {
-                continue;
-            }
-            let pair = ObjectPair {
+    for (rank, pair) in plan.pairs.iter().enumerate() {
+        let rank = rank as u32;
+        match &pair.search {
+            PairSearch::Moving(leaf_pairs) => find_moving(
                 input,
-                a: &objects[i],
-                b: &objects[j],
-                a_boxes: &boxes[i],
-                b_boxes: &boxes[j],
-            };
-            pair.traverse(objects[i].tree.root(), objects[j].tree.root(), &mut forces);
-        }
-    }
-}
-
-struct Forces<'a> {
-    cx: &'a mut [f64],
-    cy: &'a mut [f64],
-}
-
-struct ObjectPair<'a> {
-    input: &'a ContactInput<'a>,
-    a: &'a ObjectModel,
-    b: &'a ObjectModel,
-    a_boxes: &'a [BoundingBox],
-    b_boxes: &'a [BoundingBox],
-}
-
-impl ObjectPair<'_> {
-    /// `resolve_object_collisions`: descends both trees in EvoGym's order.
-    fn traverse(&self, na: usize, nb: usize, forces: &mut Forces<'_>) {
-        let (box_a, box_b) = (&self.a_boxes[na], &self.b_boxes[nb]);
-        if !box_a.overlaps(box_b) {
-            return;
-        }
-        match (self.a.tree.nodes[na], self.b.tree.nodes[nb]) {
-            (TreeNode::Leaf(va), TreeNode::Leaf(vb)) => {
-                // Only voxels of one object can share corners; a voxel against itself
-                // shares all four, so it has nothing to test.
-                let same_object = std::ptr::eq(self.a, self.b);
-                if same_object && va == vb {
-                    return;
-                }
-                let (main, reference) = (&self.a.voxels[va], &self.b.voxels[vb]);
-                voxel_collision(self.input, main, reference, same_object, forces);
-                voxel_collision(self.input, reference, main, same_object, forces);
-            }
-            (TreeNode::Leaf(_), TreeNode::Branch(b1, b2)) => {
-                self.traverse(na, b1, forces);
-                self.traverse(na, b2, forces);
-            }
-            (TreeNode::Branch(a1, a2), TreeNode::Leaf(_)) => {
-                self.traverse(a1, nb, forces);
-                self.traverse(a2, nb, forces);
-            }
-            (TreeNode::Branch(a1, a2), TreeNode::Branch(b1, b2)) => {
-                if box_a.area() < box_b.area() {
-                    self.traverse(na, b1, forces);
-                    self.traverse(na, b2, forces);
+                (&objects[pair.a], &objects[pair.b]),
+                (&boxes[pair.a], &boxes[pair.b]),
+                leaf_pairs,
+                rank,
+                pair.a == pair.b,
+                &mut scratch.hits,
+            ),
+            PairSearch::StaticB | PairSearch::StaticA => {
+                let static_b = matches!(pair.search, PairSearch::StaticB);
+                let (moving, fixed) = if static_b {
+                    (pair.a, pair.b)
                 } else {
-                    self.traverse(a1, nb, forces);
-                    self.traverse(a2, nb, forces);
+                    (pair.b, pair.a)
+                };
+                find_against_static(
+                    input,
+                    (&objects[moving], &objects[fixed]),
+                    (&boxes[moving], &boxes[fixed]),
+                    plan.trees[fixed].root,
+                    rank,
+                    static_b,
+                    scratch,
+                );
+            }
+        }
+    }
+    for (lane, hits) in scratch.hits.iter_mut().enumerate() {
+        if hits.len() > 1 {
+            hits.sort_unstable_by(|h, k| visit_order(input.model, plan, boxes, lane, h, k));
+        }
+        let view = Lane { input, lane };
+        for hit in hits.iter() {
+            let pair = &plan.pairs[hit.pair as usize];
+            let (a, b) = (&objects[pair.a], &objects[pair.b]);
+            let (voxel_a, voxel_b) = (
+                leaf_voxel(a, hit.leaf_a as usize),
+                leaf_voxel(b, hit.leaf_b as usize),
+            );
+            let (main, reference) = if hit.call == 0 {
+                (voxel_a, voxel_b)
+            } else {
+                (voxel_b, voxel_a)
+            };
+            let slot = hit.slot as usize;
+            point_response(&view, main.points[slot], slot, main, reference, cx, cy);
+        }
+    }
+}
+
+/// Contacts between two moving objects (or one against itself), leaf pair by leaf pair
+/// in lockstep across lanes.
+#[inline(always)]
+fn find_moving<const L: usize>(
+    input: &ContactInput<'_, L>,
+    (a, b): (&ObjectModel, &ObjectModel),
+    (a_boxes, b_boxes): (&[LaneBox<L>], &[LaneBox<L>]),
+    leaf_pairs: &[(u32, u32)],
+    rank: u32,
+    same_object: bool,
+    hits: &mut [Vec<Hit>],
+) {
+    for &(la, lb) in leaf_pairs {
+        let overlap = a_boxes[la as usize].overlaps(&b_boxes[lb as usize]);
+        if !overlap.iter().any(|&o| o) {
+            continue;
+        }
+        let (va, vb) = (leaf_voxel(a, la as usize), leaf_voxel(b, lb as usize));
+        // `main` at visit (la, lb) is call `call`; for one object, the visit (lb, la) meets
+        // the same contact again as the other call.
+        let mut record = |main: &Voxel, reference: &Voxel, call: u8| {
+            for slot in 0..4 {
+                let p = main.points[slot];
+                if same_object && reference.points.contains(&p) {
+                    continue;
+                }
+                let inside = point_in_voxel_lanes(input, p, reference);
+                for lane in 0..L {
+                    if overlap[lane] && inside[lane] {
+                        let slot = slot as u8;
+                        hits[lane].push(Hit {
+                            pair: rank,
+                            leaf_a: la,
+                            leaf_b: lb,
+                            call,
+                            slot,
+                        });
+                        if same_object {
+                            hits[lane].push(Hit {
+                                pair: rank,
+                                leaf_a: lb,
+                                leaf_b: la,
+                                call: 1 - call,
+                                slot,
+                            });
+                        }
+                    }
+                }
+            }
+        };
+        record(va, vb, 0);
+        record(vb, va, 1);
+    }
+}
+
+/// Contacts between a moving object and one that never moves: each moving leaf whose box
+/// meets the static tree's root queries that tree lane by lane. `static_b` tells whether
+/// the static object is the pair's second object.
+#[inline(always)]
+fn find_against_static<const L: usize>(
+    input: &ContactInput<'_, L>,
+    (moving, fixed): (&ObjectModel, &ObjectModel),
+    (moving_boxes, fixed_boxes): (&[LaneBox<L>], &[LaneBox<L>]),
+    fixed_root: usize,
+    rank: u32,
+    static_b: bool,
+    scratch: &mut ContactScratch,
+) {
+    for leaf in 0..moving.surface_voxels.len() {
+        let near = moving_boxes[leaf].overlaps(&fixed_boxes[fixed_root]);
+        if !near.iter().any(|&n| n) {
+            continue;
+        }
+        let voxel = leaf_voxel(moving, leaf);
+        for lane in (0..L).filter(|&l| near[l]) {
+            let view = Lane { input, lane };
+            let own = moving_boxes[leaf].lane(lane);
+            scratch.stack.clear();
+            scratch.stack.push(fixed_root);
+            while let Some(node) = scratch.stack.pop() {
+                if !own.overlaps(&fixed_boxes[node].lane(lane)) {
+                    continue;
+                }
+                let other = match fixed.tree.nodes[node] {
+                    TreeNode::Branch(c1, c2) => {
+                        scratch.stack.push(c1);
+                        scratch.stack.push(c2);
+                        continue;
+                    }
+                    TreeNode::Leaf(_) => node,
+                };
+                let other_voxel = leaf_voxel(fixed, other);
+                let (leaf_a, leaf_b) = if static_b {
+                    (leaf as u32, other as u32)
+                } else {
+                    (other as u32, leaf as u32)
+                };
+                let moving_call = if static_b { 0 } else { 1 };
+                for (main, reference, call) in [
+                    (voxel, other_voxel, moving_call),
+                    (other_voxel, voxel, 1 - moving_call),
+                ] {
+                    for slot in 0..4 {
+                        if point_in_voxel(&view, main.points[slot], reference) {
+                            scratch.hits[lane].push(Hit {
+                                pair: rank,
+                                leaf_a,
+                                leaf_b,
+                                call,
+                                slot: slot as u8,
+                            });
+                        }
+                    }
                 }
             }
         }
     }
 }
 
-/// Counts the robot's non-adjacent overlapping leaf pairs (spec §7), with the boxes of the
-/// substep's contact pass. EvoGym descends the tree, which reaches every ordered pair of
-/// overlapping leaves exactly once; the count does not depend on the order, so a flat scan
-/// of the precomputed candidate pairs gives the same number with less work.
+/// The order in which EvoGym's descent (`resolve_object_collisions` from the two roots)
+/// meets two contacts of one lane: by object pair, then by the descent, which at each node
+/// pair splits the node with the larger box (the second on ties) and visits its first
+/// child's subtree before its second's, then by call and corner.
+fn visit_order<const L: usize>(
+    model: &Model,
+    plan: &ContactPlan,
+    boxes: &[Vec<LaneBox<L>>],
+    lane: usize,
+    h: &Hit,
+    k: &Hit,
+) -> Ordering {
+    if h.pair != k.pair {
+        return h.pair.cmp(&k.pair);
+    }
+    if (h.leaf_a, h.leaf_b) != (k.leaf_a, k.leaf_b) {
+        let pair = &plan.pairs[h.pair as usize];
+        let (tree_a, tree_b) = (&plan.trees[pair.a], &plan.trees[pair.b]);
+        let (nodes_a, nodes_b) = (
+            &model.objects[pair.a].tree.nodes,
+            &model.objects[pair.b].tree.nodes,
+        );
+        let (ha, hb) = (
+            &tree_a.paths[h.leaf_a as usize],
+            &tree_b.paths[h.leaf_b as usize],
+        );
+        let (ka, kb) = (
+            &tree_a.paths[k.leaf_a as usize],
+            &tree_b.paths[k.leaf_b as usize],
+        );
+        let (mut da, mut db) = (0, 0);
+        loop {
+            // Both contacts sit under the same node pair (ha[da], hb[db]) here.
+            let (na, nb) = (ha[da], hb[db]);
+            let split_b = match (nodes_a[na], nodes_b[nb]) {
+                (TreeNode::Leaf(_), TreeNode::Leaf(_)) => {
+                    unreachable!("distinct leaf pairs part before both paths end")
+                }
+                (TreeNode::Leaf(_), TreeNode::Branch(..)) => true,
+                (TreeNode::Branch(..), TreeNode::Leaf(_)) => false,
+                (TreeNode::Branch(..), TreeNode::Branch(..)) => {
+                    let area = |b: &LaneBox<L>| b.lane(lane).area();
+                    area(&boxes[pair.a][na]) < area(&boxes[pair.b][nb])
+                }
+            };
+            let (node, next_h, next_k, nodes) = if split_b {
+                db += 1;
+                (nb, hb[db], kb[db], nodes_b)
+            } else {
+                da += 1;
+                (na, ha[da], ka[da], nodes_a)
+            };
+            if next_h != next_k {
+                let TreeNode::Branch(first, _) = nodes[node] else {
+                    unreachable!("only branches are split")
+                };
+                return if next_h == first {
+                    Ordering::Less
+                } else {
+                    Ordering::Greater
+                };
+            }
+        }
+    }
+    (h.call, h.slot).cmp(&(k.call, k.slot))
+}
+
+/// Counts each robot's non-adjacent overlapping leaf pairs (spec §7) in every lane and
+/// reports the lanes where some robot has more of them than surface voxels.
+#[inline(always)]
+pub fn self_colliding<const L: usize>(
+    model: &Model,
+    plan: &ContactPlan,
+    boxes: &[Vec<LaneBox<L>>],
+) -> [bool; L] {
+    let mut colliding = [false; L];
+    for &r in &plan.robots {
+        let object = &model.objects[r];
+        let boxes = &boxes[r];
+        let mut count = [0usize; L];
+        for &(a, b) in &object.distant_leaf_pairs {
+            let overlap = boxes[a].overlaps(&boxes[b]);
+            for l in 0..L {
+                count[l] += usize::from(overlap[l]);
+            }
+        }
+        for l in 0..L {
+            colliding[l] |= count[l] > object.surface_voxels.len();
+        }
+    }
+    colliding
+}
+
+/// Counts the robot's non-adjacent overlapping leaf pairs (spec §7). EvoGym descends the
+/// tree, which reaches every ordered pair of overlapping leaves exactly once; the count
+/// does not depend on the order, so a flat scan of the candidate pairs gives the same
+/// number with less work.
 pub fn count_self_collisions(object: &ObjectModel, boxes: &[BoundingBox]) -> usize {
     object
         .distant_leaf_pairs
@@ -152,72 +639,16 @@ pub fn count_self_collisions(object: &ObjectModel, boxes: &[BoundingBox]) -> usi
         .count()
 }
 
-/// EvoGym's own `count_object_self_collisions`: the tree descent. Kept as the reference
-/// that [`count_self_collisions`] is tested against.
-pub fn count_self_collisions_by_tree(object: &ObjectModel, boxes: &[BoundingBox]) -> usize {
-    fn count(object: &ObjectModel, boxes: &[BoundingBox], na: usize, nb: usize) -> usize {
-        if !boxes[na].overlaps(&boxes[nb]) {
-            return 0;
-        }
-        match (object.tree.nodes[na], object.tree.nodes[nb]) {
-            (TreeNode::Leaf(va), TreeNode::Leaf(vb)) => {
-                let (ga, gb) = (object.voxels[va].grid_index, object.voxels[vb].grid_index);
-                if ga == gb {
-                    return 0;
-                }
-                let w = object.width;
-                let dx = (ga % w) as i64 - (gb % w) as i64;
-                let dy = (ga / w) as i64 - (gb / w) as i64;
-                usize::from(dx.abs() > 1 || dy.abs() > 1)
-            }
-            (TreeNode::Leaf(_), TreeNode::Branch(b1, b2)) => {
-                count(object, boxes, na, b1) + count(object, boxes, na, b2)
-            }
-            (TreeNode::Branch(a1, a2), TreeNode::Leaf(_)) => {
-                count(object, boxes, a1, nb) + count(object, boxes, a2, nb)
-            }
-            (TreeNode::Branch(a1, a2), TreeNode::Branch(b1, b2)) => {
-                if boxes[na].area() < boxes[nb].area() {
-                    count(object, boxes, na, b1) + count(object, boxes, na, b2)
-                } else {
-                    count(object, boxes, a1, nb) + count(object, boxes, a2, nb)
-                }
-            }
-        }
-    }
-    let root = object.tree.root();
-    count(object, boxes, root, root)
-}
-
-/// `resolve_boxel_collisions(main, ref)`: each corner of `main` inside `reference`, except
-/// corners the two share (possible only when `may_share`: both in one object).
-fn voxel_collision(
-    input: &ContactInput<'_>,
-    main: &Voxel,
-    reference: &Voxel,
-    may_share: bool,
-    forces: &mut Forces<'_>,
-) {
-    for slot in 0..4 {
-        let p = main.points[slot];
-        if may_share && reference.points.contains(&p) {
-            continue;
-        }
-        if point_in_voxel(input, p, reference) {
-            point_response(input, p, slot, main, reference, forces);
-        }
-    }
-}
-
-#[inline]
+#[inline(always)]
 fn cross(ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
     ax * by - ay * bx
 }
 
 /// `Boxel::point_in_boxel`: two triangle tests with the boundary counted inside.
-fn point_in_voxel(input: &ContactInput<'_>, p: usize, voxel: &Voxel) -> bool {
-    let (px, py) = (input.x[p], input.y[p]);
-    let rel = |q: usize| (input.x[q] - px, input.y[q] - py);
+#[inline(always)]
+fn point_in_voxel<const L: usize>(view: &Lane<'_, L>, p: usize, voxel: &Voxel) -> bool {
+    let (px, py) = (view.x(p), view.y(p));
+    let rel = |q: usize| (view.x(q) - px, view.y(q) - py);
     let tl = rel(voxel.points[corner::TL]);
     let tr = rel(voxel.points[corner::TR]);
     let bl = rel(voxel.points[corner::BL]);
@@ -233,36 +664,56 @@ fn point_in_voxel(input: &ContactInput<'_>, p: usize, voxel: &Voxel) -> bool {
     c * d >= 0.0 && c * e >= 0.0
 }
 
+/// [`point_in_voxel`] in every lane at once.
+#[inline(always)]
+fn point_in_voxel_lanes<const L: usize>(
+    input: &ContactInput<'_, L>,
+    p: usize,
+    voxel: &Voxel,
+) -> [bool; L] {
+    let (x, y) = (input.x, input.y);
+    let [tl, tr, br, bl] = voxel.points;
+    std::array::from_fn(|l| {
+        let (px, py) = (x[p][l], y[p][l]);
+        let rel = |q: usize| (x[q][l] - px, y[q][l] - py);
+        let (tl, tr, bl, br) = (rel(tl), rel(tr), rel(bl), rel(br));
+        let a = cross(tl.0, tl.1, tr.0, tr.1);
+        let b = cross(tr.0, tr.1, br.0, br.1);
+        let c = cross(br.0, br.1, tl.0, tl.1);
+        let d = cross(tl.0, tl.1, bl.0, bl.1);
+        let e = cross(bl.0, bl.1, br.0, br.1);
+        (c * a >= 0.0 && c * b >= 0.0) | (c * d >= 0.0 && c * e >= 0.0)
+    })
+}
+
 /// `get_intersecting(edge1, edge2)`: closed segment intersection, parallel edges excluded.
-fn edges_intersect(input: &ContactInput<'_>, edge1: usize, edge2: usize) -> bool {
-    let m = input.model;
+fn edges_intersect<const L: usize>(view: &Lane<'_, L>, edge1: usize, edge2: usize) -> bool {
+    let m = view.input.model;
     let (a1, b1) = (m.edge_a[edge1], m.edge_b[edge1]);
     let (a2, b2) = (m.edge_a[edge2], m.edge_b[edge2]);
-    let (x, y) = (input.x, input.y);
-    let (d1x, d1y) = (x[b1] - x[a1], y[b1] - y[a1]);
-    let (d2x, d2y) = (x[b2] - x[a2], y[b2] - y[a2]);
+    let (d1x, d1y) = (view.x(b1) - view.x(a1), view.y(b1) - view.y(a1));
+    let (d2x, d2y) = (view.x(b2) - view.x(a2), view.y(b2) - view.y(a2));
     let det = -d1x * d2y + d2x * d1y;
     if det.abs() < PARALLEL_DET {
         return false;
     }
-    let dx = x[a2] - x[a1];
-    let dy = y[a2] - y[a1];
+    let dx = view.x(a2) - view.x(a1);
+    let dy = view.y(a2) - view.y(a1);
     let t = (-d2y * dx + d2x * dy) / det;
     let s = (-d1y * dx + d1x * dy) / det;
     (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&s)
 }
 
 /// `dist_point_edge`: distance from point `p` to the line through edge `e`.
-fn point_edge_distance(input: &ContactInput<'_>, p: usize, e: usize) -> f64 {
-    let m = input.model;
+fn point_edge_distance<const L: usize>(view: &Lane<'_, L>, p: usize, e: usize) -> f64 {
+    let m = view.input.model;
     let (a, b) = (m.edge_a[e], m.edge_b[e]);
-    let (x, y) = (input.x, input.y);
-    let (base_x, base_y) = (x[b] - x[a], y[b] - y[a]);
+    let (base_x, base_y) = (view.x(b) - view.x(a), view.y(b) - view.y(a));
     let length = (base_x * base_x + base_y * base_y).sqrt();
     if length < DEGENERATE_LENGTH {
         return 1000.0;
     }
-    let (slant_x, slant_y) = (x[p] - x[a], y[p] - y[a]);
+    let (slant_x, slant_y) = (view.x(p) - view.x(a), view.y(p) - view.y(a));
     (base_x * slant_y - slant_x * base_y).abs() / length
 }
 
@@ -280,15 +731,18 @@ fn normalized(vx: f64, vy: f64) -> (f64, f64) {
 
 /// `resolve_point_boxel_collisions`: picks the nearest viable surface edge of `reference`
 /// and applies penalty, normal damping and friction to `p` and that edge's endpoints.
-fn point_response(
-    input: &ContactInput<'_>,
+#[inline(never)]
+fn point_response<const L: usize>(
+    view: &Lane<'_, L>,
     p: usize,
     slot: usize,
     main: &Voxel,
     reference: &Voxel,
-    forces: &mut Forces<'_>,
+    cx: &mut [Lanes<L>],
+    cy: &mut [Lanes<L>],
 ) {
-    let model = input.model;
+    let model = view.input.model;
+    let l = view.lane;
     let candidates = match slot {
         corner::TL => [main.edges[side::TOP], main.edges[side::LEFT]],
         corner::TR => [main.edges[side::TOP], main.edges[side::RIGHT]],
@@ -300,10 +754,10 @@ fn point_response(
         if !model.on_surface[e] {
             continue;
         }
-        if !candidates.iter().any(|&c| edges_intersect(input, c, e)) {
+        if !candidates.iter().any(|&c| edges_intersect(view, c, e)) {
             continue;
         }
-        let score = point_edge_distance(input, p, e);
+        let score = point_edge_distance(view, p, e);
         chosen = match chosen {
             Some((_, best)) if score < best => Some((e, score)),
             None => Some((e, score)),
@@ -314,26 +768,24 @@ fn point_response(
         return;
     };
     let (a, b) = (model.edge_a[edge], model.edge_b[edge]);
-    let (x, y, vx, vy) = (input.x, input.y, input.vx, input.vy);
-    let (nx, ny) = normalized(-(y[b] - y[a]), x[b] - x[a]);
+    let (nx, ny) = normalized(-(view.y(b) - view.y(a)), view.x(b) - view.x(a));
     let push = PENALTY_OFFSET + depth;
     let (fnx, fny) = (nx * PENALTY_K * push, ny * PENALTY_K * push);
     let (ux, uy) = normalized(nx, ny);
-    let along = |q: usize| ux * vx[q] + uy * vy[q];
+    let along = |q: usize| ux * view.vx(q) + uy * view.vy(q);
     let (dp, da, db) = (along(p), along(a), along(b));
     let (d1x, d1y) = (-ux * dp * NORMAL_DAMPING, -uy * dp * NORMAL_DAMPING);
     let (d2x, d2y) = (ux * da * NORMAL_DAMPING, uy * da * NORMAL_DAMPING);
     let (d3x, d3y) = (ux * db * NORMAL_DAMPING, uy * db * NORMAL_DAMPING);
-    let (cx, cy) = (&mut *forces.cx, &mut *forces.cy);
-    cx[p] += fnx + d1x;
-    cy[p] += fny + d1y;
-    cx[a] -= fnx / 2.0 + d2x / 2.0;
-    cy[a] -= fny / 2.0 + d2y / 2.0;
-    cx[b] -= fnx / 2.0 + d3x / 2.0;
-    cy[b] -= fny / 2.0 + d3y / 2.0;
+    cx[p][l] += fnx + d1x;
+    cy[p][l] += fny + d1y;
+    cx[a][l] -= fnx / 2.0 + d2x / 2.0;
+    cy[a][l] -= fny / 2.0 + d2y / 2.0;
+    cx[b][l] -= fnx / 2.0 + d3x / 2.0;
+    cy[b][l] -= fny / 2.0 + d3y / 2.0;
 
     let (mut tx, mut ty) = (-uy, ux);
-    let mut tangential = tx * vx[p] + ty * vy[p];
+    let mut tangential = tx * view.vx(p) + ty * view.vy(p);
     let normal_magnitude = (fnx * fnx + fny * fny).sqrt();
     if tangential < 0.0 {
         tangential *= -1.0;
@@ -343,10 +795,135 @@ fn point_response(
     let saturation = (tangential / (DYNAMIC_FRICTION * normal_magnitude)).tanh();
     let friction = |t: f64| -(FRICTION_GAIN * t) * DYNAMIC_FRICTION * normal_magnitude * saturation;
     let (ffx, ffy) = (friction(tx), friction(ty));
-    cx[p] += ffx;
-    cy[p] += ffy;
-    cx[a] -= ffx / 2.0;
-    cy[a] -= ffy / 2.0;
-    cx[b] -= ffx / 2.0;
-    cy[b] -= ffy / 2.0;
+    cx[p][l] += ffx;
+    cy[p][l] += ffy;
+    cx[a][l] -= ffx / 2.0;
+    cy[a][l] -= ffy / 2.0;
+    cx[b][l] -= ffx / 2.0;
+    cy[b][l] -= ffy / 2.0;
+}
+
+/// EvoGym's own descents, kept as the definition the fast passes are tested against.
+pub mod reference {
+    use super::*;
+
+    /// `resolve_collisions` exactly as EvoGym runs it: both trees descended from the roots,
+    /// each contact's forces added as it is met. One world; `boxes` from its positions.
+    pub fn collide(
+        input: &ContactInput<'_, 1>,
+        boxes: &[Vec<BoundingBox>],
+        cx: &mut [Lanes<1>],
+        cy: &mut [Lanes<1>],
+    ) {
+        cx.fill([0.0]);
+        cy.fill([0.0]);
+        let objects = &input.model.objects;
+        let view = Lane { input, lane: 0 };
+        for i in 0..objects.len() {
+            for j in i..objects.len() {
+                if objects[i].is_static && objects[j].is_static {
+                    continue;
+                }
+                let pair = Pair {
+                    view: &view,
+                    a: &objects[i],
+                    b: &objects[j],
+                    a_boxes: &boxes[i],
+                    b_boxes: &boxes[j],
+                };
+                pair.traverse(objects[i].tree.root(), objects[j].tree.root(), cx, cy);
+            }
+        }
+    }
+
+    struct Pair<'a> {
+        view: &'a Lane<'a, 1>,
+        a: &'a ObjectModel,
+        b: &'a ObjectModel,
+        a_boxes: &'a [BoundingBox],
+        b_boxes: &'a [BoundingBox],
+    }
+
+    impl Pair<'_> {
+        /// `resolve_object_collisions`.
+        fn traverse(&self, na: usize, nb: usize, cx: &mut [Lanes<1>], cy: &mut [Lanes<1>]) {
+            let (box_a, box_b) = (&self.a_boxes[na], &self.b_boxes[nb]);
+            if !box_a.overlaps(box_b) {
+                return;
+            }
+            match (self.a.tree.nodes[na], self.b.tree.nodes[nb]) {
+                (TreeNode::Leaf(va), TreeNode::Leaf(vb)) => {
+                    let same_object = std::ptr::eq(self.a, self.b);
+                    if same_object && va == vb {
+                        return;
+                    }
+                    let (main, other) = (&self.a.voxels[va], &self.b.voxels[vb]);
+                    for (main, other) in [(main, other), (other, main)] {
+                        for slot in 0..4 {
+                            let p = main.points[slot];
+                            if same_object && other.points.contains(&p) {
+                                continue;
+                            }
+                            if point_in_voxel(self.view, p, other) {
+                                point_response(self.view, p, slot, main, other, cx, cy);
+                            }
+                        }
+                    }
+                }
+                (TreeNode::Leaf(_), TreeNode::Branch(b1, b2)) => {
+                    self.traverse(na, b1, cx, cy);
+                    self.traverse(na, b2, cx, cy);
+                }
+                (TreeNode::Branch(a1, a2), TreeNode::Leaf(_)) => {
+                    self.traverse(a1, nb, cx, cy);
+                    self.traverse(a2, nb, cx, cy);
+                }
+                (TreeNode::Branch(a1, a2), TreeNode::Branch(b1, b2)) => {
+                    if box_a.area() < box_b.area() {
+                        self.traverse(na, b1, cx, cy);
+                        self.traverse(na, b2, cx, cy);
+                    } else {
+                        self.traverse(a1, nb, cx, cy);
+                        self.traverse(a2, nb, cx, cy);
+                    }
+                }
+            }
+        }
+    }
+
+    /// EvoGym's own `count_object_self_collisions`: the tree descent.
+    pub fn count_self_collisions_by_tree(object: &ObjectModel, boxes: &[BoundingBox]) -> usize {
+        fn count(object: &ObjectModel, boxes: &[BoundingBox], na: usize, nb: usize) -> usize {
+            if !boxes[na].overlaps(&boxes[nb]) {
+                return 0;
+            }
+            match (object.tree.nodes[na], object.tree.nodes[nb]) {
+                (TreeNode::Leaf(va), TreeNode::Leaf(vb)) => {
+                    let (ga, gb) = (object.voxels[va].grid_index, object.voxels[vb].grid_index);
+                    if ga == gb {
+                        return 0;
+                    }
+                    let w = object.width;
+                    let dx = (ga % w) as i64 - (gb % w) as i64;
+                    let dy = (ga / w) as i64 - (gb / w) as i64;
+                    usize::from(dx.abs() > 1 || dy.abs() > 1)
+                }
+                (TreeNode::Leaf(_), TreeNode::Branch(b1, b2)) => {
+                    count(object, boxes, na, b1) + count(object, boxes, na, b2)
+                }
+                (TreeNode::Branch(a1, a2), TreeNode::Leaf(_)) => {
+                    count(object, boxes, a1, nb) + count(object, boxes, a2, nb)
+                }
+                (TreeNode::Branch(a1, a2), TreeNode::Branch(b1, b2)) => {
+                    if boxes[na].area() < boxes[nb].area() {
+                        count(object, boxes, na, b1) + count(object, boxes, na, b2)
+                    } else {
+                        count(object, boxes, a1, nb) + count(object, boxes, a2, nb)
+                    }
+                }
+            }
+        }
+        let root = object.tree.root();
+        count(object, boxes, root, root)
+    }
 }

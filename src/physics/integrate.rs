@@ -1,8 +1,11 @@
-//! The derivative function and the classical RK4 step (spec §5.1–§5.2).
+//! The derivative function and the classical RK4 step (spec §5.1–§5.2), for `L` worlds in
+//! lockstep: every per-point value is an array with one entry per world ("lane"), and every
+//! lane sees exactly the operations, in exactly the order, that a single world would.
 
 use std::ops::Range;
 
 use super::springs;
+use super::Lanes;
 use crate::world::Model;
 
 /// Substep length (s).
@@ -17,57 +20,57 @@ const GROUND_K: f64 = 2000000.0 * 7.0;
 const DYNAMIC_FRICTION: f64 = 0.2;
 
 /// Positions and velocities of every point: one RK4 state or one increment.
-#[derive(Debug, Clone, Default)]
-pub struct Phase {
+#[derive(Debug, Clone)]
+pub struct Phase<const L: usize> {
     /// x.
-    pub x: Vec<f64>,
+    pub x: Vec<Lanes<L>>,
     /// y.
-    pub y: Vec<f64>,
+    pub y: Vec<Lanes<L>>,
     /// Velocity x.
-    pub vx: Vec<f64>,
+    pub vx: Vec<Lanes<L>>,
     /// Velocity y.
-    pub vy: Vec<f64>,
+    pub vy: Vec<Lanes<L>>,
 }
 
-impl Phase {
+impl<const L: usize> Phase<L> {
     /// A zero phase for `n` points.
     pub fn zeros(n: usize) -> Self {
         Phase {
-            x: vec![0.0; n],
-            y: vec![0.0; n],
-            vx: vec![0.0; n],
-            vy: vec![0.0; n],
+            x: vec![[0.0; L]; n],
+            y: vec![[0.0; L]; n],
+            vx: vec![[0.0; L]; n],
+            vy: vec![[0.0; L]; n],
         }
     }
 }
 
 /// Scratch space for one RK4 step, allocated once per simulation.
 #[derive(Debug, Clone)]
-pub struct Rk4Scratch {
-    k: [Phase; 4],
-    stage: Phase,
-    fx: Vec<f64>,
-    fy: Vec<f64>,
-    edge_fx: Vec<f64>,
-    edge_fy: Vec<f64>,
+pub struct Rk4Scratch<const L: usize> {
+    k: [Phase<L>; 4],
+    stage: Phase<L>,
+    fx: Vec<Lanes<L>>,
+    fy: Vec<Lanes<L>>,
+    edge_fx: Vec<Lanes<L>>,
+    edge_fy: Vec<Lanes<L>>,
 }
 
-impl Rk4Scratch {
+impl<const L: usize> Rk4Scratch<L> {
     /// Scratch for `points` points and `edges` edges.
     pub fn new(points: usize, edges: usize) -> Self {
         Rk4Scratch {
             k: std::array::from_fn(|_| Phase::zeros(points)),
             stage: Phase::zeros(points),
-            fx: vec![0.0; points],
-            fy: vec![0.0; points],
-            edge_fx: vec![0.0; edges],
-            edge_fy: vec![0.0; edges],
+            fx: vec![[0.0; L]; points],
+            fy: vec![[0.0; L]; points],
+            edge_fx: vec![[0.0; L]; edges],
+            edge_fy: vec![[0.0; L]; edges],
         }
     }
 }
 
 /// Per-substep inputs that stay constant across the four stages.
-pub struct Frozen<'a> {
+pub struct Frozen<'a, const L: usize> {
     /// The world.
     pub model: &'a Model,
     /// Points that can move; the others are fixed and influence nothing else.
@@ -75,65 +78,80 @@ pub struct Frozen<'a> {
     /// Edges that join movable points.
     pub edges: &'a [Range<usize>],
     /// Rest lengths of this substep.
-    pub rest: &'a [f64],
+    pub rest: &'a [Lanes<L>],
+    /// Each edge's length at the substep's start, which the first stage reuses.
+    pub start_length: &'a [Lanes<L>],
     /// Contact forces of this substep.
-    pub cx: &'a [f64],
+    pub cx: &'a [Lanes<L>],
     /// Contact forces of this substep.
-    pub cy: &'a [f64],
+    pub cy: &'a [Lanes<L>],
 }
 
 /// `get_pos_vel_slope(...) * dt`: writes the increment for state `s` into `k`.
-fn slope_times_dt(
-    frozen: &Frozen<'_>,
-    s: &Phase,
-    k: &mut Phase,
-    fx: &mut [f64],
-    fy: &mut [f64],
-    edge_fx: &mut [f64],
-    edge_fy: &mut [f64],
+/// `lengths` are the edge lengths of `s` when the caller already has them.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn slope_times_dt<const L: usize>(
+    frozen: &Frozen<'_, L>,
+    s: &Phase<L>,
+    lengths: Option<&[Lanes<L>]>,
+    k: &mut Phase<L>,
+    fx: &mut [Lanes<L>],
+    fy: &mut [Lanes<L>],
+    edge_fx: &mut [Lanes<L>],
+    edge_fy: &mut [Lanes<L>],
 ) {
-    fx.fill(0.0);
-    fy.fill(0.0);
+    for range in frozen.points {
+        fx[range.clone()].fill([0.0; L]);
+        fy[range.clone()].fill([0.0; L]);
+    }
     springs::add_spring_forces(
         frozen.model,
         frozen.edges,
-        &s.x,
-        &s.y,
+        (&s.x, &s.y),
+        lengths,
         frozen.rest,
-        edge_fx,
-        edge_fy,
-        fx,
-        fy,
+        (edge_fx, edge_fy),
+        (fx, fy),
     );
     for i in frozen.points.iter().cloned().flatten() {
-        let mut force_x = fx[i] + s.vx[i] * -DRAG;
-        let mut force_y = fy[i] + s.vy[i] * -DRAG;
-        force_y += super::POINT_MASS * -GRAVITY;
-        force_x += frozen.cx[i];
-        force_y += frozen.cy[i];
-        let below = s.y[i] < 0.0;
-        let normal = if below { s.y[i] } else { 0.0 } * -GROUND_K;
-        force_y += normal;
-        let slip = if below {
-            (s.vx[i] * normal * DYNAMIC_FRICTION).tanh()
-        } else {
-            0.0
-        };
-        force_x += (-10.0 * DYNAMIC_FRICTION) * (normal * slip);
-        k.x[i] = s.vx[i] * DT;
-        k.y[i] = s.vy[i] * DT;
-        k.vx[i] = force_x / super::POINT_MASS * DT;
-        k.vy[i] = force_y / super::POINT_MASS * DT;
+        let (y, vx, vy) = (&s.y[i], &s.vx[i], &s.vy[i]);
+        // tanh has no vector form: it is evaluated only for lanes below the ground.
+        let mut slip = [0.0; L];
+        if y.iter().any(|&y| y < 0.0) {
+            for l in 0..L {
+                if y[l] < 0.0 {
+                    let normal = y[l] * -GROUND_K;
+                    slip[l] = (vx[l] * normal * DYNAMIC_FRICTION).tanh();
+                }
+            }
+        }
+        for l in 0..L {
+            let mut force_x = fx[i][l] + vx[l] * -DRAG;
+            let mut force_y = fy[i][l] + vy[l] * -DRAG;
+            force_y += super::POINT_MASS * -GRAVITY;
+            force_x += frozen.cx[i][l];
+            force_y += frozen.cy[i][l];
+            let below = y[l] < 0.0;
+            let normal = if below { y[l] } else { 0.0 } * -GROUND_K;
+            force_y += normal;
+            force_x += (-10.0 * DYNAMIC_FRICTION) * (normal * slip[l]);
+            k.x[i][l] = vx[l] * DT;
+            k.y[i][l] = vy[l] * DT;
+            k.vx[i][l] = force_x / super::POINT_MASS * DT;
+            k.vy[i][l] = force_y / super::POINT_MASS * DT;
+        }
     }
 }
 
 /// `stage = base + k * factor`, coordinate by coordinate.
-fn offset(
+#[inline(always)]
+fn offset<const L: usize>(
     points: &[Range<usize>],
-    base: &Phase,
-    k: &Phase,
+    base: &Phase<L>,
+    k: &Phase<L>,
     factor: Option<f64>,
-    stage: &mut Phase,
+    stage: &mut Phase<L>,
 ) {
     let pairs = [
         (&base.x, &k.x, &mut stage.x),
@@ -143,16 +161,24 @@ fn offset(
     ];
     for (base, k, out) in pairs {
         for i in points.iter().cloned().flatten() {
-            out[i] = match factor {
-                Some(f) => base[i] + k[i] * f,
-                None => base[i] + k[i],
-            };
+            for l in 0..L {
+                out[i][l] = match factor {
+                    Some(f) => base[i][l] + k[i][l] * f,
+                    None => base[i][l] + k[i][l],
+                };
+            }
         }
     }
 }
 
 /// `step_rk4(dt)`: advances `state` by one substep; fixed points keep their state.
-pub fn rk4(frozen: &Frozen<'_>, state: &mut Phase, fixed: &[bool], scratch: &mut Rk4Scratch) {
+#[inline(always)]
+pub fn rk4<const L: usize>(
+    frozen: &Frozen<'_, L>,
+    state: &mut Phase<L>,
+    fixed: &[bool],
+    scratch: &mut Rk4Scratch<L>,
+) {
     let Rk4Scratch {
         k,
         stage,
@@ -162,21 +188,24 @@ pub fn rk4(frozen: &Frozen<'_>, state: &mut Phase, fixed: &[bool], scratch: &mut
         edge_fy,
     } = scratch;
     let [k1, k2, k3, k4] = k;
-    slope_times_dt(frozen, state, k1, fx, fy, edge_fx, edge_fy);
+    let start = Some(frozen.start_length);
+    slope_times_dt(frozen, state, start, k1, fx, fy, edge_fx, edge_fy);
     offset(frozen.points, state, k1, Some(0.5), stage);
-    slope_times_dt(frozen, stage, k2, fx, fy, edge_fx, edge_fy);
+    slope_times_dt(frozen, stage, None, k2, fx, fy, edge_fx, edge_fy);
     offset(frozen.points, state, k2, Some(0.5), stage);
-    slope_times_dt(frozen, stage, k3, fx, fy, edge_fx, edge_fy);
+    slope_times_dt(frozen, stage, None, k3, fx, fy, edge_fx, edge_fy);
     offset(frozen.points, state, k3, None, stage);
-    slope_times_dt(frozen, stage, k4, fx, fy, edge_fx, edge_fy);
+    slope_times_dt(frozen, stage, None, k4, fx, fy, edge_fx, edge_fy);
     let combine = |a: f64, b: f64, c: f64, d: f64| (a + 2.0 * b + 2.0 * c + d) / 6.0;
     for i in frozen.points.iter().cloned().flatten() {
         if fixed[i] {
             continue;
         }
-        state.x[i] += combine(k1.x[i], k2.x[i], k3.x[i], k4.x[i]);
-        state.y[i] += combine(k1.y[i], k2.y[i], k3.y[i], k4.y[i]);
-        state.vx[i] += combine(k1.vx[i], k2.vx[i], k3.vx[i], k4.vx[i]);
-        state.vy[i] += combine(k1.vy[i], k2.vy[i], k3.vy[i], k4.vy[i]);
+        for l in 0..L {
+            state.x[i][l] += combine(k1.x[i][l], k2.x[i][l], k3.x[i][l], k4.x[i][l]);
+            state.y[i][l] += combine(k1.y[i][l], k2.y[i][l], k3.y[i][l], k4.y[i][l]);
+            state.vx[i][l] += combine(k1.vx[i][l], k2.vx[i][l], k3.vx[i][l], k4.vx[i][l]);
+            state.vy[i][l] += combine(k1.vy[i][l], k2.vy[i][l], k3.vy[i][l], k4.vy[i][l]);
+        }
     }
 }

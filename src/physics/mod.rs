@@ -1,9 +1,15 @@
 //! EvoGym's mass-spring physics, reproduced to the bit (spec `physics.md`).
 //!
-//! [`Simulation::step`] reads like the spec's §5 list: `collide`, `update_rest_lengths`,
-//! `rk4`, `constrain_edges`, `update_true_velocity`, then the self-collision test, thirty
-//! times. State is structure-of-arrays, allocated once; a step allocates nothing.
+//! A substep reads like the spec's §5 list: `collide`, `update_rest_lengths`, `rk4`,
+//! `constrain_edges`, `update_true_velocity`, then the self-collision test; a step is thirty
+//! of them. The engine, [`Batch`], steps `L` copies of a world in lockstep so that SIMD can
+//! work across them; [`Simulation`] is one world (a batch of one). State is
+//! structure-of-arrays, allocated once; a step allocates nothing.
 
+// Lane loops (`for l in 0..L`) index several arrays by the same lane: that is their point.
+#![allow(clippy::needless_range_loop)]
+
+pub mod batch;
 pub mod constraints;
 pub mod contact;
 pub mod integrate;
@@ -11,14 +17,16 @@ pub mod springs;
 
 use std::sync::Arc;
 
-use crate::world::bbtree::BoundingBox;
 pub use crate::world::build::POINT_MASS;
-use crate::world::build::{corner, side, VOXEL_SIZE};
+use crate::world::build::{corner, side};
 use crate::world::{Model, Scene, VoxelType};
-use integrate::{Frozen, Phase, Rk4Scratch, DT};
+pub use batch::{Batch, Simd};
 
 /// Substeps per [`Simulation::step`].
 pub const SUBSTEPS_PER_STEP: usize = 30;
+
+/// One value per lane of a [`Batch`].
+pub type Lanes<const L: usize> = [f64; L];
 
 /// Errors of the simulation API.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -60,29 +68,7 @@ pub struct StepOutcome {
 /// A running world: the static [`Model`] plus all state that changes.
 #[derive(Debug, Clone)]
 pub struct Simulation {
-    model: Arc<Model>,
-    dynamic_points: Vec<std::ops::Range<usize>>,
-    dynamic_edges: Vec<std::ops::Range<usize>>,
-    robot: Option<usize>,
-    actuators: Vec<Actuator>,
-    /// Each actuated edge once, with the number of actuators that share it (1 or 2).
-    actuated_edges: Vec<(usize, f64)>,
-    state: Phase,
-    last_x: Vec<f64>,
-    last_y: Vec<f64>,
-    true_vx: Vec<f64>,
-    true_vy: Vec<f64>,
-    rest: Vec<f64>,
-    goal: Vec<f64>,
-    contact_x: Vec<f64>,
-    contact_y: Vec<f64>,
-    correction_x: Vec<f64>,
-    correction_y: Vec<f64>,
-    boxes: Vec<Vec<BoundingBox>>,
-    scratch: Rk4Scratch,
-    time: u64,
-    snapshot_x: Vec<f64>,
-    snapshot_y: Vec<f64>,
+    batch: Batch<1>,
 }
 
 impl Simulation {
@@ -93,243 +79,126 @@ impl Simulation {
 
     /// A simulation at time 0 over a built model (share the `Arc` across many episodes).
     pub fn new(model: Arc<Model>) -> Self {
-        let n = model.point_count();
-        let m = model.edge_count();
-        let robot = model.object_index(crate::world::ROBOT_NAME);
-        let actuators = robot.map(|r| actuator_table(&model, r)).unwrap_or_default();
-        let state = Phase {
-            x: model.initial_x.clone(),
-            y: model.initial_y.clone(),
-            vx: vec![0.0; n],
-            vy: vec![0.0; n],
-        };
-        let mut boxes: Vec<Vec<BoundingBox>> = model
-            .objects
-            .iter()
-            .map(|o| vec![BoundingBox::of_points(&[0; 4], &state.x, &state.y); o.tree.nodes.len()])
-            .collect();
-        contact::recompute_boxes(&model, &state.x, &state.y, &mut boxes, true);
-        let (dynamic_points, dynamic_edges) = model.dynamic_ranges();
-        let mut actuated_edges: Vec<(usize, f64)> = Vec::new();
-        for &e in actuators.iter().flat_map(|a| &a.edges) {
-            match actuated_edges.iter_mut().find(|(edge, _)| *edge == e) {
-                Some((_, sharing)) => *sharing += 1.0,
-                None => actuated_edges.push((e, 1.0)),
-            }
-        }
         Simulation {
-            dynamic_points,
-            dynamic_edges,
-            robot,
-            actuators,
-            actuated_edges,
-            last_x: state.x.clone(),
-            last_y: state.y.clone(),
-            true_vx: vec![0.0; n],
-            true_vy: vec![0.0; n],
-            rest: model.init_length.clone(),
-            goal: model.init_length.clone(),
-            contact_x: vec![0.0; n],
-            contact_y: vec![0.0; n],
-            correction_x: vec![0.0; m],
-            correction_y: vec![0.0; m],
-            boxes,
-            scratch: Rk4Scratch::new(n, m),
-            time: 0,
-            snapshot_x: state.x.clone(),
-            snapshot_y: state.y.clone(),
-            state,
-            model,
+            batch: Batch::new(model),
         }
+    }
+
+    /// Uses `simd` for the substeps (it must be available: see [`Simd::is_available`]).
+    pub fn set_simd(&mut self, simd: Simd) {
+        self.batch.set_simd(simd);
     }
 
     /// The static world description.
     pub fn model(&self) -> &Model {
-        &self.model
+        self.batch.model()
     }
 
     /// The shared model, to build further simulations of the same world cheaply.
     pub fn shared_model(&self) -> Arc<Model> {
-        Arc::clone(&self.model)
+        self.batch.shared_model()
     }
 
     /// Completed steps (EvoGym's `get_time()`).
     pub fn time(&self) -> u64 {
-        self.time
+        self.batch.time(0)
     }
 
     /// Index of the robot object in load order, if the world has one.
     pub fn robot_index(&self) -> Option<usize> {
-        self.robot
+        self.batch.robot_index()
     }
 
     /// The robot's actuators in action order (empty without a robot).
     pub fn actuators(&self) -> &[Actuator] {
-        &self.actuators
+        self.batch.actuators()
     }
 
     /// Number of points of the robot (0 without a robot).
     pub fn robot_point_count(&self) -> usize {
-        self.robot
-            .map(|r| self.model.objects[r].points.len())
+        self.robot_index()
+            .map(|r| self.model().objects[r].points.len())
             .unwrap_or(0)
     }
 
     /// `set_action("robot", action)`: sets the goal length of every actuated edge to the
     /// mean of its actuators' values times its initial length (§4.1). No clipping.
     pub fn set_action(&mut self, action: &[f64]) -> Result<(), PhysicsError> {
-        if action.len() != self.actuators.len() {
-            return Err(PhysicsError::ActionLength {
-                expected: self.actuators.len(),
-                found: action.len(),
-            });
-        }
-        if self.robot.is_none() {
-            return Err(PhysicsError::NoRobot(crate::world::ROBOT_NAME.into()));
-        }
-        for &(e, _) in &self.actuated_edges {
-            self.goal[e] = 0.0;
-        }
-        for (actuator, &value) in self.actuators.iter().zip(action) {
-            for &e in &actuator.edges {
-                self.goal[e] += value;
-            }
-        }
-        for &(e, sharing) in &self.actuated_edges {
-            self.goal[e] *= self.model.init_length[e] / sharing;
-        }
+        check_action(self.robot_index(), self.actuators().len(), action)?;
+        self.batch.set_lane_action(0, action);
         Ok(())
     }
 
     /// `sim.step()`: thirty substeps, then the clock advances and the reported positions
     /// update — unless the self-collision test fires, which ends the step at once (§8).
     pub fn step(&mut self) -> StepOutcome {
-        for _ in 0..SUBSTEPS_PER_STEP {
-            if self.substep() {
-                return StepOutcome {
-                    self_collision: true,
-                };
-            }
-        }
-        self.time += 1;
-        self.snapshot_x.copy_from_slice(&self.state.x);
-        self.snapshot_y.copy_from_slice(&self.state.y);
-        StepOutcome {
-            self_collision: false,
-        }
+        let [self_collision] = self.batch.step();
+        StepOutcome { self_collision }
     }
 
     /// One substep (§5); returns the self-collision test's verdict.
     pub fn substep(&mut self) -> bool {
-        let model = &*self.model;
-        contact::recompute_boxes(model, &self.state.x, &self.state.y, &mut self.boxes, false);
-        let input = contact::ContactInput {
-            model,
-            x: &self.state.x,
-            y: &self.state.y,
-            vx: &self.true_vx,
-            vy: &self.true_vy,
-        };
-        contact::collide(
-            &input,
-            &self.boxes,
-            &mut self.contact_x,
-            &mut self.contact_y,
-        );
-        springs::update_rest_lengths(
-            model,
-            &self.dynamic_edges,
-            &self.state.x,
-            &self.state.y,
-            &self.goal,
-            &mut self.rest,
-        );
-        let frozen = Frozen {
-            model,
-            points: &self.dynamic_points,
-            edges: &self.dynamic_edges,
-            rest: &self.rest,
-            cx: &self.contact_x,
-            cy: &self.contact_y,
-        };
-        integrate::rk4(&frozen, &mut self.state, &model.fixed, &mut self.scratch);
-        constraints::constrain_edges(
-            model,
-            &self.dynamic_edges,
-            &mut self.state.x,
-            &mut self.state.y,
-            &mut self.correction_x,
-            &mut self.correction_y,
-        );
-        self.update_true_velocity();
-        self.any_robot_self_colliding()
-    }
-
-    /// `update_true_vel`: finite-difference velocity including the constraint corrections.
-    fn update_true_velocity(&mut self) {
-        for i in self.dynamic_points.iter().cloned().flatten() {
-            self.true_vx[i] = (self.state.x[i] - self.last_x[i]) / DT;
-            self.true_vy[i] = (self.state.y[i] - self.last_y[i]) / DT;
-        }
-        self.last_x.copy_from_slice(&self.state.x);
-        self.last_y.copy_from_slice(&self.state.y);
-    }
-
-    /// §7: a robot whose non-adjacent overlapping voxel pairs outnumber its surface voxels.
-    fn any_robot_self_colliding(&self) -> bool {
-        self.model
-            .objects
-            .iter()
-            .zip(&self.boxes)
-            .filter(|(object, _)| object.is_robot)
-            .any(|(object, boxes)| {
-                contact::count_self_collisions(object, boxes) > object.surface_voxels.len()
-            })
+        let [colliding] = self.batch.substep();
+        colliding
     }
 
     /// Positions of object `object` as EvoGym's `object_pos_at_time(get_time())` reports
     /// them: voxel units, from the last completed step.
     pub fn object_positions(&self, object: usize, xs: &mut [f64], ys: &mut [f64]) {
-        let range = self.model.objects[object].points.clone();
-        for ((p, x), y) in range.zip(xs.iter_mut()).zip(ys.iter_mut()) {
-            *x = self.snapshot_x[p] / VOXEL_SIZE;
-            *y = self.snapshot_y[p] / VOXEL_SIZE;
-        }
+        self.batch.object_positions(0, object, xs, ys);
     }
 
     /// The robot's positions as [`Self::object_positions`] reports them.
     pub fn robot_positions(&self, xs: &mut [f64], ys: &mut [f64]) {
-        if let Some(r) = self.robot {
-            self.object_positions(r, xs, ys);
-        }
+        self.batch.robot_positions(0, xs, ys);
     }
 
     /// Current internal state (internal units), which differs from the reported positions
     /// only after a self-collision abort.
     pub fn current_positions(&self) -> (&[f64], &[f64]) {
-        (&self.state.x, &self.state.y)
+        let (x, y) = self.batch.positions();
+        (x.as_flattened(), y.as_flattened())
     }
 
     /// Current RK4 velocities (internal units per second).
     pub fn current_velocities(&self) -> (&[f64], &[f64]) {
-        (&self.state.vx, &self.state.vy)
+        let (x, y) = self.batch.velocities();
+        (x.as_flattened(), y.as_flattened())
     }
 
     /// Goal length of every edge (internal units): the last action for actuated edges,
     /// the initial length for the others.
     pub fn goal_lengths(&self) -> &[f64] {
-        &self.goal
+        self.batch.goals().as_flattened()
     }
 
     /// Bounding boxes of every object's tree nodes from the last substep's contact pass.
-    pub fn tree_boxes(&self) -> &[Vec<BoundingBox>] {
-        &self.boxes
+    pub fn tree_boxes(&self) -> Vec<Vec<crate::world::bbtree::BoundingBox>> {
+        self.batch.lane_tree_boxes(0)
     }
 
     /// Current rest length of every edge.
     pub fn rest_lengths(&self) -> &[f64] {
-        &self.rest
+        self.batch.rests().as_flattened()
     }
+}
+
+/// The checks `set_action` makes before it changes anything.
+pub fn check_action(
+    robot: Option<usize>,
+    actuators: usize,
+    action: &[f64],
+) -> Result<(), PhysicsError> {
+    if action.len() != actuators {
+        return Err(PhysicsError::ActionLength {
+            expected: actuators,
+            found: action.len(),
+        });
+    }
+    if robot.is_none() {
+        return Err(PhysicsError::NoRobot(crate::world::ROBOT_NAME.into()));
+    }
+    Ok(())
 }
 
 /// The robot's actuators in its voxel order, with robot-local corner indices.

@@ -1,0 +1,425 @@
+//! `L` copies of one world stepped in lockstep ("lanes"): the same model, each lane with
+//! its own actions and state. Every lane sees exactly the arithmetic a lone world would, in
+//! the same order, so its trajectory is bit-identical to [`super::Simulation`]'s; running
+//! lanes together lets the compiler use SIMD across them.
+
+use std::ops::Range;
+use std::sync::Arc;
+
+use super::contact::{self, ContactPlan, ContactScratch, LaneBox};
+use super::integrate::{self, Frozen, Phase, Rk4Scratch, DT};
+use super::{actuator_table, constraints, springs, Actuator, Lanes, SUBSTEPS_PER_STEP};
+use crate::world::build::VOXEL_SIZE;
+use crate::world::Model;
+
+/// Which instruction set the substeps are compiled for. Every choice gives the same bits:
+/// the arithmetic is IEEE double precision with no fused multiply-add in all of them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Simd {
+    /// Whatever the build targets (SSE2 on x86-64): runs everywhere.
+    Portable,
+    /// AVX2, chosen at run time when the processor has it.
+    Avx2,
+    /// AVX-512F, chosen at run time when the processor has it.
+    Avx512,
+}
+
+impl Simd {
+    /// The widest instruction set this processor offers.
+    pub fn detect() -> Simd {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Simd::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Simd::Avx2;
+            }
+        }
+        Simd::Portable
+    }
+
+    /// Whether this processor can run `self`.
+    pub fn is_available(self) -> bool {
+        match self {
+            Simd::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+}
+
+/// What the model implies for stepping, worked out once per world.
+#[derive(Debug)]
+pub(super) struct StepPlan {
+    pub(super) dynamic_points: Vec<Range<usize>>,
+    pub(super) dynamic_edges: Vec<Range<usize>>,
+    pub(super) rigid_sides: Vec<usize>,
+    pub(super) contact: ContactPlan,
+    pub(super) robot: Option<usize>,
+    pub(super) actuators: Vec<Actuator>,
+    /// Each actuated edge once, with the number of actuators that share it (1 or 2).
+    pub(super) actuated_edges: Vec<(usize, f64)>,
+}
+
+impl StepPlan {
+    pub(super) fn new(model: &Model) -> Self {
+        let robot = model.object_index(crate::world::ROBOT_NAME);
+        let actuators = robot.map(|r| actuator_table(model, r)).unwrap_or_default();
+        let (dynamic_points, dynamic_edges) = model.dynamic_ranges();
+        let mut actuated_edges: Vec<(usize, f64)> = Vec::new();
+        for &e in actuators.iter().flat_map(|a| &a.edges) {
+            match actuated_edges.iter_mut().find(|(edge, _)| *edge == e) {
+                Some((_, sharing)) => *sharing += 1.0,
+                None => actuated_edges.push((e, 1.0)),
+            }
+        }
+        StepPlan {
+            dynamic_points,
+            dynamic_edges,
+            rigid_sides: constraints::rigid_sides(model),
+            contact: ContactPlan::new(model),
+            robot,
+            actuators,
+            actuated_edges,
+        }
+    }
+}
+
+/// All state of `L` lanes that a substep changes or a caller reads.
+#[derive(Debug, Clone)]
+pub struct Batch<const L: usize> {
+    model: Arc<Model>,
+    plan: Arc<StepPlan>,
+    simd: Simd,
+    state: Phase<L>,
+    last_x: Vec<Lanes<L>>,
+    last_y: Vec<Lanes<L>>,
+    true_vx: Vec<Lanes<L>>,
+    true_vy: Vec<Lanes<L>>,
+    rest: Vec<Lanes<L>>,
+    goal: Vec<Lanes<L>>,
+    start_length: Vec<Lanes<L>>,
+    contact_x: Vec<Lanes<L>>,
+    contact_y: Vec<Lanes<L>>,
+    correction_x: Vec<Lanes<L>>,
+    correction_y: Vec<Lanes<L>>,
+    boxes: Vec<Vec<LaneBox<L>>>,
+    scratch: Rk4Scratch<L>,
+    contact_scratch: ContactScratch,
+    time: [u64; L],
+    snapshot_x: Vec<Lanes<L>>,
+    snapshot_y: Vec<Lanes<L>>,
+    /// State of lanes whose step a self-collision cut short, held until the others finish
+    /// (buffers kept between steps, so holding allocates nothing).
+    held: Vec<Vec<f64>>,
+}
+
+impl<const L: usize> Batch<L> {
+    /// `L` worlds at time 0 over a built model, with the widest SIMD this processor has.
+    pub fn new(model: Arc<Model>) -> Self {
+        let plan = Arc::new(StepPlan::new(&model));
+        Self::with_plan(model, plan)
+    }
+
+    pub(super) fn with_plan(model: Arc<Model>, plan: Arc<StepPlan>) -> Self {
+        let n = model.point_count();
+        let m = model.edge_count();
+        let lanes = |values: &[f64]| values.iter().map(|&v| [v; L]).collect::<Vec<_>>();
+        let state = Phase {
+            x: lanes(&model.initial_x),
+            y: lanes(&model.initial_y),
+            vx: vec![[0.0; L]; n],
+            vy: vec![[0.0; L]; n],
+        };
+        let boxes = contact::initial_boxes(&model, &state.x, &state.y);
+        Batch {
+            simd: Simd::detect(),
+            last_x: state.x.clone(),
+            last_y: state.y.clone(),
+            true_vx: vec![[0.0; L]; n],
+            true_vy: vec![[0.0; L]; n],
+            rest: lanes(&model.init_length),
+            goal: lanes(&model.init_length),
+            start_length: vec![[0.0; L]; m],
+            contact_x: vec![[0.0; L]; n],
+            contact_y: vec![[0.0; L]; n],
+            correction_x: vec![[0.0; L]; m],
+            correction_y: vec![[0.0; L]; m],
+            boxes,
+            scratch: Rk4Scratch::new(n, m),
+            contact_scratch: ContactScratch::new(L),
+            time: [0; L],
+            snapshot_x: state.x.clone(),
+            snapshot_y: state.y.clone(),
+            held: vec![Vec::with_capacity(8 * n + m); L],
+            state,
+            plan,
+            model,
+        }
+    }
+
+    /// Uses `simd` for the substeps (it must be available: see [`Simd::is_available`]).
+    pub fn set_simd(&mut self, simd: Simd) {
+        assert!(simd.is_available(), "{simd:?} is not available here");
+        self.simd = simd;
+    }
+
+    /// The instruction set the substeps run with.
+    pub fn simd(&self) -> Simd {
+        self.simd
+    }
+
+    /// The static world description.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The shared model.
+    pub fn shared_model(&self) -> Arc<Model> {
+        Arc::clone(&self.model)
+    }
+
+    /// Completed steps of lane `lane`.
+    pub fn time(&self, lane: usize) -> u64 {
+        self.time[lane]
+    }
+
+    /// The robot's actuators in action order (empty without a robot).
+    pub fn actuators(&self) -> &[Actuator] {
+        &self.plan.actuators
+    }
+
+    /// Index of the robot object in load order, if the world has one.
+    pub fn robot_index(&self) -> Option<usize> {
+        self.plan.robot
+    }
+
+    /// Sets lane `lane`'s goal lengths from `action` (one value per actuator, checked by
+    /// the caller): each actuated edge gets the mean of its actuators' values times its
+    /// initial length (§4.1). No clipping.
+    pub fn set_lane_action(&mut self, lane: usize, action: &[f64]) {
+        for &(e, _) in &self.plan.actuated_edges {
+            self.goal[e][lane] = 0.0;
+        }
+        for (actuator, &value) in self.plan.actuators.iter().zip(action) {
+            for &e in &actuator.edges {
+                self.goal[e][lane] += value;
+            }
+        }
+        for &(e, sharing) in &self.plan.actuated_edges {
+            self.goal[e][lane] *= self.model.init_length[e] / sharing;
+        }
+    }
+
+    /// `sim.step()` in every lane: thirty substeps, then each lane's clock advances and its
+    /// reported positions update — except in lanes where the self-collision test fired,
+    /// whose step ends at that substep (§8). Returns which lanes that happened in.
+    pub fn step(&mut self) -> [bool; L] {
+        let mut aborted = [false; L];
+        for _ in 0..SUBSTEPS_PER_STEP {
+            let colliding = self.substep();
+            for lane in 0..L {
+                if colliding[lane] && !aborted[lane] {
+                    aborted[lane] = true;
+                    self.hold(lane);
+                }
+            }
+            if aborted.iter().all(|&a| a) {
+                break;
+            }
+        }
+        for lane in 0..L {
+            if aborted[lane] {
+                self.release(lane);
+            } else {
+                self.time[lane] += 1;
+                for p in 0..self.state.x.len() {
+                    self.snapshot_x[p][lane] = self.state.x[p][lane];
+                    self.snapshot_y[p][lane] = self.state.y[p][lane];
+                }
+            }
+        }
+        aborted
+    }
+
+    /// The per-lane arrays a step changes, in a fixed order.
+    fn lane_arrays(&mut self) -> [&mut Vec<Lanes<L>>; 9] {
+        [
+            &mut self.state.x,
+            &mut self.state.y,
+            &mut self.state.vx,
+            &mut self.state.vy,
+            &mut self.last_x,
+            &mut self.last_y,
+            &mut self.true_vx,
+            &mut self.true_vy,
+            &mut self.rest,
+        ]
+    }
+
+    /// Copies lane `lane`'s state aside: the rest of this step must not change it.
+    fn hold(&mut self, lane: usize) {
+        let mut held = std::mem::take(&mut self.held[lane]);
+        held.clear();
+        for array in self.lane_arrays() {
+            held.extend(array.iter().map(|v| v[lane]));
+        }
+        self.held[lane] = held;
+    }
+
+    /// Puts back what [`Self::hold`] kept.
+    fn release(&mut self, lane: usize) {
+        let held = std::mem::take(&mut self.held[lane]);
+        let mut values = held.iter();
+        for array in self.lane_arrays() {
+            for v in array.iter_mut() {
+                v[lane] = *values
+                    .next()
+                    .expect("held as many values as the arrays have");
+            }
+        }
+        self.held[lane] = held;
+    }
+
+    /// One substep (§5) in every lane; returns each lane's self-collision verdict.
+    pub fn substep(&mut self) -> [bool; L] {
+        match self.simd {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `set_simd` and `Simd::detect` only choose sets the processor has.
+            Simd::Avx512 => unsafe { self.substep_avx512() },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above.
+            Simd::Avx2 => unsafe { self.substep_avx2() },
+            _ => self.substep_portable(),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn substep_avx512(&mut self) -> [bool; L] {
+        self.substep_inline()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn substep_avx2(&mut self) -> [bool; L] {
+        self.substep_inline()
+    }
+
+    fn substep_portable(&mut self) -> [bool; L] {
+        self.substep_inline()
+    }
+
+    /// The substep itself, inlined into each instruction-set variant.
+    #[inline(always)]
+    fn substep_inline(&mut self) -> [bool; L] {
+        let model = &*self.model;
+        let plan = &*self.plan;
+        contact::recompute_boxes(model, &self.state.x, &self.state.y, &mut self.boxes, false);
+        let input = contact::ContactInput {
+            model,
+            x: &self.state.x,
+            y: &self.state.y,
+            vx: &self.true_vx,
+            vy: &self.true_vy,
+        };
+        contact::collide(
+            &input,
+            &plan.contact,
+            &self.boxes,
+            &mut self.contact_scratch,
+            (&mut self.contact_x, &mut self.contact_y),
+        );
+        springs::update_rest_lengths(
+            model,
+            &plan.dynamic_edges,
+            (&self.state.x, &self.state.y),
+            &self.goal,
+            &mut self.rest,
+            &mut self.start_length,
+        );
+        let frozen = Frozen {
+            model,
+            points: &plan.dynamic_points,
+            edges: &plan.dynamic_edges,
+            rest: &self.rest,
+            start_length: &self.start_length,
+            cx: &self.contact_x,
+            cy: &self.contact_y,
+        };
+        integrate::rk4(&frozen, &mut self.state, &model.fixed, &mut self.scratch);
+        constraints::constrain_edges(
+            model,
+            &plan.dynamic_edges,
+            &plan.rigid_sides,
+            (&mut self.state.x, &mut self.state.y),
+            (&mut self.correction_x, &mut self.correction_y),
+        );
+        let colliding = contact::self_colliding(model, &plan.contact, &self.boxes);
+        self.update_true_velocity();
+        colliding
+    }
+
+    /// `update_true_vel`: finite-difference velocity including the constraint corrections.
+    #[inline(always)]
+    fn update_true_velocity(&mut self) {
+        for i in self.plan.dynamic_points.iter().cloned().flatten() {
+            for l in 0..L {
+                self.true_vx[i][l] = (self.state.x[i][l] - self.last_x[i][l]) / DT;
+                self.true_vy[i][l] = (self.state.y[i][l] - self.last_y[i][l]) / DT;
+            }
+        }
+        self.last_x.copy_from_slice(&self.state.x);
+        self.last_y.copy_from_slice(&self.state.y);
+    }
+
+    /// Lane `lane`'s positions of object `object` as EvoGym's
+    /// `object_pos_at_time(get_time())` reports them: voxel units, last completed step.
+    pub fn object_positions(&self, lane: usize, object: usize, xs: &mut [f64], ys: &mut [f64]) {
+        let range = self.model.objects[object].points.clone();
+        for ((p, x), y) in range.zip(xs.iter_mut()).zip(ys.iter_mut()) {
+            *x = self.snapshot_x[p][lane] / VOXEL_SIZE;
+            *y = self.snapshot_y[p][lane] / VOXEL_SIZE;
+        }
+    }
+
+    /// Lane `lane`'s robot positions as [`Self::object_positions`] reports them.
+    pub fn robot_positions(&self, lane: usize, xs: &mut [f64], ys: &mut [f64]) {
+        if let Some(r) = self.plan.robot {
+            self.object_positions(lane, r, xs, ys);
+        }
+    }
+
+    /// Current internal positions, all lanes.
+    pub fn positions(&self) -> (&[Lanes<L>], &[Lanes<L>]) {
+        (&self.state.x, &self.state.y)
+    }
+
+    /// Current RK4 velocities, all lanes.
+    pub fn velocities(&self) -> (&[Lanes<L>], &[Lanes<L>]) {
+        (&self.state.vx, &self.state.vy)
+    }
+
+    /// Goal length of every edge, all lanes.
+    pub fn goals(&self) -> &[Lanes<L>] {
+        &self.goal
+    }
+
+    /// Rest length of every edge, all lanes.
+    pub fn rests(&self) -> &[Lanes<L>] {
+        &self.rest
+    }
+
+    /// Lane `lane`'s tree-node boxes from the last substep's contact pass, per object.
+    pub fn lane_tree_boxes(&self, lane: usize) -> Vec<Vec<crate::world::bbtree::BoundingBox>> {
+        self.boxes
+            .iter()
+            .map(|nodes| nodes.iter().map(|b| b.lane(lane)).collect())
+            .collect()
+    }
+}

@@ -1,0 +1,240 @@
+//! The lockstep engine: every lane of a batch, under every instruction set, is bit for bit
+//! a lone simulation, and the contact pass applies its contacts in EvoGym's order.
+
+mod common;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use common::{bits, read_csv, reference, ubot_scene};
+use spikewalk::physics::contact::{self, ContactInput, ContactPlan, ContactScratch};
+use spikewalk::physics::{Batch, Simd, Simulation};
+use spikewalk::world::json::parse_str;
+use spikewalk::world::{Model, Scene};
+
+/// A small deterministic generator, so the tests need no dependencies.
+struct Lcg(u64);
+
+impl Lcg {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Eight action schedules for the Ubot: EvoGym's three reference schedules and five random
+/// ones, some of them violent enough to squash the robot into the platform.
+fn schedules(steps: usize) -> Vec<Vec<Vec<f64>>> {
+    let mut all: Vec<Vec<Vec<f64>>> = ["constant", "square", "random"]
+        .iter()
+        .map(|name| {
+            let (_, rows) = read_csv(&reference(&format!("ubot_{name}_actions.csv")));
+            rows.iter().take(steps).map(|r| r[1..].to_vec()).collect()
+        })
+        .collect();
+    let mut rng = Lcg(0x9e37_79b9_7f4a_7c15);
+    for hold in [1, 3, 7, 12, 25] {
+        let mut schedule = Vec::with_capacity(steps);
+        let mut action = vec![1.0; 8];
+        for t in 0..steps {
+            if t % hold == 0 {
+                action = (0..8).map(|_| 0.6 + rng.uniform()).collect();
+            }
+            schedule.push(action.clone());
+        }
+        all.push(schedule);
+    }
+    all
+}
+
+fn run_batch(model: &Arc<Model>, schedules: &[Vec<Vec<f64>>], simd: Simd) -> Vec<Vec<u64>> {
+    let mut batch: Batch<8> = Batch::new(Arc::clone(model));
+    batch.set_simd(simd);
+    let steps = schedules[0].len();
+    let mut trace = vec![Vec::new(); 8];
+    let (mut xs, mut ys) = (vec![0.0; 32], vec![0.0; 32]);
+    for t in 0..steps {
+        for (lane, schedule) in schedules.iter().enumerate() {
+            batch.set_lane_action(lane, &schedule[t]);
+        }
+        batch.step();
+        for (lane, trace) in trace.iter_mut().enumerate() {
+            batch.robot_positions(lane, &mut xs, &mut ys);
+            trace.extend(bits(&xs));
+            trace.extend(bits(&ys));
+        }
+    }
+    trace
+}
+
+#[test]
+fn every_lane_of_a_batch_matches_a_lone_simulation_bit_for_bit() {
+    let steps = 600;
+    let model = Arc::new(Model::build(&ubot_scene()));
+    let schedules = schedules(steps);
+    let lone: Vec<Vec<u64>> = schedules
+        .iter()
+        .map(|schedule| {
+            let mut sim = Simulation::new(Arc::clone(&model));
+            let (mut xs, mut ys) = (vec![0.0; 32], vec![0.0; 32]);
+            let mut trace = Vec::new();
+            for action in schedule {
+                sim.set_action(action).unwrap();
+                sim.step();
+                sim.robot_positions(&mut xs, &mut ys);
+                trace.extend(bits(&xs));
+                trace.extend(bits(&ys));
+            }
+            trace
+        })
+        .collect();
+    let mut tried = 0;
+    for simd in [Simd::Portable, Simd::Avx2, Simd::Avx512] {
+        if !simd.is_available() {
+            continue;
+        }
+        tried += 1;
+        let batched = run_batch(&model, &schedules, simd);
+        for lane in 0..8 {
+            let first = lone[lane]
+                .iter()
+                .zip(&batched[lane])
+                .position(|(a, b)| a != b);
+            assert_eq!(first, None, "{simd:?}, lane {lane}: first differing value");
+        }
+    }
+    assert!(tried >= 1);
+}
+
+#[test]
+fn a_lone_simulation_gives_the_same_bits_under_every_instruction_set() {
+    let model = Arc::new(Model::build(&ubot_scene()));
+    let schedule = &schedules(300)[7];
+    let run = |simd: Simd| {
+        let mut sim = Simulation::new(Arc::clone(&model));
+        sim.set_simd(simd);
+        for action in schedule {
+            sim.set_action(action).unwrap();
+            sim.step();
+        }
+        let (x, y) = sim.current_positions();
+        (bits(x), bits(y))
+    };
+    let portable = run(Simd::Portable);
+    for simd in [Simd::Avx2, Simd::Avx512] {
+        if simd.is_available() {
+            assert_eq!(run(simd), portable, "{simd:?}");
+        }
+    }
+}
+
+/// A world with a fixed floor loaded before a loose soft block (so the static object comes
+/// first in some pairs and second in others), with the Ubot beside the block.
+fn crowded_scene() -> Scene {
+    let world = parse_str(
+        r#"{"grid_width": 12, "grid_height": 4, "objects": {
+            "a_floor": {"indices": [0,1,2,3,4,5,6,7,8,9,10,11], "types": [5,5,5,5,5,5,5,5,5,5,5,5],
+              "neighbors": {"0":[1],"1":[0,2],"2":[1,3],"3":[2,4],"4":[3,5],"5":[4,6],
+                "6":[5,7],"7":[6,8],"8":[7,9],"9":[8,10],"10":[9,11],"11":[10]}},
+            "b_block": {"indices": [20, 21, 32, 33], "types": [2, 1, 2, 2],
+              "neighbors": {"20":[21,32],"21":[20,33],"32":[20,33],"33":[21,32]}}}}"#,
+        Path::new("crowded.json"),
+    )
+    .unwrap();
+    let robot = spikewalk::world::json::read_file(&common::robot_file("ubot.json")).unwrap();
+    Scene::assemble(
+        Path::new("crowded.json"),
+        world,
+        &common::robot_file("ubot.json"),
+        robot,
+        (3, 1),
+    )
+    .unwrap()
+}
+
+/// Shakes every movable point, sinks some into the floor and gives them velocities, then
+/// checks the contact forces of the fast pass against EvoGym's tree descent.
+fn check_contacts_against_the_descent(scene: &Scene, trials: usize, seed: u64) -> usize {
+    let model = Model::build(scene);
+    let plan = ContactPlan::new(&model);
+    let mut scratch = ContactScratch::new(1);
+    let mut rng = Lcg(seed);
+    let mut contacts = 0;
+    for trial in 0..trials {
+        let shake = 0.01 + 0.04 * rng.uniform();
+        let sink = 0.06 * rng.uniform();
+        let mut x: Vec<[f64; 1]> = model.initial_x.iter().map(|&v| [v]).collect();
+        let mut y: Vec<[f64; 1]> = model.initial_y.iter().map(|&v| [v]).collect();
+        let mut vx = vec![[0.0]; x.len()];
+        let mut vy = vec![[0.0]; x.len()];
+        for object in model.objects.iter().filter(|o| !o.is_static) {
+            for p in object.points.clone() {
+                x[p][0] += (rng.uniform() - 0.5) * shake;
+                y[p][0] += (rng.uniform() - 0.5) * shake - sink;
+                vx[p][0] = (rng.uniform() - 0.5) * 4.0;
+                vy[p][0] = (rng.uniform() - 0.5) * 4.0;
+            }
+        }
+        let input = ContactInput {
+            model: &model,
+            x: &x,
+            y: &y,
+            vx: &vx,
+            vy: &vy,
+        };
+        let boxes = contact::initial_boxes(&model, &x, &y);
+        let n = x.len();
+        let (mut fast_x, mut fast_y) = (vec![[0.0]; n], vec![[0.0]; n]);
+        contact::collide(
+            &input,
+            &plan,
+            &boxes,
+            &mut scratch,
+            (&mut fast_x, &mut fast_y),
+        );
+        let plain: Vec<Vec<_>> = boxes
+            .iter()
+            .map(|nodes| nodes.iter().map(|b| b.lane(0)).collect())
+            .collect();
+        let (mut slow_x, mut slow_y) = (vec![[0.0]; n], vec![[0.0]; n]);
+        contact::reference::collide(&input, &plain, &mut slow_x, &mut slow_y);
+        assert_eq!(
+            bits(fast_x.as_flattened()),
+            bits(slow_x.as_flattened()),
+            "trial {trial}: x forces"
+        );
+        assert_eq!(
+            bits(fast_y.as_flattened()),
+            bits(slow_y.as_flattened()),
+            "trial {trial}: y forces"
+        );
+        contacts += slow_x.iter().filter(|f| f[0] != 0.0).count();
+    }
+    contacts
+}
+
+#[test]
+fn contact_forces_match_evogyms_tree_descent_bit_for_bit_on_the_ubot_world() {
+    let touched = check_contacts_against_the_descent(&ubot_scene(), 400, 11);
+    assert!(
+        touched > 2000,
+        "the trials produce many contacts ({touched})"
+    );
+}
+
+#[test]
+fn contact_forces_match_evogyms_tree_descent_with_a_loose_block_and_a_floor() {
+    let scene = crowded_scene();
+    let model = Model::build(&scene);
+    let names: Vec<&str> = model.objects.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["robot", "a_floor", "b_block"], "load order");
+    assert!(model.objects[1].is_static && !model.objects[2].is_static);
+    let touched = check_contacts_against_the_descent(&scene, 400, 12);
+    assert!(
+        touched > 2000,
+        "the trials produce many contacts ({touched})"
+    );
+}
