@@ -369,10 +369,14 @@ impl<const L: usize> Batch<L> {
     #[inline(always)]
     fn update_true_velocity(&mut self) {
         for i in self.plan.dynamic_points.iter().cloned().flatten() {
-            for l in 0..L {
-                self.true_vx[i][l] = (self.state.x[i][l] - self.last_x[i][l]) / DT;
-                self.true_vy[i][l] = (self.state.y[i][l] - self.last_y[i][l]) / DT;
-            }
+            let (x, y, last_x, last_y) = (
+                self.state.x[i],
+                self.state.y[i],
+                self.last_x[i],
+                self.last_y[i],
+            );
+            self.true_vx[i] = std::array::from_fn(|l| (x[l] - last_x[l]) / DT);
+            self.true_vy[i] = std::array::from_fn(|l| (y[l] - last_y[l]) / DT);
         }
         self.last_x.copy_from_slice(&self.state.x);
         self.last_y.copy_from_slice(&self.state.y);

@@ -86,22 +86,41 @@ pub fn constrain_edges<const L: usize>(
     for &e in rigid_sides {
         let (a, b) = (model.edge_a[e], model.edge_b[e]);
         let init = model.init_length[e];
-        for l in 0..L {
-            let (qx, qy) = (x[a][l] - x[b][l], y[a][l] - y[b][l]);
-            let dist = (qx * qx + qy * qy).sqrt();
-            let stress = dist / init;
-            let (over, under) = (stress >= upper, stress <= lower);
-            let limit = if over { upper } else { lower };
-            let magnitude = (dist - init * limit) / (dist * 2.0);
-            let (cx, cy) = (qx * magnitude * RIGID_GAIN, qy * magnitude * RIGID_GAIN);
-            // Lanes within the limits keep their values untouched (adding a zero would
-            // turn a -0.0 into +0.0).
-            if over || under {
-                x[a][l] -= cx;
-                y[a][l] -= cy;
-                x[b][l] += cx;
-                y[b][l] += cy;
-            }
+        let (xa, xb, ya, yb) = (x[a], x[b], y[a], y[b]);
+        let qx: Lanes<L> = std::array::from_fn(|l| xa[l] - xb[l]);
+        let qy: Lanes<L> = std::array::from_fn(|l| ya[l] - yb[l]);
+        let dist: Lanes<L> = std::array::from_fn(|l| (qx[l] * qx[l] + qy[l] * qy[l]).sqrt());
+        let stress: Lanes<L> = std::array::from_fn(|l| dist[l] / init);
+        let over: [bool; L] = std::array::from_fn(|l| stress[l] >= upper);
+        let under: [bool; L] = std::array::from_fn(|l| stress[l] <= lower);
+        if !over.iter().chain(&under).any(|&o| o) {
+            continue;
         }
+        let magnitude: Lanes<L> = std::array::from_fn(|l| {
+            let limit = if over[l] { upper } else { lower };
+            (dist[l] - init * limit) / (dist[l] * 2.0)
+        });
+        let cx: Lanes<L> = std::array::from_fn(|l| qx[l] * magnitude[l] * RIGID_GAIN);
+        let cy: Lanes<L> = std::array::from_fn(|l| qy[l] * magnitude[l] * RIGID_GAIN);
+        // Lanes within the limits keep their values untouched (adding a zero would turn a
+        // -0.0 into +0.0).
+        let apply = |value: Lanes<L>, c: Lanes<L>, sign: f64| -> Lanes<L> {
+            std::array::from_fn(|l| {
+                if over[l] || under[l] {
+                    if sign < 0.0 {
+                        value[l] - c[l]
+                    } else {
+                        value[l] + c[l]
+                    }
+                } else {
+                    value[l]
+                }
+            })
+        };
+        x[a] = apply(xa, cx, -1.0);
+        y[a] = apply(ya, cy, -1.0);
+        let (xb, yb) = (x[b], y[b]);
+        x[b] = apply(xb, cx, 1.0);
+        y[b] = apply(yb, cy, 1.0);
     }
 }

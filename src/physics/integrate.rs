@@ -115,7 +115,8 @@ fn slope_times_dt<const L: usize>(
         (fx, fy),
     );
     for i in frozen.points.iter().cloned().flatten() {
-        let (y, vx, vy) = (&s.y[i], &s.vx[i], &s.vy[i]);
+        let (y, vx, vy) = (s.y[i], s.vx[i], s.vy[i]);
+        let (spring_x, spring_y, cx, cy) = (fx[i], fy[i], frozen.cx[i], frozen.cy[i]);
         // tanh has no vector form: it is evaluated only for lanes below the ground.
         let mut slip = [0.0; L];
         if y.iter().any(|&y| y < 0.0) {
@@ -126,21 +127,23 @@ fn slope_times_dt<const L: usize>(
                 }
             }
         }
-        for l in 0..L {
-            let mut force_x = fx[i][l] + vx[l] * -DRAG;
-            let mut force_y = fy[i][l] + vy[l] * -DRAG;
+        let normal: Lanes<L> =
+            std::array::from_fn(|l| if y[l] < 0.0 { y[l] } else { 0.0 } * -GROUND_K);
+        let force_x: Lanes<L> = std::array::from_fn(|l| {
+            let mut force_x = spring_x[l] + vx[l] * -DRAG;
+            force_x += cx[l];
+            force_x + (-10.0 * DYNAMIC_FRICTION) * (normal[l] * slip[l])
+        });
+        let force_y: Lanes<L> = std::array::from_fn(|l| {
+            let mut force_y = spring_y[l] + vy[l] * -DRAG;
             force_y += super::POINT_MASS * -GRAVITY;
-            force_x += frozen.cx[i][l];
-            force_y += frozen.cy[i][l];
-            let below = y[l] < 0.0;
-            let normal = if below { y[l] } else { 0.0 } * -GROUND_K;
-            force_y += normal;
-            force_x += (-10.0 * DYNAMIC_FRICTION) * (normal * slip[l]);
-            k.x[i][l] = vx[l] * DT;
-            k.y[i][l] = vy[l] * DT;
-            k.vx[i][l] = force_x / super::POINT_MASS * DT;
-            k.vy[i][l] = force_y / super::POINT_MASS * DT;
-        }
+            force_y += cy[l];
+            force_y + normal[l]
+        });
+        k.x[i] = std::array::from_fn(|l| vx[l] * DT);
+        k.y[i] = std::array::from_fn(|l| vy[l] * DT);
+        k.vx[i] = std::array::from_fn(|l| force_x[l] / super::POINT_MASS * DT);
+        k.vy[i] = std::array::from_fn(|l| force_y[l] / super::POINT_MASS * DT);
     }
 }
 
@@ -161,12 +164,11 @@ fn offset<const L: usize>(
     ];
     for (base, k, out) in pairs {
         for i in points.iter().cloned().flatten() {
-            for l in 0..L {
-                out[i][l] = match factor {
-                    Some(f) => base[i][l] + k[i][l] * f,
-                    None => base[i][l] + k[i][l],
-                };
-            }
+            let (base, k) = (base[i], k[i]);
+            out[i] = match factor {
+                Some(f) => std::array::from_fn(|l| base[l] + k[l] * f),
+                None => std::array::from_fn(|l| base[l] + k[l]),
+            };
         }
     }
 }
@@ -201,11 +203,13 @@ pub fn rk4<const L: usize>(
         if fixed[i] {
             continue;
         }
-        for l in 0..L {
-            state.x[i][l] += combine(k1.x[i][l], k2.x[i][l], k3.x[i][l], k4.x[i][l]);
-            state.y[i][l] += combine(k1.y[i][l], k2.y[i][l], k3.y[i][l], k4.y[i][l]);
-            state.vx[i][l] += combine(k1.vx[i][l], k2.vx[i][l], k3.vx[i][l], k4.vx[i][l]);
-            state.vy[i][l] += combine(k1.vy[i][l], k2.vy[i][l], k3.vy[i][l], k4.vy[i][l]);
-        }
+        let step = |value: Lanes<L>, k: [&Vec<Lanes<L>>; 4]| -> Lanes<L> {
+            let [a, b, c, d] = k.map(|k| k[i]);
+            std::array::from_fn(|l| value[l] + combine(a[l], b[l], c[l], d[l]))
+        };
+        state.x[i] = step(state.x[i], [&k1.x, &k2.x, &k3.x, &k4.x]);
+        state.y[i] = step(state.y[i], [&k1.y, &k2.y, &k3.y, &k4.y]);
+        state.vx[i] = step(state.vx[i], [&k1.vx, &k2.vx, &k3.vx, &k4.vx]);
+        state.vy[i] = step(state.vy[i], [&k1.vy, &k2.vy, &k3.vy, &k4.vy]);
     }
 }

@@ -22,12 +22,13 @@ pub fn update_rest_lengths<const L: usize>(
 ) {
     for e in edges.iter().flat_map(Clone::clone) {
         let (a, b) = (model.edge_a[e], model.edge_b[e]);
-        for l in 0..L {
-            let (qx, qy) = (x[a][l] - x[b][l], y[a][l] - y[b][l]);
-            let dist = (qx * qx + qy * qy).sqrt();
-            length[e][l] = dist;
-            rest[e][l] = dist + (goal[e][l] - dist) * CONVERGENCE;
-        }
+        let (xa, xb, ya, yb, g) = (x[a], x[b], y[a], y[b], goal[e]);
+        let dist: Lanes<L> = std::array::from_fn(|l| {
+            let (qx, qy) = (xa[l] - xb[l], ya[l] - yb[l]);
+            (qx * qx + qy * qy).sqrt()
+        });
+        length[e] = dist;
+        rest[e] = std::array::from_fn(|l| dist[l] + (g[l] - dist[l]) * CONVERGENCE);
     }
 }
 
@@ -47,29 +48,29 @@ pub fn add_spring_forces<const L: usize>(
     for e in edges.iter().flat_map(Clone::clone) {
         let (a, b) = (model.edge_a[e], model.edge_b[e]);
         let k = model.stiffness[e];
-        for l in 0..L {
-            let (qx, qy) = (x[a][l] - x[b][l], y[a][l] - y[b][l]);
-            let dist = match lengths {
-                Some(lengths) => lengths[e][l],
-                None => (qx * qx + qy * qy).sqrt(),
-            };
-            let magnitude = (dist - rest[e][l]) * k / dist;
-            edge_fx[e][l] = qx * magnitude;
-            edge_fy[e][l] = qy * magnitude;
-        }
+        let (xa, xb, ya, yb, r) = (x[a], x[b], y[a], y[b], rest[e]);
+        let qx: Lanes<L> = std::array::from_fn(|l| xa[l] - xb[l]);
+        let qy: Lanes<L> = std::array::from_fn(|l| ya[l] - yb[l]);
+        let dist: Lanes<L> = match lengths {
+            Some(lengths) => lengths[e],
+            None => std::array::from_fn(|l| (qx[l] * qx[l] + qy[l] * qy[l]).sqrt()),
+        };
+        let magnitude: Lanes<L> = std::array::from_fn(|l| (dist[l] - r[l]) * k / dist[l]);
+        edge_fx[e] = std::array::from_fn(|l| qx[l] * magnitude[l]);
+        edge_fy[e] = std::array::from_fn(|l| qy[l] * magnitude[l]);
     }
     for e in edges.iter().flat_map(Clone::clone) {
         let a = model.edge_a[e];
-        for l in 0..L {
-            fx[a][l] -= edge_fx[e][l];
-            fy[a][l] -= edge_fy[e][l];
-        }
+        let (f_x, f_y) = (edge_fx[e], edge_fy[e]);
+        let (px, py) = (fx[a], fy[a]);
+        fx[a] = std::array::from_fn(|l| px[l] - f_x[l]);
+        fy[a] = std::array::from_fn(|l| py[l] - f_y[l]);
     }
     for e in edges.iter().flat_map(Clone::clone) {
         let b = model.edge_b[e];
-        for l in 0..L {
-            fx[b][l] += edge_fx[e][l];
-            fy[b][l] += edge_fy[e][l];
-        }
+        let (f_x, f_y) = (edge_fx[e], edge_fy[e]);
+        let (px, py) = (fx[b], fy[b]);
+        fx[b] = std::array::from_fn(|l| px[l] + f_x[l]);
+        fy[b] = std::array::from_fn(|l| py[l] + f_y[l]);
     }
 }
