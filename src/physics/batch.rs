@@ -58,7 +58,9 @@ impl Simd {
 pub(super) struct StepPlan {
     pub(super) dynamic_points: Vec<Range<usize>>,
     pub(super) dynamic_edges: Vec<Range<usize>>,
-    pub(super) rigid_sides: Vec<usize>,
+    pub(super) constraints: constraints::ConstraintPlan,
+    /// Movable points that are not fixed, as ranges.
+    pub(super) unfixed_points: Vec<Range<usize>>,
     pub(super) contact: ContactPlan,
     pub(super) robot: Option<usize>,
     pub(super) actuators: Vec<Actuator>,
@@ -78,10 +80,21 @@ impl StepPlan {
                 None => actuated_edges.push((e, 1.0)),
             }
         }
+        let mut unfixed_points: Vec<Range<usize>> = Vec::new();
+        for p in dynamic_points.iter().cloned().flatten() {
+            if model.fixed[p] {
+                continue;
+            }
+            match unfixed_points.last_mut() {
+                Some(last) if last.end == p => last.end = p + 1,
+                _ => unfixed_points.push(p..p + 1),
+            }
+        }
         StepPlan {
+            unfixed_points,
             dynamic_points,
             dynamic_edges,
-            rigid_sides: constraints::rigid_sides(model),
+            constraints: constraints::ConstraintPlan::new(model),
             contact: ContactPlan::new(model),
             robot,
             actuators,
@@ -103,6 +116,7 @@ pub struct Batch<const L: usize> {
     true_vy: Vec<Lanes<L>>,
     rest: Vec<Lanes<L>>,
     goal: Vec<Lanes<L>>,
+    stiffness: Vec<Lanes<L>>,
     start_length: Vec<Lanes<L>>,
     contact_x: Vec<Lanes<L>>,
     contact_y: Vec<Lanes<L>>,
@@ -145,6 +159,7 @@ impl<const L: usize> Batch<L> {
             true_vy: vec![[0.0; L]; n],
             rest: lanes(&model.init_length),
             goal: lanes(&model.init_length),
+            stiffness: lanes(&model.stiffness),
             start_length: vec![[0.0; L]; m],
             contact_x: vec![[0.0; L]; n],
             contact_y: vec![[0.0; L]; n],
@@ -348,15 +363,17 @@ impl<const L: usize> Batch<L> {
             points: &plan.dynamic_points,
             edges: &plan.dynamic_edges,
             rest: &self.rest,
+            stiffness: &self.stiffness,
+            unfixed: &plan.unfixed_points,
             start_length: &self.start_length,
             cx: &self.contact_x,
             cy: &self.contact_y,
         };
-        integrate::rk4(&frozen, &mut self.state, &model.fixed, &mut self.scratch);
+        integrate::rk4(&frozen, &mut self.state, &mut self.scratch);
         constraints::constrain_edges(
             model,
+            &plan.constraints,
             &plan.dynamic_edges,
-            &plan.rigid_sides,
             (&mut self.state.x, &mut self.state.y),
             (&mut self.correction_x, &mut self.correction_y),
         );
@@ -368,15 +385,17 @@ impl<const L: usize> Batch<L> {
     /// `update_true_vel`: finite-difference velocity including the constraint corrections.
     #[inline(always)]
     fn update_true_velocity(&mut self) {
-        for i in self.plan.dynamic_points.iter().cloned().flatten() {
-            let (x, y, last_x, last_y) = (
-                self.state.x[i],
-                self.state.y[i],
-                self.last_x[i],
-                self.last_y[i],
-            );
-            self.true_vx[i] = std::array::from_fn(|l| (x[l] - last_x[l]) / DT);
-            self.true_vy[i] = std::array::from_fn(|l| (y[l] - last_y[l]) / DT);
+        for range in &self.plan.dynamic_points {
+            for i in range.clone() {
+                let (x, y, last_x, last_y) = (
+                    self.state.x[i],
+                    self.state.y[i],
+                    self.last_x[i],
+                    self.last_y[i],
+                );
+                self.true_vx[i] = super::lanes(|l| (x[l] - last_x[l]) / DT);
+                self.true_vy[i] = super::lanes(|l| (y[l] - last_y[l]) / DT);
+            }
         }
         self.last_x.copy_from_slice(&self.state.x);
         self.last_y.copy_from_slice(&self.state.y);
@@ -427,3 +446,4 @@ impl<const L: usize> Batch<L> {
             .collect()
     }
 }
+

@@ -1,7 +1,14 @@
 //! Position-based edge-length limits (spec §5.3), for `L` worlds in lockstep.
+//!
+//! Both passes only act on edges whose stress `|q| / L0` is outside a band. Most edges are
+//! well inside it, and deciding that needs neither the square root nor the division: the
+//! squared length against the band's squared ends, with a margin of 1e-9 that dwarfs every
+//! rounding of the exact test, settles it. Edges near or outside the band take the exact
+//! test, with EvoGym's arithmetic, so the result is the same bit for bit.
 
 use std::ops::Range;
 
+use super::springs::gather_differences;
 use super::Lanes;
 use crate::world::{Model, VoxelType};
 
@@ -13,114 +20,169 @@ const SOFT_GAIN: f64 = 0.8;
 const RIGID_LIMIT: f64 = 0.03;
 /// Pass B correction gain.
 const RIGID_GAIN: f64 = 0.5;
+/// Relative margin of the squared-length shortcut.
+const MARGIN: f64 = 1e-9;
 
-/// The edges pass B visits, in its order: each rigid voxel's four sides, voxel by voxel
-/// over all objects (a side shared by two rigid voxels is visited twice, as in EvoGym).
-pub fn rigid_sides(model: &Model) -> Vec<usize> {
-    model
-        .objects
-        .iter()
-        .flat_map(|object| &object.voxels)
-        .filter(|voxel| voxel.kind == VoxelType::Rigid)
-        .flat_map(|voxel| voxel.edges)
-        .collect()
+/// Squared lengths strictly between `low` and `high` are surely inside an edge's band.
+#[derive(Debug, Clone, Copy)]
+pub struct Band {
+    low: f64,
+    high: f64,
+}
+
+impl Band {
+    fn new(init: f64, lower: f64, upper: f64) -> Self {
+        Band {
+            low: (init * lower) * (init * lower) * (1.0 + MARGIN),
+            high: (init * upper) * (init * upper) * (1.0 - MARGIN),
+        }
+    }
+
+    #[inline(always)]
+    fn surely_inside<const L: usize>(&self, squared: &Lanes<L>) -> bool {
+        let mut inside = true;
+        for &q2 in squared {
+            inside &= q2 > self.low && q2 < self.high;
+        }
+        inside
+    }
+}
+
+/// What the two passes need to know about the world, computed once.
+#[derive(Debug, Clone)]
+pub struct ConstraintPlan {
+    /// Pass A's band of every edge.
+    soft: Vec<Band>,
+    /// Pass B's edges in its order, each rigid voxel's four sides voxel by voxel over all
+    /// objects (a side shared by two rigid voxels is visited twice, as in EvoGym), with
+    /// their bands.
+    rigid_sides: Vec<(usize, Band)>,
+}
+
+impl ConstraintPlan {
+    /// The plan for `model`.
+    pub fn new(model: &Model) -> Self {
+        let soft = model
+            .init_length
+            .iter()
+            .map(|&init| Band::new(init, 1.0 - SOFT_LIMIT, 1.0 + SOFT_LIMIT))
+            .collect();
+        let rigid_sides = model
+            .objects
+            .iter()
+            .flat_map(|object| &object.voxels)
+            .filter(|voxel| voxel.kind == VoxelType::Rigid)
+            .flat_map(|voxel| voxel.edges)
+            .map(|e| {
+                let band = Band::new(model.init_length[e], 1.0 - RIGID_LIMIT, 1.0 + RIGID_LIMIT);
+                (e, band)
+            })
+            .collect();
+        ConstraintPlan { soft, rigid_sides }
+    }
 }
 
 /// `resolve_edge_constraints`: pass A on all edges from the positions before the pass,
-/// then pass B sequentially on `rigid_sides` (ignoring the fixed flags). `edges` are the
+/// then pass B sequentially on the rigid sides (ignoring the fixed flags). `edges` are the
 /// edges that can move; the others join fixed points only.
 #[inline(always)]
 pub fn constrain_edges<const L: usize>(
     model: &Model,
+    plan: &ConstraintPlan,
     edges: &[Range<usize>],
-    rigid_sides: &[usize],
     (x, y): (&mut [Lanes<L>], &mut [Lanes<L>]),
     (correction_x, correction_y): (&mut [Lanes<L>], &mut [Lanes<L>]),
 ) {
     let upper = 1.0 + SOFT_LIMIT;
     let lower = 1.0 - SOFT_LIMIT;
-    for e in edges.iter().flat_map(Clone::clone) {
-        let (a, b) = (model.edge_a[e], model.edge_b[e]);
-        let init = model.init_length[e];
-        for l in 0..L {
-            let (qx, qy) = (x[a][l] - x[b][l], y[a][l] - y[b][l]);
-            let dist = (qx * qx + qy * qy).sqrt();
-            let stress = dist / init;
-            let (over, under) = (stress > upper, stress < lower);
-            let limit = if over { upper } else { lower };
-            let magnitude = (dist - init * limit) / (dist * 2.0);
-            let inside = !over && !under;
-            correction_x[e][l] = if inside {
-                0.0
-            } else {
-                qx * magnitude * SOFT_GAIN
-            };
-            correction_y[e][l] = if inside {
-                0.0
-            } else {
-                qy * magnitude * SOFT_GAIN
-            };
-        }
-    }
-    for e in edges.iter().flat_map(Clone::clone) {
-        let a = model.edge_a[e];
-        if !model.fixed[a] {
+    for range in edges {
+        gather_differences(model, range.clone(), (x, y), (correction_x, correction_y));
+        for e in range.clone() {
+            let (qx, qy) = (correction_x[e], correction_y[e]);
+            let mut squared = [0.0; L];
             for l in 0..L {
-                x[a][l] -= correction_x[e][l];
-                y[a][l] -= correction_y[e][l];
+                squared[l] = qx[l] * qx[l] + qy[l] * qy[l];
+            }
+            if plan.soft[e].surely_inside(&squared) {
+                correction_x[e] = [0.0; L];
+                correction_y[e] = [0.0; L];
+                continue;
+            }
+            let init = model.init_length[e];
+            for l in 0..L {
+                let dist = squared[l].sqrt();
+                let stress = dist / init;
+                let magnitude = if stress > upper {
+                    (dist - init * upper) / (dist * 2.0)
+                } else if stress < lower {
+                    (dist - init * lower) / (dist * 2.0)
+                } else {
+                    correction_x[e][l] = 0.0;
+                    correction_y[e][l] = 0.0;
+                    continue;
+                };
+                correction_x[e][l] = qx[l] * magnitude * SOFT_GAIN;
+                correction_y[e][l] = qy[l] * magnitude * SOFT_GAIN;
             }
         }
     }
-    for e in edges.iter().flat_map(Clone::clone) {
-        let b = model.edge_b[e];
-        if !model.fixed[b] {
-            for l in 0..L {
-                x[b][l] += correction_x[e][l];
-                y[b][l] += correction_y[e][l];
+    for range in edges {
+        for e in range.clone() {
+            let a = model.edge_a[e];
+            if !model.fixed[a] {
+                let (px, py, cx, cy) = (x[a], y[a], correction_x[e], correction_y[e]);
+                for l in 0..L {
+                    x[a][l] = px[l] - cx[l];
+                    y[a][l] = py[l] - cy[l];
+                }
+            }
+        }
+    }
+    for range in edges {
+        for e in range.clone() {
+            let b = model.edge_b[e];
+            if !model.fixed[b] {
+                let (px, py, cx, cy) = (x[b], y[b], correction_x[e], correction_y[e]);
+                for l in 0..L {
+                    x[b][l] = px[l] + cx[l];
+                    y[b][l] = py[l] + cy[l];
+                }
             }
         }
     }
 
     let upper = 1.0 + RIGID_LIMIT;
     let lower = 1.0 - RIGID_LIMIT;
-    for &e in rigid_sides {
+    for &(e, band) in &plan.rigid_sides {
         let (a, b) = (model.edge_a[e], model.edge_b[e]);
-        let init = model.init_length[e];
         let (xa, xb, ya, yb) = (x[a], x[b], y[a], y[b]);
-        let qx: Lanes<L> = std::array::from_fn(|l| xa[l] - xb[l]);
-        let qy: Lanes<L> = std::array::from_fn(|l| ya[l] - yb[l]);
-        let dist: Lanes<L> = std::array::from_fn(|l| (qx[l] * qx[l] + qy[l] * qy[l]).sqrt());
-        let stress: Lanes<L> = std::array::from_fn(|l| dist[l] / init);
-        let over: [bool; L] = std::array::from_fn(|l| stress[l] >= upper);
-        let under: [bool; L] = std::array::from_fn(|l| stress[l] <= lower);
-        if !over.iter().chain(&under).any(|&o| o) {
+        let mut qx = [0.0; L];
+        let mut qy = [0.0; L];
+        let mut squared = [0.0; L];
+        for l in 0..L {
+            qx[l] = xa[l] - xb[l];
+            qy[l] = ya[l] - yb[l];
+            squared[l] = qx[l] * qx[l] + qy[l] * qy[l];
+        }
+        if band.surely_inside(&squared) {
             continue;
         }
-        let magnitude: Lanes<L> = std::array::from_fn(|l| {
-            let limit = if over[l] { upper } else { lower };
-            (dist[l] - init * limit) / (dist[l] * 2.0)
-        });
-        let cx: Lanes<L> = std::array::from_fn(|l| qx[l] * magnitude[l] * RIGID_GAIN);
-        let cy: Lanes<L> = std::array::from_fn(|l| qy[l] * magnitude[l] * RIGID_GAIN);
-        // Lanes within the limits keep their values untouched (adding a zero would turn a
-        // -0.0 into +0.0).
-        let apply = |value: Lanes<L>, c: Lanes<L>, sign: f64| -> Lanes<L> {
-            std::array::from_fn(|l| {
-                if over[l] || under[l] {
-                    if sign < 0.0 {
-                        value[l] - c[l]
-                    } else {
-                        value[l] + c[l]
-                    }
-                } else {
-                    value[l]
-                }
-            })
-        };
-        x[a] = apply(xa, cx, -1.0);
-        y[a] = apply(ya, cy, -1.0);
-        let (xb, yb) = (x[b], y[b]);
-        x[b] = apply(xb, cx, 1.0);
-        y[b] = apply(yb, cy, 1.0);
+        let init = model.init_length[e];
+        for l in 0..L {
+            let dist = squared[l].sqrt();
+            let stress = dist / init;
+            let magnitude = if stress >= upper {
+                (dist - init * upper) / (dist * 2.0)
+            } else if stress <= lower {
+                (dist - init * lower) / (dist * 2.0)
+            } else {
+                continue;
+            };
+            let (cx, cy) = (qx[l] * magnitude * RIGID_GAIN, qy[l] * magnitude * RIGID_GAIN);
+            x[a][l] -= cx;
+            y[a][l] -= cy;
+            x[b][l] += cx;
+            y[b][l] += cy;
+        }
     }
 }

@@ -11,7 +11,7 @@
 
 use std::cmp::Ordering;
 
-use super::Lanes;
+use super::{lanes, Lanes};
 use crate::world::bbtree::{BoundingBox, TreeNode};
 use crate::world::build::{corner, side, Model, ObjectModel, Voxel};
 
@@ -54,15 +54,48 @@ impl<const L: usize> LaneBox<L> {
         }
     }
 
+    /// Bit `l` set where lane `l` overlaps `other` (touching counts).
+    #[inline(always)]
+    fn overlap_mask(&self, other: &Self) -> u64 {
+        let mut apart = [false; L];
+        for l in 0..L {
+            apart[l] = self.min_x[l] > other.max_x[l]
+                || self.max_x[l] < other.min_x[l]
+                || self.min_y[l] > other.max_y[l]
+                || self.max_y[l] < other.min_y[l];
+        }
+        mask(&apart) ^ lane_bits::<L>()
+    }
+
     /// Which lanes overlap `other` (touching counts), as [`BoundingBox::overlaps`].
     #[inline(always)]
     fn overlaps(&self, other: &Self) -> [bool; L] {
-        std::array::from_fn(|l| {
+        lanes(|l| {
             !(self.min_x[l] > other.max_x[l]
                 || self.max_x[l] < other.min_x[l]
                 || self.min_y[l] > other.max_y[l]
                 || self.max_y[l] < other.min_y[l])
         })
+    }
+}
+
+/// The lanes where `flags` is set, as bits.
+#[inline(always)]
+fn mask<const L: usize>(flags: &[bool; L]) -> u64 {
+    let mut bits = 0u64;
+    for (l, &flag) in flags.iter().enumerate() {
+        bits |= u64::from(flag) << l;
+    }
+    bits
+}
+
+/// All `L` lane bits.
+#[inline(always)]
+fn lane_bits<const L: usize>() -> u64 {
+    if L >= 64 {
+        u64::MAX
+    } else {
+        (1u64 << L) - 1
     }
 }
 
@@ -116,10 +149,10 @@ fn compute_object_boxes<const L: usize>(
             TreeNode::Branch(a, c) => {
                 let (a, c) = (&boxes[a], &boxes[c]);
                 LaneBox {
-                    min_x: std::array::from_fn(|l| min(a.min_x[l], c.min_x[l])),
-                    min_y: std::array::from_fn(|l| min(a.min_y[l], c.min_y[l])),
-                    max_x: std::array::from_fn(|l| max(a.max_x[l], c.max_x[l])),
-                    max_y: std::array::from_fn(|l| max(a.max_y[l], c.max_y[l])),
+                    min_x: lanes(|l| min(a.min_x[l], c.min_x[l])),
+                    min_y: lanes(|l| min(a.min_y[l], c.min_y[l])),
+                    max_x: lanes(|l| max(a.max_x[l], c.max_x[l])),
+                    max_y: lanes(|l| max(a.max_y[l], c.max_y[l])),
                 }
             }
         };
@@ -209,11 +242,19 @@ impl TreeIndex {
 enum PairSearch {
     /// Both objects move: every leaf pair is checked (for an object against itself, each
     /// unordered pair of distinct leaves once).
-    Moving(Vec<(u32, u32)>),
+    Moving(Vec<LeafPairTests>),
     /// `a` moves and `b` never does: each of `a`'s leaves queries `b`'s tree.
     StaticB,
     /// `a` never moves and `b` does.
     StaticA,
+}
+
+/// A leaf pair of two moving objects and the corner tests its visit makes: `(call, slot,
+/// point, reference voxel's corners)`, without the corners the two voxels share.
+#[derive(Debug, Clone)]
+struct LeafPairTests {
+    leaves: (u32, u32),
+    tests: Vec<(u8, u8, usize, [usize; 4])>,
 }
 
 /// One pair of objects in EvoGym's loop order (`i ≤ j`).
@@ -229,8 +270,9 @@ struct ObjectPairPlan {
 pub struct ContactPlan {
     trees: Vec<TreeIndex>,
     pairs: Vec<ObjectPairPlan>,
-    /// Robots (object index) with their distant leaf pairs, for the self-collision test.
-    robots: Vec<usize>,
+    /// Robots (object index) with their distant leaf pairs, each unordered pair once, for
+    /// the self-collision test.
+    robots: Vec<(usize, Vec<(u32, u32)>)>,
 }
 
 impl ContactPlan {
@@ -254,6 +296,23 @@ impl ContactPlan {
                         let leaf_pairs = (0..na)
                             .flat_map(|a| (0..nb).map(move |b| (a, b)))
                             .filter(|&(a, b)| i != j || a < b)
+                            .map(|(la, lb)| {
+                                let va = leaf_voxel(&objects[i], la as usize);
+                                let vb = leaf_voxel(&objects[j], lb as usize);
+                                let mut tests = Vec::new();
+                                for (call, main, reference) in [(0, va, vb), (1, vb, va)] {
+                                    for (slot, &p) in main.points.iter().enumerate() {
+                                        if i == j && reference.points.contains(&p) {
+                                            continue;
+                                        }
+                                        tests.push((call, slot as u8, p, reference.points));
+                                    }
+                                }
+                                LeafPairTests {
+                                    leaves: (la, lb),
+                                    tests,
+                                }
+                            })
                             .collect();
                         PairSearch::Moving(leaf_pairs)
                     }
@@ -263,6 +322,15 @@ impl ContactPlan {
         }
         let robots = (0..objects.len())
             .filter(|&o| objects[o].is_robot)
+            .map(|o| {
+                let pairs = objects[o]
+                    .distant_leaf_pairs
+                    .iter()
+                    .filter(|(a, b)| a < b)
+                    .map(|&(a, b)| (a as u32, b as u32))
+                    .collect();
+                (o, pairs)
+            })
             .collect();
         ContactPlan {
             trees,
@@ -289,6 +357,7 @@ struct Hit {
 pub struct ContactScratch {
     hits: Vec<Vec<Hit>>,
     stack: Vec<usize>,
+    queue: TestQueue,
 }
 
 impl ContactScratch {
@@ -297,7 +366,104 @@ impl ContactScratch {
         ContactScratch {
             hits: (0..lanes).map(|_| Vec::with_capacity(64)).collect(),
             stack: Vec::with_capacity(64),
+            queue: TestQueue::new(lanes),
         }
+    }
+}
+
+/// Point-in-voxel tests of moving leaf pairs, queued so that a chunk of them runs as one
+/// flat loop over tests × lanes (which the compiler vectorizes reliably).
+#[derive(Debug, Clone)]
+struct TestQueue {
+    /// Corner positions relative to the point: TL, TR, BR, BL, x then y; test-major.
+    rel: [Vec<f64>; 8],
+    inside: Vec<bool>,
+    pending: Vec<PendingTest>,
+}
+
+/// What a queued test records if it finds the point inside.
+#[derive(Debug, Clone, Copy)]
+struct PendingTest {
+    hit: Hit,
+    overlap: u64,
+    /// For one object against itself: the swapped visit meets the contact again.
+    twice: bool,
+}
+
+/// Tests per flat loop.
+const QUEUE_CHUNK: usize = 32;
+
+impl TestQueue {
+    fn new(lanes: usize) -> Self {
+        TestQueue {
+            rel: std::array::from_fn(|_| vec![0.0; QUEUE_CHUNK * lanes]),
+            inside: vec![false; QUEUE_CHUNK * lanes],
+            pending: Vec::with_capacity(QUEUE_CHUNK),
+        }
+    }
+
+    /// Queues the test of point `p` against the voxel with `corners` (TL, TR, BR, BL).
+    #[inline(always)]
+    fn push<const L: usize>(
+        &mut self,
+        input: &ContactInput<'_, L>,
+        (p, corners): (usize, [usize; 4]),
+        test: PendingTest,
+        hits: &mut [Vec<Hit>],
+    ) {
+        let n = self.pending.len();
+        let (px, py) = (input.x[p], input.y[p]);
+        for (k, &q) in corners.iter().enumerate() {
+            let (qx, qy) = (input.x[q], input.y[q]);
+            let [rx, ry] = self.rel.get_disjoint_mut([2 * k, 2 * k + 1]).expect("distinct");
+            let (rx, ry) = (&mut rx[n * L..(n + 1) * L], &mut ry[n * L..(n + 1) * L]);
+            for l in 0..L {
+                rx[l] = qx[l] - px[l];
+                ry[l] = qy[l] - py[l];
+            }
+        }
+        self.pending.push(test);
+        if self.pending.len() == QUEUE_CHUNK {
+            self.flush::<L>(hits);
+        }
+    }
+
+    /// Runs the queued tests (`Boxel::point_in_boxel`, lane by lane) and records the hits.
+    #[inline(always)]
+    fn flush<const L: usize>(&mut self, hits: &mut [Vec<Hit>]) {
+        let used = self.pending.len() * L;
+        let [tlx, tly, trx, tr_y, brx, bry, blx, bly] = &self.rel;
+        let (tlx, tly, trx, tr_y) = (&tlx[..used], &tly[..used], &trx[..used], &tr_y[..used]);
+        let (brx, bry, blx, bly) = (&brx[..used], &bry[..used], &blx[..used], &bly[..used]);
+        let inside = &mut self.inside[..used];
+        for j in 0..used {
+            let a = cross(tlx[j], tly[j], trx[j], tr_y[j]);
+            let b = cross(trx[j], tr_y[j], brx[j], bry[j]);
+            let c = cross(brx[j], bry[j], tlx[j], tly[j]);
+            let d = cross(tlx[j], tly[j], blx[j], bly[j]);
+            let e = cross(blx[j], bly[j], brx[j], bry[j]);
+            inside[j] = (c * a >= 0.0) & (c * b >= 0.0) | (c * d >= 0.0) & (c * e >= 0.0);
+        }
+        for (t, test) in self.pending.iter().enumerate() {
+            let mut found = [false; L];
+            found.copy_from_slice(&inside[t * L..(t + 1) * L]);
+            let mut lanes = mask(&found) & test.overlap;
+            while lanes != 0 {
+                let lane = lanes.trailing_zeros() as usize;
+                lanes &= lanes - 1;
+                hits[lane].push(test.hit);
+                if test.twice {
+                    let hit = test.hit;
+                    hits[lane].push(Hit {
+                        leaf_a: hit.leaf_b,
+                        leaf_b: hit.leaf_a,
+                        call: 1 - hit.call,
+                        ..hit
+                    });
+                }
+            }
+        }
+        self.pending.clear();
     }
 }
 
@@ -366,12 +532,11 @@ pub fn collide<const L: usize>(
         match &pair.search {
             PairSearch::Moving(leaf_pairs) => find_moving(
                 input,
-                (&objects[pair.a], &objects[pair.b]),
                 (&boxes[pair.a], &boxes[pair.b]),
                 leaf_pairs,
                 rank,
                 pair.a == pair.b,
-                &mut scratch.hits,
+                scratch,
             ),
             PairSearch::StaticB | PairSearch::StaticA => {
                 let static_b = matches!(pair.search, PairSearch::StaticB);
@@ -416,58 +581,41 @@ pub fn collide<const L: usize>(
 }
 
 /// Contacts between two moving objects (or one against itself), leaf pair by leaf pair
-/// in lockstep across lanes.
+/// in lockstep across lanes. For one object, the visit of the swapped leaf pair meets each
+/// contact again as the other call.
 #[inline(always)]
 fn find_moving<const L: usize>(
     input: &ContactInput<'_, L>,
-    (a, b): (&ObjectModel, &ObjectModel),
     (a_boxes, b_boxes): (&[LaneBox<L>], &[LaneBox<L>]),
-    leaf_pairs: &[(u32, u32)],
+    leaf_pairs: &[LeafPairTests],
     rank: u32,
     same_object: bool,
-    hits: &mut [Vec<Hit>],
+    scratch: &mut ContactScratch,
 ) {
-    for &(la, lb) in leaf_pairs {
-        let overlap = a_boxes[la as usize].overlaps(&b_boxes[lb as usize]);
-        if !overlap.iter().any(|&o| o) {
+    let ContactScratch { hits, queue, .. } = scratch;
+    for pair in leaf_pairs {
+        let (la, lb) = pair.leaves;
+        let overlap = a_boxes[la as usize].overlap_mask(&b_boxes[lb as usize]);
+        if overlap == 0 {
             continue;
         }
-        let (va, vb) = (leaf_voxel(a, la as usize), leaf_voxel(b, lb as usize));
-        // `main` at visit (la, lb) is call `call`; for one object, the visit (lb, la) meets
-        // the same contact again as the other call.
-        let mut record = |main: &Voxel, reference: &Voxel, call: u8| {
-            for slot in 0..4 {
-                let p = main.points[slot];
-                if same_object && reference.points.contains(&p) {
-                    continue;
-                }
-                let inside = point_in_voxel_lanes(input, p, reference);
-                for lane in 0..L {
-                    if overlap[lane] && inside[lane] {
-                        let slot = slot as u8;
-                        hits[lane].push(Hit {
-                            pair: rank,
-                            leaf_a: la,
-                            leaf_b: lb,
-                            call,
-                            slot,
-                        });
-                        if same_object {
-                            hits[lane].push(Hit {
-                                pair: rank,
-                                leaf_a: lb,
-                                leaf_b: la,
-                                call: 1 - call,
-                                slot,
-                            });
-                        }
-                    }
-                }
-            }
-        };
-        record(va, vb, 0);
-        record(vb, va, 1);
+        for &(call, slot, p, reference) in &pair.tests {
+            let hit = Hit {
+                pair: rank,
+                leaf_a: la,
+                leaf_b: lb,
+                call,
+                slot,
+            };
+            let test = PendingTest {
+                hit,
+                overlap,
+                twice: same_object,
+            };
+            queue.push(input, (p, reference), test, hits);
+        }
     }
+    queue.flush::<L>(hits);
 }
 
 /// Contacts between a moving object and one that never moves: each moving leaf whose box
@@ -602,7 +750,8 @@ fn visit_order<const L: usize>(
 }
 
 /// Counts each robot's non-adjacent overlapping leaf pairs (spec §7) in every lane and
-/// reports the lanes where some robot has more of them than surface voxels.
+/// reports the lanes where some robot has more of them than surface voxels. Overlap is
+/// symmetric, so each unordered pair counts twice.
 #[inline(always)]
 pub fn self_colliding<const L: usize>(
     model: &Model,
@@ -610,18 +759,20 @@ pub fn self_colliding<const L: usize>(
     boxes: &[Vec<LaneBox<L>>],
 ) -> [bool; L] {
     let mut colliding = [false; L];
-    for &r in &plan.robots {
-        let object = &model.objects[r];
-        let boxes = &boxes[r];
-        let mut count = [0usize; L];
-        for &(a, b) in &object.distant_leaf_pairs {
-            let overlap = boxes[a].overlaps(&boxes[b]);
-            for l in 0..L {
-                count[l] += usize::from(overlap[l]);
+    for (r, pairs) in &plan.robots {
+        let boxes = &boxes[*r];
+        let mut count = [0u64; L];
+        for &(a, b) in pairs {
+            let overlap = boxes[a as usize].overlap_mask(&boxes[b as usize]);
+            if overlap != 0 {
+                for l in 0..L {
+                    count[l] += 2 * ((overlap >> l) & 1);
+                }
             }
         }
+        let limit = model.objects[*r].surface_voxels.len() as u64;
         for l in 0..L {
-            colliding[l] |= count[l] > object.surface_voxels.len();
+            colliding[l] |= count[l] > limit;
         }
     }
     colliding
@@ -662,28 +813,6 @@ fn point_in_voxel<const L: usize>(view: &Lane<'_, L>, p: usize, voxel: &Voxel) -
     let d = cross(tl.0, tl.1, bl.0, bl.1);
     let e = cross(bl.0, bl.1, br.0, br.1);
     c * d >= 0.0 && c * e >= 0.0
-}
-
-/// [`point_in_voxel`] in every lane at once.
-#[inline(always)]
-fn point_in_voxel_lanes<const L: usize>(
-    input: &ContactInput<'_, L>,
-    p: usize,
-    voxel: &Voxel,
-) -> [bool; L] {
-    let (x, y) = (input.x, input.y);
-    let [tl, tr, br, bl] = voxel.points;
-    std::array::from_fn(|l| {
-        let (px, py) = (x[p][l], y[p][l]);
-        let rel = |q: usize| (x[q][l] - px, y[q][l] - py);
-        let (tl, tr, bl, br) = (rel(tl), rel(tr), rel(bl), rel(br));
-        let a = cross(tl.0, tl.1, tr.0, tr.1);
-        let b = cross(tr.0, tr.1, br.0, br.1);
-        let c = cross(br.0, br.1, tl.0, tl.1);
-        let d = cross(tl.0, tl.1, bl.0, bl.1);
-        let e = cross(bl.0, bl.1, br.0, br.1);
-        (c * a >= 0.0 && c * b >= 0.0) | (c * d >= 0.0 && c * e >= 0.0)
-    })
 }
 
 /// `get_intersecting(edge1, edge2)`: closed segment intersection, parallel edges excluded.

@@ -49,10 +49,17 @@ impl<const L: usize> Phase<L> {
 pub struct Rk4Scratch<const L: usize> {
     k: [Phase<L>; 4],
     stage: Phase<L>,
+    forces: Forces<L>,
+}
+
+/// Buffers of one derivative evaluation.
+#[derive(Debug, Clone)]
+struct Forces<const L: usize> {
     fx: Vec<Lanes<L>>,
     fy: Vec<Lanes<L>>,
     edge_fx: Vec<Lanes<L>>,
     edge_fy: Vec<Lanes<L>>,
+    slip: Vec<Lanes<L>>,
 }
 
 impl<const L: usize> Rk4Scratch<L> {
@@ -61,10 +68,13 @@ impl<const L: usize> Rk4Scratch<L> {
         Rk4Scratch {
             k: std::array::from_fn(|_| Phase::zeros(points)),
             stage: Phase::zeros(points),
-            fx: vec![[0.0; L]; points],
-            fy: vec![[0.0; L]; points],
-            edge_fx: vec![[0.0; L]; edges],
-            edge_fy: vec![[0.0; L]; edges],
+            forces: Forces {
+                fx: vec![[0.0; L]; points],
+                fy: vec![[0.0; L]; points],
+                edge_fx: vec![[0.0; L]; edges],
+                edge_fy: vec![[0.0; L]; edges],
+                slip: vec![[0.0; L]; points],
+            },
         }
     }
 }
@@ -79,6 +89,10 @@ pub struct Frozen<'a, const L: usize> {
     pub edges: &'a [Range<usize>],
     /// Rest lengths of this substep.
     pub rest: &'a [Lanes<L>],
+    /// Spring constant of every edge, repeated per lane.
+    pub stiffness: &'a [Lanes<L>],
+    /// Movable points that are not fixed: the ones the step advances.
+    pub unfixed: &'a [Range<usize>],
     /// Each edge's length at the substep's start, which the first stage reuses.
     pub start_length: &'a [Lanes<L>],
     /// Contact forces of this substep.
@@ -90,17 +104,20 @@ pub struct Frozen<'a, const L: usize> {
 /// `get_pos_vel_slope(...) * dt`: writes the increment for state `s` into `k`.
 /// `lengths` are the edge lengths of `s` when the caller already has them.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn slope_times_dt<const L: usize>(
     frozen: &Frozen<'_, L>,
     s: &Phase<L>,
     lengths: Option<&[Lanes<L>]>,
     k: &mut Phase<L>,
-    fx: &mut [Lanes<L>],
-    fy: &mut [Lanes<L>],
-    edge_fx: &mut [Lanes<L>],
-    edge_fy: &mut [Lanes<L>],
+    scratch: &mut Forces<L>,
 ) {
+    let Forces {
+        fx,
+        fy,
+        edge_fx,
+        edge_fy,
+        slip,
+    } = scratch;
     for range in frozen.points {
         fx[range.clone()].fill([0.0; L]);
         fy[range.clone()].fill([0.0; L]);
@@ -111,39 +128,57 @@ fn slope_times_dt<const L: usize>(
         (&s.x, &s.y),
         lengths,
         frozen.rest,
+        frozen.stiffness,
         (edge_fx, edge_fy),
         (fx, fy),
     );
-    for i in frozen.points.iter().cloned().flatten() {
-        let (y, vx, vy) = (s.y[i], s.vx[i], s.vy[i]);
-        let (spring_x, spring_y, cx, cy) = (fx[i], fy[i], frozen.cx[i], frozen.cy[i]);
-        // tanh has no vector form: it is evaluated only for lanes below the ground.
-        let mut slip = [0.0; L];
+    for range in frozen.points {
+        let flat = |v| flat(v, range);
+        let (y, vx, vy) = (flat(&s.y), flat(&s.vx), flat(&s.vy));
+        let slip = slip[range.clone()].as_flattened_mut();
+        // tanh has no vector form: it is evaluated only where a point is below the ground.
+        slip.fill(0.0);
         if y.iter().any(|&y| y < 0.0) {
-            for l in 0..L {
-                if y[l] < 0.0 {
-                    let normal = y[l] * -GROUND_K;
-                    slip[l] = (vx[l] * normal * DYNAMIC_FRICTION).tanh();
+            for ((slip, &y), &vx) in slip.iter_mut().zip(y).zip(vx) {
+                if y < 0.0 {
+                    let normal = y * -GROUND_K;
+                    *slip = (vx * normal * DYNAMIC_FRICTION).tanh();
                 }
             }
         }
-        let normal: Lanes<L> =
-            std::array::from_fn(|l| if y[l] < 0.0 { y[l] } else { 0.0 } * -GROUND_K);
-        let force_x: Lanes<L> = std::array::from_fn(|l| {
-            let mut force_x = spring_x[l] + vx[l] * -DRAG;
-            force_x += cx[l];
-            force_x + (-10.0 * DYNAMIC_FRICTION) * (normal[l] * slip[l])
-        });
-        let force_y: Lanes<L> = std::array::from_fn(|l| {
-            let mut force_y = spring_y[l] + vy[l] * -DRAG;
+        let (fx, fy) = (flat(fx), flat(fy));
+        let (cx, cy) = (flat(frozen.cx), flat(frozen.cy));
+        let kx = k.x[range.clone()].as_flattened_mut();
+        for (kx, &vx) in kx.iter_mut().zip(vx) {
+            *kx = vx * DT;
+        }
+        let ky = k.y[range.clone()].as_flattened_mut();
+        for (ky, &vy) in ky.iter_mut().zip(vy) {
+            *ky = vy * DT;
+        }
+        let kvx = k.vx[range.clone()].as_flattened_mut();
+        for ((((kvx, &fx), &vx), &cx), (&y, &slip)) in kvx
+            .iter_mut()
+            .zip(fx)
+            .zip(vx)
+            .zip(cx)
+            .zip(y.iter().zip(slip.iter()))
+        {
+            let normal = if y < 0.0 { y } else { 0.0 } * -GROUND_K;
+            let mut force_x = fx + vx * -DRAG;
+            force_x += cx;
+            force_x += (-10.0 * DYNAMIC_FRICTION) * (normal * slip);
+            *kvx = force_x / super::POINT_MASS * DT;
+        }
+        let kvy = k.vy[range.clone()].as_flattened_mut();
+        for (((kvy, &fy), &vy), (&cy, &y)) in kvy.iter_mut().zip(fy).zip(vy).zip(cy.iter().zip(y)) {
+            let normal = if y < 0.0 { y } else { 0.0 } * -GROUND_K;
+            let mut force_y = fy + vy * -DRAG;
             force_y += super::POINT_MASS * -GRAVITY;
-            force_y += cy[l];
-            force_y + normal[l]
-        });
-        k.x[i] = std::array::from_fn(|l| vx[l] * DT);
-        k.y[i] = std::array::from_fn(|l| vy[l] * DT);
-        k.vx[i] = std::array::from_fn(|l| force_x[l] / super::POINT_MASS * DT);
-        k.vy[i] = std::array::from_fn(|l| force_y[l] / super::POINT_MASS * DT);
+            force_y += cy;
+            force_y += normal;
+            *kvy = force_y / super::POINT_MASS * DT;
+        }
     }
 }
 
@@ -163,12 +198,22 @@ fn offset<const L: usize>(
         (&base.vy, &k.vy, &mut stage.vy),
     ];
     for (base, k, out) in pairs {
-        for i in points.iter().cloned().flatten() {
-            let (base, k) = (base[i], k[i]);
-            out[i] = match factor {
-                Some(f) => std::array::from_fn(|l| base[l] + k[l] * f),
-                None => std::array::from_fn(|l| base[l] + k[l]),
-            };
+        for range in points {
+            let base = base[range.clone()].as_flattened();
+            let k = k[range.clone()].as_flattened();
+            let out = out[range.clone()].as_flattened_mut();
+            match factor {
+                Some(f) => {
+                    for ((out, &base), &k) in out.iter_mut().zip(base).zip(k) {
+                        *out = base + k * f;
+                    }
+                }
+                None => {
+                    for ((out, &base), &k) in out.iter_mut().zip(base).zip(k) {
+                        *out = base + k;
+                    }
+                }
+            }
         }
     }
 }
@@ -178,38 +223,40 @@ fn offset<const L: usize>(
 pub fn rk4<const L: usize>(
     frozen: &Frozen<'_, L>,
     state: &mut Phase<L>,
-    fixed: &[bool],
     scratch: &mut Rk4Scratch<L>,
 ) {
-    let Rk4Scratch {
-        k,
-        stage,
-        fx,
-        fy,
-        edge_fx,
-        edge_fy,
-    } = scratch;
+    let Rk4Scratch { k, stage, forces } = scratch;
     let [k1, k2, k3, k4] = k;
-    let start = Some(frozen.start_length);
-    slope_times_dt(frozen, state, start, k1, fx, fy, edge_fx, edge_fy);
+    slope_times_dt(frozen, state, Some(frozen.start_length), k1, forces);
     offset(frozen.points, state, k1, Some(0.5), stage);
-    slope_times_dt(frozen, stage, None, k2, fx, fy, edge_fx, edge_fy);
+    slope_times_dt(frozen, stage, None, k2, forces);
     offset(frozen.points, state, k2, Some(0.5), stage);
-    slope_times_dt(frozen, stage, None, k3, fx, fy, edge_fx, edge_fy);
+    slope_times_dt(frozen, stage, None, k3, forces);
     offset(frozen.points, state, k3, None, stage);
-    slope_times_dt(frozen, stage, None, k4, fx, fy, edge_fx, edge_fy);
-    let combine = |a: f64, b: f64, c: f64, d: f64| (a + 2.0 * b + 2.0 * c + d) / 6.0;
-    for i in frozen.points.iter().cloned().flatten() {
-        if fixed[i] {
-            continue;
+    slope_times_dt(frozen, stage, None, k4, forces);
+    let coordinates = [
+        (&mut state.x, [&k1.x, &k2.x, &k3.x, &k4.x]),
+        (&mut state.y, [&k1.y, &k2.y, &k3.y, &k4.y]),
+        (&mut state.vx, [&k1.vx, &k2.vx, &k3.vx, &k4.vx]),
+        (&mut state.vy, [&k1.vy, &k2.vy, &k3.vy, &k4.vy]),
+    ];
+    for (value, [k1, k2, k3, k4]) in coordinates {
+        for range in frozen.unfixed {
+            let flat = |v| flat(v, range);
+            let (a, b, c, d) = (flat(k1), flat(k2), flat(k3), flat(k4));
+            let value = value[range.clone()].as_flattened_mut();
+            for ((value, (&a, &b)), (&c, &d)) in
+                value.iter_mut().zip(a.iter().zip(b)).zip(c.iter().zip(d))
+            {
+                // Summed left to right, then divided, as Eigen evaluates it.
+                *value += (a + 2.0 * b + 2.0 * c + d) / 6.0;
+            }
         }
-        let step = |value: Lanes<L>, k: [&Vec<Lanes<L>>; 4]| -> Lanes<L> {
-            let [a, b, c, d] = k.map(|k| k[i]);
-            std::array::from_fn(|l| value[l] + combine(a[l], b[l], c[l], d[l]))
-        };
-        state.x[i] = step(state.x[i], [&k1.x, &k2.x, &k3.x, &k4.x]);
-        state.y[i] = step(state.y[i], [&k1.y, &k2.y, &k3.y, &k4.y]);
-        state.vx[i] = step(state.vx[i], [&k1.vx, &k2.vx, &k3.vx, &k4.vx]);
-        state.vy[i] = step(state.vy[i], [&k1.vy, &k2.vy, &k3.vy, &k4.vy]);
     }
+}
+
+/// The values of points `range`, all lanes, as one flat slice.
+#[inline(always)]
+fn flat<'a, const L: usize>(values: &'a [Lanes<L>], range: &Range<usize>) -> &'a [f64] {
+    values[range.clone()].as_flattened()
 }

@@ -28,6 +28,17 @@ pub const SUBSTEPS_PER_STEP: usize = 30;
 /// One value per lane of a [`Batch`].
 pub type Lanes<const L: usize> = [f64; L];
 
+/// `[f(0), f(1), …]` for one value per lane, as a plain loop that inlines and vectorizes
+/// (`std::array::from_fn` is not always inlined into the SIMD variants).
+#[inline(always)]
+pub(crate) fn lanes<T: Copy + Default, const L: usize>(f: impl Fn(usize) -> T) -> [T; L] {
+    let mut out = [T::default(); L];
+    for (l, value) in out.iter_mut().enumerate() {
+        *value = f(l);
+    }
+    out
+}
+
 /// Errors of the simulation API.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum PhysicsError {
