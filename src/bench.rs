@@ -80,6 +80,13 @@ pub fn time_square_schedule(model: &Arc<Model>, steps: usize) -> f64 {
 /// (lane `l` runs the schedule `l` steps late, so the lanes differ).
 pub fn time_square_schedule_batch<const L: usize>(model: &Arc<Model>, steps: usize) -> f64 {
     let mut batch: Batch<L> = Batch::new(Arc::clone(model));
+    if let Ok(simd) = std::env::var("SPIKEWALK_SIMD") {
+        batch.set_simd(match simd.as_str() {
+            "portable" => crate::physics::Simd::Portable,
+            "avx2" => crate::physics::Simd::Avx2,
+            _ => crate::physics::Simd::Avx512,
+        });
+    }
     let mut action = vec![0.0; batch.actuators().len()];
     let start = Instant::now();
     for t in 0..steps {

@@ -472,13 +472,15 @@ fn check_description(
     }
 }
 
-fn first_non_finite(xs: &[f64], ys: &[f64]) -> Option<usize> {
+/// The first point whose position is NaN or infinite.
+pub(crate) fn first_non_finite(xs: &[f64], ys: &[f64]) -> Option<usize> {
     xs.iter()
         .zip(ys)
         .position(|(x, y)| !x.is_finite() || !y.is_finite())
 }
 
-fn non_finite_outcome(
+/// The outcome of an episode stopped by a non-finite position.
+pub(crate) fn non_finite_outcome(
     after_steps: usize,
     point: usize,
     control_updates: usize,

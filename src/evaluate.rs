@@ -2,14 +2,20 @@
 //! run as many episodes as asked, from any number of threads.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use crate::config::{Config, ConfigError, ControllerKind};
+use crate::control::clip_action;
+use crate::control::telemetry;
 use crate::control::telemetry::ActuatorAxis;
 use crate::control::{ControlError, Controller, SnnController};
-use crate::episode::{run_episode, Body, EpisodeError, EpisodeOutcome};
+use crate::episode::{
+    first_non_finite, non_finite_outcome, run_episode, score, Body, EpisodeError, EpisodeOutcome,
+    Termination,
+};
 use crate::genome::{check_genome_length, GenomeError};
-use crate::physics::Simulation;
+use crate::physics::{Batch, Simulation};
 use crate::world::{Model, Scene, VoxelType, WorldError};
 
 /// Why a genome could not be evaluated.
@@ -161,6 +167,183 @@ impl Evaluator {
     /// The fitness of `genome` (minimised; the worst value for a diverging episode).
     pub fn fitness(&self, genome: &[f64]) -> Result<f64, EvaluateError> {
         Ok(self.evaluate(genome, false)?.fitness)
+    }
+
+    /// Runs one episode of each genome, several worlds in lockstep ([`Batch`]) so the
+    /// physics can use SIMD across them. Each outcome is bit for bit the one
+    /// [`Evaluator::evaluate`] gives (without a record); outcomes come in `genomes` order.
+    pub fn evaluate_lockstep(
+        &self,
+        genomes: &[&[f64]],
+    ) -> Result<Vec<EpisodeOutcome>, EvaluateError> {
+        let never = AtomicBool::new(false);
+        Ok(self
+            .evaluate_lockstep_until(genomes, &never)?
+            .expect("never cancelled"))
+    }
+
+    /// As [`Evaluator::evaluate_lockstep`], giving up (`None`) soon after `cancel` is set.
+    pub fn evaluate_lockstep_until(
+        &self,
+        genomes: &[&[f64]],
+        cancel: &AtomicBool,
+    ) -> Result<Option<Vec<EpisodeOutcome>>, EvaluateError> {
+        let mut outcomes = Vec::with_capacity(genomes.len());
+        let mut rest = genomes;
+        while !rest.is_empty() {
+            let (chunk, tail) = rest.split_at(lockstep_width(rest.len()));
+            let done = match chunk.len() {
+                8 => self.run_lockstep::<8>(chunk, cancel)?,
+                4 => self.run_lockstep::<4>(chunk, cancel)?,
+                2 => self.run_lockstep::<2>(chunk, cancel)?,
+                _ => self.run_lockstep::<1>(chunk, cancel)?,
+            };
+            let Some(done) = done else {
+                return Ok(None);
+            };
+            outcomes.extend(done);
+            rest = tail;
+        }
+        Ok(Some(outcomes))
+    }
+
+    /// The fitness of each genome as [`Evaluator::evaluate_lockstep`] scores them, or `None`
+    /// if `cancel` was set before they were all done.
+    pub fn fitness_lockstep(
+        &self,
+        genomes: &[&[f64]],
+        cancel: &AtomicBool,
+    ) -> Result<Option<Vec<f64>>, EvaluateError> {
+        Ok(self
+            .evaluate_lockstep_until(genomes, cancel)?
+            .map(|outcomes| outcomes.into_iter().map(|o| o.fitness).collect()))
+    }
+
+    /// `run_episode` for exactly `L` genomes at once, one per lane: the same cadence,
+    /// clipping, non-finite stop and score, lane by lane.
+    fn run_lockstep<const L: usize>(
+        &self,
+        genomes: &[&[f64]],
+        cancel: &AtomicBool,
+    ) -> Result<Option<Vec<EpisodeOutcome>>, EvaluateError> {
+        debug_assert_eq!(genomes.len(), L);
+        let settings = self.config.episode_settings(false);
+        if settings.control_every == 0 {
+            return Err(EpisodeError::ControlEvery(settings.control_every).into());
+        }
+        let mut batch: Batch<L> = Batch::new(Arc::clone(&self.model));
+        let n = self.point_count;
+        let mut controllers = Vec::with_capacity(L);
+        let (mut xs, mut ys) = (vec![0.0; n * L], vec![0.0; n * L]);
+        for (lane, genome) in genomes.iter().enumerate() {
+            self.check_genome(genome)?;
+            let (x, y) = (
+                &mut xs[lane * n..(lane + 1) * n],
+                &mut ys[lane * n..(lane + 1) * n],
+            );
+            batch.robot_positions(lane, x, y);
+            let mut controller = self.controller()?;
+            controller.reset(genome, x, y)?;
+            controllers.push(controller);
+        }
+        let (initial_xs, initial_ys) = (xs.clone(), ys.clone());
+        let mut outcomes: Vec<Option<EpisodeOutcome>> = vec![None; L];
+        for lane in 0..L {
+            let (x, y) = (&xs[lane * n..(lane + 1) * n], &ys[lane * n..(lane + 1) * n]);
+            if let Some(point) = first_non_finite(x, y) {
+                outcomes[lane] = Some(non_finite_outcome(0, point, 0, 0, None));
+            }
+        }
+        let mut actions = vec![0.0; self.actuator_count()];
+        let mut control_updates = 0;
+        let mut self_collisions = [0usize; L];
+        for step in 0..settings.steps {
+            if outcomes.iter().all(Option::is_some) {
+                break;
+            }
+            if step % CANCEL_CHECK_STEPS == 0 && cancel.load(Ordering::SeqCst) {
+                return Ok(None);
+            }
+            if step.is_multiple_of(settings.control_every) {
+                for (lane, controller) in controllers.iter_mut().enumerate() {
+                    if outcomes[lane].is_some() {
+                        continue;
+                    }
+                    let (x, y) = (&xs[lane * n..(lane + 1) * n], &ys[lane * n..(lane + 1) * n]);
+                    controller.act(step, x, y, &mut actions)?;
+                    for action in &mut actions {
+                        *action = clip_action(*action);
+                    }
+                    batch.set_lane_action(lane, &actions);
+                }
+                control_updates += 1;
+            }
+            let collided = batch.step();
+            for lane in 0..L {
+                if outcomes[lane].is_some() {
+                    continue;
+                }
+                self_collisions[lane] += usize::from(collided[lane]);
+                let (x, y) = (
+                    &mut xs[lane * n..(lane + 1) * n],
+                    &mut ys[lane * n..(lane + 1) * n],
+                );
+                batch.robot_positions(lane, x, y);
+                if let Some(point) = first_non_finite(x, y) {
+                    outcomes[lane] = Some(non_finite_outcome(
+                        step + 1,
+                        point,
+                        control_updates,
+                        self_collisions[lane],
+                        None,
+                    ));
+                }
+            }
+        }
+        Ok(Some(
+            outcomes
+                .into_iter()
+                .enumerate()
+                .map(|(lane, outcome)| {
+                    outcome.unwrap_or_else(|| {
+                        let lane_values = |v: &[f64]| v[lane * n..(lane + 1) * n].to_vec();
+                        let (first_x, first_y) =
+                            (lane_values(&initial_xs), lane_values(&initial_ys));
+                        let (last_x, last_y) = (lane_values(&xs), lane_values(&ys));
+                        let feet = telemetry::bottom_row_points(&first_y);
+                        let score = score(
+                            (&first_x, &first_y),
+                            (&last_x, &last_y),
+                            &feet,
+                            settings.fall_penalty,
+                        );
+                        EpisodeOutcome {
+                            fitness: score.fitness,
+                            displacement: score.displacement,
+                            fall_penalty_applied: score.fall_penalty_applied,
+                            termination: Termination::Completed,
+                            steps_taken: settings.steps,
+                            control_updates,
+                            self_collision_steps: self_collisions[lane],
+                            record: None,
+                        }
+                    })
+                })
+                .collect(),
+        ))
+    }
+}
+
+/// Lockstep episodes look at the cancel flag this often (steps).
+const CANCEL_CHECK_STEPS: usize = 50;
+
+/// How many genomes to run in the next lockstep batch: the widest of 8, 4, 2, 1 that fits.
+pub fn lockstep_width(remaining: usize) -> usize {
+    match remaining {
+        8.. => 8,
+        4..=7 => 4,
+        2..=3 => 2,
+        _ => 1,
     }
 }
 

@@ -43,17 +43,17 @@ fn resume_to_end(settings: EvolutionSettings) -> RunOutcome {
     outcome
 }
 
-/// Sets the cancel flag once `after` evaluations of `generation` have finished, as a
-/// Ctrl-C in the middle of that generation would.
+/// Sets the cancel flag as soon as the generation before `generation` is on disk, so that
+/// `generation`'s episodes see it while they run (lockstep batches look at it every few
+/// steps), as a Ctrl-C in the middle of that generation would.
 struct CancelDuring<'a> {
     generation: usize,
-    after: usize,
     cancel: &'a AtomicBool,
 }
 
 impl EvolutionObserver for CancelDuring<'_> {
-    fn on_evaluation(&mut self, progress: &EvaluationProgress) {
-        if progress.generation == self.generation && progress.done == self.after {
+    fn on_generation(&mut self, report: &GenerationReport) {
+        if report.generation + 1 == self.generation {
             self.cancel.store(true, Ordering::SeqCst);
         }
     }
@@ -63,9 +63,12 @@ impl EvolutionObserver for CancelDuring<'_> {
 fn interrupt_during(settings: EvolutionSettings, generation: usize) {
     let dir = settings.out_dir.clone();
     let cancel = AtomicBool::new(false);
+    assert!(
+        generation > 0,
+        "the cancel is set when the previous generation ends"
+    );
     let mut observer = CancelDuring {
         generation,
-        after: 1,
         cancel: &cancel,
     };
     let outcome = Evolution::create(settings)

@@ -22,7 +22,7 @@ use super::outputs::{
     RUN_FORMAT_VERSION, SUMMARY_HEADER,
 };
 use crate::config::{Config, OptimizerKind};
-use crate::evaluate::{EvaluateError, Evaluator};
+use crate::evaluate::{lockstep_width, EvaluateError, Evaluator};
 use crate::genome::GenomeFile;
 use crate::optim::{
     Bounds, Cma, CmaOptions, Initializer, OptimError, Optimizer, OptimizerState, Rmhc, RmhcOptions,
@@ -699,27 +699,31 @@ impl Evolution {
         let (done_sender, done_receiver) = crossbeam_channel::unbounded::<()>();
         let evaluator = &self.evaluator;
         let pool = &self.pool;
+        let chunks = lockstep_chunks(genomes, pool.current_num_threads());
         let results = std::thread::scope(|scope| {
             let worker = scope.spawn(move || {
                 let done_sender = done_sender;
                 pool.install(|| {
-                    genomes
+                    chunks
                         .par_iter()
-                        .map(|genome| {
+                        .map(|chunk| {
                             if cancel.load(Ordering::SeqCst) {
-                                return Ok(None);
+                                return Ok(vec![None; chunk.len()]);
                             }
                             // A diverged episode already scores +inf; NaN must not reach
                             // the statistics either.
-                            let fitness = evaluator.fitness(genome)?;
-                            let _ = done_sender.send(());
-                            Ok(Some(if fitness.is_nan() {
-                                f64::INFINITY
-                            } else {
-                                fitness
-                            }))
+                            let Some(fitness) = evaluator.fitness_lockstep(chunk, cancel)? else {
+                                return Ok(vec![None; chunk.len()]);
+                            };
+                            for _ in chunk.iter() {
+                                let _ = done_sender.send(());
+                            }
+                            Ok(fitness
+                                .into_iter()
+                                .map(|f| Some(if f.is_nan() { f64::INFINITY } else { f }))
+                                .collect())
                         })
-                        .collect::<Result<Vec<Option<f64>>, EvaluateError>>()
+                        .collect::<Result<Vec<Vec<Option<f64>>>, EvaluateError>>()
                 })
             });
             // The sender lives as long as the worker, so this ends when it is done.
@@ -735,7 +739,7 @@ impl Evolution {
                 Err(panic) => std::panic::resume_unwind(panic),
             }
         })?;
-        Ok(results.into_iter().collect())
+        Ok(results.into_iter().flatten().collect())
     }
 
     /// Appends the generation's rows, then commits it: best genome, checkpoint, manifest.
@@ -877,4 +881,24 @@ fn check_fresh(layout: &OutputLayout, population_count: usize) -> Result<(), Evo
         }
     }
     Ok(())
+}
+
+/// Splits `genomes` into lockstep batches: one nearly equal share per thread, each share cut
+/// into batches of 8, 4, 2 and 1, so that the threads finish together. The grouping does
+/// not change any fitness (every lane is bit for bit a lone episode).
+fn lockstep_chunks<'a>(genomes: &[&'a [f64]], threads: usize) -> Vec<Vec<&'a [f64]>> {
+    let threads = threads.max(1);
+    let mut chunks = Vec::new();
+    let mut start = 0;
+    for share in 0..threads {
+        let end = genomes.len() * (share + 1) / threads;
+        let mut rest = &genomes[start..end];
+        while !rest.is_empty() {
+            let (chunk, tail) = rest.split_at(lockstep_width(rest.len()));
+            chunks.push(chunk.to_vec());
+            rest = tail;
+        }
+        start = end;
+    }
+    chunks
 }

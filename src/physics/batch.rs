@@ -446,4 +446,3 @@ impl<const L: usize> Batch<L> {
             .collect()
     }
 }
-

@@ -178,7 +178,10 @@ pub fn constrain_edges<const L: usize>(
             } else {
                 continue;
             };
-            let (cx, cy) = (qx[l] * magnitude * RIGID_GAIN, qy[l] * magnitude * RIGID_GAIN);
+            let (cx, cy) = (
+                qx[l] * magnitude * RIGID_GAIN,
+                qy[l] * magnitude * RIGID_GAIN,
+            );
             x[a][l] -= cx;
             y[a][l] -= cy;
             x[b][l] += cx;

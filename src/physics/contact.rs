@@ -415,7 +415,10 @@ impl TestQueue {
         let (px, py) = (input.x[p], input.y[p]);
         for (k, &q) in corners.iter().enumerate() {
             let (qx, qy) = (input.x[q], input.y[q]);
-            let [rx, ry] = self.rel.get_disjoint_mut([2 * k, 2 * k + 1]).expect("distinct");
+            let [rx, ry] = self
+                .rel
+                .get_disjoint_mut([2 * k, 2 * k + 1])
+                .expect("distinct");
             let (rx, ry) = (&mut rx[n * L..(n + 1) * L], &mut ry[n * L..(n + 1) * L]);
             for l in 0..L {
                 rx[l] = qx[l] - px[l];
