@@ -397,8 +397,10 @@ impl<const L: usize> Batch<L> {
                 self.true_vy[i] = super::lanes(|l| (y[l] - last_y[l]) / DT);
             }
         }
-        self.last_x.copy_from_slice(&self.state.x);
-        self.last_y.copy_from_slice(&self.state.y);
+        for range in &self.plan.dynamic_points {
+            self.last_x[range.clone()].copy_from_slice(&self.state.x[range.clone()]);
+            self.last_y[range.clone()].copy_from_slice(&self.state.y[range.clone()]);
+        }
     }
 
     /// Lane `lane`'s positions of object `object` as EvoGym's
