@@ -10,8 +10,8 @@ use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::evaluate::{EvaluateError, Evaluator};
-use crate::physics::{Batch, Simulation, SUBSTEPS_PER_STEP};
+use crate::evaluate::{lockstep_chunks, EvaluateError, Evaluator};
+use crate::physics::{Batch, Simd, Simulation, SUBSTEPS_PER_STEP};
 use crate::world::Model;
 
 /// One benchmark figure: the median of `runs` and the runs themselves.
@@ -79,14 +79,17 @@ pub fn time_square_schedule(model: &Arc<Model>, steps: usize) -> f64 {
 /// Wall time (s) of `steps` physics steps of the square schedule in `L` lanes in lockstep
 /// (lane `l` runs the schedule `l` steps late, so the lanes differ).
 pub fn time_square_schedule_batch<const L: usize>(model: &Arc<Model>, steps: usize) -> f64 {
+    time_square_schedule_batch_with::<L>(model, steps, Simd::detect())
+}
+
+/// As [`time_square_schedule_batch`], with the substeps compiled for `simd`.
+pub fn time_square_schedule_batch_with<const L: usize>(
+    model: &Arc<Model>,
+    steps: usize,
+    simd: Simd,
+) -> f64 {
     let mut batch: Batch<L> = Batch::new(Arc::clone(model));
-    if let Ok(simd) = std::env::var("SPIKEWALK_SIMD") {
-        batch.set_simd(match simd.as_str() {
-            "portable" => crate::physics::Simd::Portable,
-            "avx2" => crate::physics::Simd::Avx2,
-            _ => crate::physics::Simd::Avx512,
-        });
-    }
+    batch.set_simd(simd);
     let mut action = vec![0.0; batch.actuators().len()];
     let start = Instant::now();
     for t in 0..steps {
@@ -121,6 +124,33 @@ pub fn physics_rates(label: &str, model: &Arc<Model>, steps: usize, runs: usize)
     ]
 }
 
+/// Per-world substeps/s of the square schedule with 8 worlds in lockstep, for each
+/// instruction set this processor has (the portable one always).
+pub fn lockstep_physics_rates(
+    label: &str,
+    model: &Arc<Model>,
+    steps: usize,
+    runs: usize,
+) -> Vec<Figure> {
+    [Simd::Portable, Simd::Avx2, Simd::Avx512]
+        .into_iter()
+        .filter(|simd| simd.is_available())
+        .map(|simd| {
+            let rates = (0..runs)
+                .map(|_| {
+                    let time = time_square_schedule_batch_with::<8>(model, steps, simd);
+                    (8 * steps * SUBSTEPS_PER_STEP) as f64 / time
+                })
+                .collect();
+            Figure::new(
+                format!("{label}: substeps per second per world, 8 in lockstep, {simd:?}"),
+                "1/s",
+                rates,
+            )
+        })
+        .collect()
+}
+
 /// Fixed pseudo-random genomes (standard normal genes), the same on every run.
 pub fn sample_genomes(count: usize, len: usize, seed: u64) -> Vec<Vec<f64>> {
     let mut rng = StdRng::seed_from_u64(seed);
@@ -141,7 +171,25 @@ pub fn episode_latency(evaluator: &Evaluator, runs: usize) -> Result<Figure, Eva
     Ok(Figure::new("episode latency, one thread", "ms", times))
 }
 
-/// Evaluations per second of a batch of `batch` genomes on a pool of `threads` threads.
+/// Single-thread time per episode (ms) when 8 episodes run in lockstep, `runs` batches.
+pub fn lockstep_episode_time(evaluator: &Evaluator, runs: usize) -> Result<Figure, EvaluateError> {
+    let genomes = sample_genomes(8, evaluator.genome_len(), 7);
+    let refs: Vec<&[f64]> = genomes.iter().map(Vec::as_slice).collect();
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        evaluator.evaluate_lockstep(&refs)?;
+        times.push(start.elapsed().as_secs_f64() * 1e3 / 8.0);
+    }
+    Ok(Figure::new(
+        "episode time, one thread, amortized over 8 in lockstep",
+        "ms",
+        times,
+    ))
+}
+
+/// Evaluations per second of a batch of `batch` genomes on a pool of `threads` threads,
+/// cut into lockstep batches as `spikewalk evolve` cuts a generation.
 pub fn evaluation_throughput(
     evaluator: &Evaluator,
     threads: usize,
@@ -153,14 +201,16 @@ pub fn evaluation_throughput(
         .build()
         .map_err(|e| EvaluateError::Pool(e.to_string()))?;
     let genomes = sample_genomes(batch, evaluator.genome_len(), 11);
+    let refs: Vec<&[f64]> = genomes.iter().map(Vec::as_slice).collect();
+    let chunks = lockstep_chunks(&refs, threads);
     let mut rates = Vec::with_capacity(runs);
     for _ in 0..runs {
         let start = Instant::now();
         pool.install(|| {
-            genomes
+            chunks
                 .par_iter()
-                .map(|g| evaluator.fitness(g))
-                .collect::<Result<Vec<f64>, _>>()
+                .map(|chunk| evaluator.evaluate_lockstep(chunk))
+                .collect::<Result<Vec<_>, _>>()
         })?;
         rates.push(batch as f64 / start.elapsed().as_secs_f64());
     }

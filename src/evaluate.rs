@@ -387,3 +387,23 @@ impl Body for Simulation {
         Simulation::step(self).self_collision
     }
 }
+
+/// Splits `genomes` into lockstep batches for `threads` threads: one nearly equal share per
+/// thread, each share cut into batches of 8, 4, 2 and 1, so that the threads finish
+/// together. The grouping changes no fitness (every lane is bit for bit a lone episode).
+pub fn lockstep_chunks<'a>(genomes: &[&'a [f64]], threads: usize) -> Vec<Vec<&'a [f64]>> {
+    let threads = threads.max(1);
+    let mut chunks = Vec::new();
+    let mut start = 0;
+    for share in 0..threads {
+        let end = genomes.len() * (share + 1) / threads;
+        let mut rest = &genomes[start..end];
+        while !rest.is_empty() {
+            let (chunk, tail) = rest.split_at(lockstep_width(rest.len()));
+            chunks.push(chunk.to_vec());
+            rest = tail;
+        }
+        start = end;
+    }
+    chunks
+}

@@ -8,7 +8,8 @@ use clap::Args;
 use serde::Serialize;
 
 use crate::bench::{
-    episode_latency, evaluation_throughput, physics_rates, replay_wall_time, Figure,
+    episode_latency, evaluation_throughput, lockstep_episode_time, lockstep_physics_rates,
+    physics_rates, replay_wall_time, Figure,
 };
 use crate::config::Config;
 use crate::evaluate::Evaluator;
@@ -67,15 +68,19 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         }
     };
     progress("physics");
+    let large_label = format!("{}", args.large_robot.display());
     figures.extend(physics_rates("Ubot", evaluator.model(), 1000, args.runs));
-    figures.extend(physics_rates(
-        &format!("{}", args.large_robot.display()),
-        &large,
+    figures.extend(lockstep_physics_rates(
+        "Ubot",
+        evaluator.model(),
         1000,
         args.runs,
     ));
+    figures.extend(physics_rates(&large_label, &large, 1000, args.runs));
+    figures.extend(lockstep_physics_rates(&large_label, &large, 1000, args.runs));
     progress("episodes");
     figures.push(episode_latency(&evaluator, args.runs)?);
+    figures.push(lockstep_episode_time(&evaluator, args.runs)?);
     let batch = 12 * threads.max(2);
     progress("evaluation throughput");
     figures.push(evaluation_throughput(&evaluator, 1, batch, args.runs)?);
@@ -132,6 +137,31 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
                 all / one
             );
         }
+    }
+    let median = |name: &str| {
+        report
+            .figures
+            .iter()
+            .find(|f| f.name == name)
+            .map(|f| f.median)
+    };
+    if let (Some(alone), Some(lockstep)) = (
+        median("episode latency, one thread"),
+        median("episode time, one thread, amortized over 8 in lockstep"),
+    ) {
+        println!(
+            "{:<60} {:>12.2} x",
+            "lockstep speed-up (one at a time / amortized)",
+            alone / lockstep
+        );
+    }
+    if let Some(rate) = throughput(threads) {
+        let episodes = 30.0 * 100.0 * 12.0;
+        println!(
+            "{:<60} {:>12.1} min",
+            "paper experiment (30 x 100 x 12 episodes) at that rate",
+            episodes / rate / 60.0
+        );
     }
     if let Some(kib) = report.peak_memory_kib {
         println!("{:<60} {:>12.1} MiB", "peak memory", kib as f64 / 1024.0);

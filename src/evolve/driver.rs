@@ -22,7 +22,7 @@ use super::outputs::{
     RUN_FORMAT_VERSION, SUMMARY_HEADER,
 };
 use crate::config::{Config, OptimizerKind};
-use crate::evaluate::{lockstep_width, EvaluateError, Evaluator};
+use crate::evaluate::{lockstep_chunks, EvaluateError, Evaluator};
 use crate::genome::GenomeFile;
 use crate::optim::{
     Bounds, Cma, CmaOptions, Initializer, OptimError, Optimizer, OptimizerState, Rmhc, RmhcOptions,
@@ -883,22 +883,3 @@ fn check_fresh(layout: &OutputLayout, population_count: usize) -> Result<(), Evo
     Ok(())
 }
 
-/// Splits `genomes` into lockstep batches: one nearly equal share per thread, each share cut
-/// into batches of 8, 4, 2 and 1, so that the threads finish together. The grouping does
-/// not change any fitness (every lane is bit for bit a lone episode).
-fn lockstep_chunks<'a>(genomes: &[&'a [f64]], threads: usize) -> Vec<Vec<&'a [f64]>> {
-    let threads = threads.max(1);
-    let mut chunks = Vec::new();
-    let mut start = 0;
-    for share in 0..threads {
-        let end = genomes.len() * (share + 1) / threads;
-        let mut rest = &genomes[start..end];
-        while !rest.is_empty() {
-            let (chunk, tail) = rest.split_at(lockstep_width(rest.len()));
-            chunks.push(chunk.to_vec());
-            rest = tail;
-        }
-        start = end;
-    }
-    chunks
-}
