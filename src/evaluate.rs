@@ -244,6 +244,7 @@ impl Evaluator {
             batch.robot_positions(lane, x, y);
             let mut controller = self.controller()?;
             controller.reset(genome, x, y)?;
+            controller.reserve_updates(settings.control_updates());
             controllers.push(controller);
         }
         let (initial_xs, initial_ys) = (xs.clone(), ys.clone());

@@ -133,3 +133,28 @@ fn physics_episode_allocates_nothing_per_step() {
         "allocations grow with the number of physics steps"
     );
 }
+
+/// Allocations of eight real-physics episodes in lockstep (batch built inside).
+fn allocations_of_lockstep_episodes(steps: usize) -> usize {
+    let mut config = spikewalk::config::Config::builtin("paper").unwrap();
+    config.steps = steps;
+    let evaluator = spikewalk::evaluate::Evaluator::new(&config).unwrap();
+    let genomes: Vec<Vec<f64>> = (0..8)
+        .map(|seed| seeded_genome(evaluator.genome_len(), seed))
+        .collect();
+    let refs: Vec<&[f64]> = genomes.iter().map(Vec::as_slice).collect();
+    let before = allocations_so_far();
+    let outcomes = evaluator.evaluate_lockstep(&refs).unwrap();
+    let after = allocations_so_far();
+    assert!(outcomes.iter().all(|o| o.steps_taken == steps));
+    after - before
+}
+
+#[test]
+fn lockstep_episodes_allocate_nothing_per_step() {
+    assert_eq!(
+        allocations_of_lockstep_episodes(120),
+        allocations_of_lockstep_episodes(1200),
+        "allocations grow with the number of physics steps"
+    );
+}

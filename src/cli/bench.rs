@@ -77,7 +77,12 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         args.runs,
     ));
     figures.extend(physics_rates(&large_label, &large, 1000, args.runs));
-    figures.extend(lockstep_physics_rates(&large_label, &large, 1000, args.runs));
+    figures.extend(lockstep_physics_rates(
+        &large_label,
+        &large,
+        1000,
+        args.runs,
+    ));
     progress("episodes");
     figures.push(episode_latency(&evaluator, args.runs)?);
     figures.push(lockstep_episode_time(&evaluator, args.runs)?);

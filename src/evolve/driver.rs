@@ -882,4 +882,3 @@ fn check_fresh(layout: &OutputLayout, population_count: usize) -> Result<(), Evo
     }
     Ok(())
 }
-
