@@ -27,7 +27,8 @@ pub struct BenchArgs {
     /// Preset whose episodes are timed.
     #[arg(long, default_value = "paper", value_name = "NAME|FILE")]
     pub preset: String,
-    /// Larger robot for the physics figures, placed at (3, 1) on the preset's world.
+    /// Larger robot for the physics figures ("large robot"), placed at (3, 1) on the
+    /// preset's world.
     #[arg(
         long,
         default_value = "assets/bench/large_robot.json",
@@ -68,7 +69,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         }
     };
     progress("physics");
-    let large_label = format!("{}", args.large_robot.display());
+    let large_label = "large robot";
     figures.extend(physics_rates("Ubot", evaluator.model(), 1000, args.runs));
     figures.extend(lockstep_physics_rates(
         "Ubot",
@@ -76,17 +77,14 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         1000,
         args.runs,
     ));
-    figures.extend(physics_rates(&large_label, &large, 1000, args.runs));
-    figures.extend(lockstep_physics_rates(
-        &large_label,
-        &large,
-        1000,
-        args.runs,
-    ));
+    figures.extend(physics_rates(large_label, &large, 1000, args.runs));
+    figures.extend(lockstep_physics_rates(large_label, &large, 1000, args.runs));
     progress("episodes");
     figures.push(episode_latency(&evaluator, args.runs)?);
     figures.push(lockstep_episode_time(&evaluator, args.runs)?);
-    let batch = 12 * threads.max(2);
+    // Whole lockstep batches of 8 per thread for every thread count measured, so that the
+    // speed-up compares like with like.
+    let batch = 16 * threads.max(2);
     progress("evaluation throughput");
     figures.push(evaluation_throughput(&evaluator, 1, batch, args.runs)?);
     if threads > 1 {
@@ -123,7 +121,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     );
     for figure in &report.figures {
         println!(
-            "{:<60} {:>12.1} {}",
+            "{:<68} {:>12.1} {}",
             figure.name, figure.median, figure.unit
         );
     }
@@ -137,7 +135,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     if let (Some(one), Some(all)) = (throughput(1), throughput(threads)) {
         if threads > 1 {
             println!(
-                "{:<60} {:>12.2} x",
+                "{:<68} {:>12.2} x",
                 "parallel speed-up (all threads / one thread)",
                 all / one
             );
@@ -155,7 +153,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         median("episode time, one thread, amortized over 8 in lockstep"),
     ) {
         println!(
-            "{:<60} {:>12.2} x",
+            "{:<68} {:>12.2} x",
             "lockstep speed-up (one at a time / amortized)",
             alone / lockstep
         );
@@ -163,13 +161,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     if let Some(rate) = throughput(threads) {
         let episodes = 30.0 * 100.0 * 12.0;
         println!(
-            "{:<60} {:>12.1} min",
+            "{:<68} {:>12.1} min",
             "paper experiment (30 x 100 x 12 episodes) at that rate",
             episodes / rate / 60.0
         );
     }
     if let Some(kib) = report.peak_memory_kib {
-        println!("{:<60} {:>12.1} MiB", "peak memory", kib as f64 / 1024.0);
+        println!("{:<68} {:>12.1} MiB", "peak memory", kib as f64 / 1024.0);
     }
     Ok(())
 }
