@@ -66,17 +66,6 @@ impl<const L: usize> LaneBox<L> {
         }
         mask(&apart) ^ lane_bits::<L>()
     }
-
-    /// Which lanes overlap `other` (touching counts), as [`BoundingBox::overlaps`].
-    #[inline(always)]
-    fn overlaps(&self, other: &Self) -> [bool; L] {
-        lanes(|l| {
-            !(self.min_x[l] > other.max_x[l]
-                || self.max_x[l] < other.min_x[l]
-                || self.min_y[l] > other.max_y[l]
-                || self.max_y[l] < other.min_y[l])
-        })
-    }
 }
 
 /// The lanes where `flags` is set, as bits.
@@ -635,12 +624,12 @@ fn find_against_static<const L: usize>(
     scratch: &mut ContactScratch,
 ) {
     for leaf in 0..moving.surface_voxels.len() {
-        let near = moving_boxes[leaf].overlaps(&fixed_boxes[fixed_root]);
-        if !near.iter().any(|&n| n) {
+        let near = moving_boxes[leaf].overlap_mask(&fixed_boxes[fixed_root]);
+        if near == 0 {
             continue;
         }
         let voxel = leaf_voxel(moving, leaf);
-        for lane in (0..L).filter(|&l| near[l]) {
+        for lane in (0..L).filter(|&l| near >> l & 1 == 1) {
             let view = Lane { input, lane };
             let own = moving_boxes[leaf].lane(lane);
             scratch.stack.clear();
