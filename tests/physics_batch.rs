@@ -238,3 +238,73 @@ fn contact_forces_match_evogyms_tree_descent_with_a_loose_block_and_a_floor() {
         "the trials produce many contacts ({touched})"
     );
 }
+
+/// A long, thin, floppy L of actuators, which random full-range actions throw about.
+fn floppy_scene() -> Scene {
+    let floor = parse_str(
+        r#"{"grid_width": 30, "grid_height": 1, "objects": {"floor": {
+            "indices": [0,1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17,18,19,20,21,22,23,24,25,26,27,28,29],
+            "types": [5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5,5],
+            "neighbors": {"0":[1],"1":[0,2],"2":[1,3],"3":[2,4],"4":[3,5],"5":[4,6],"6":[5,7],
+              "7":[6,8],"8":[7,9],"9":[8,10],"10":[9,11],"11":[10,12],"12":[11,13],"13":[12,14],
+              "14":[13,15],"15":[14,16],"16":[15,17],"17":[16,18],"18":[17,19],"19":[18,20],
+              "20":[19,21],"21":[20,22],"22":[21,23],"23":[22,24],"24":[23,25],"25":[24,26],
+              "26":[25,27],"27":[26,28],"28":[27,29],"29":[28]}}}}"#,
+        Path::new("floor.json"),
+    )
+    .unwrap();
+    // An L: a column of 6 vertical actuators with an arm of 6 horizontal ones on top.
+    let robot = parse_str(
+        r#"{"grid_width": 7, "grid_height": 6, "objects": {"floppy": {
+            "indices": [0, 7, 14, 21, 28, 35, 36, 37, 38, 39, 40, 41],
+            "types": [4, 4, 4, 4, 4, 3, 3, 3, 3, 3, 3, 3],
+            "neighbors": {"0":[7],"7":[0,14],"14":[7,21],"21":[14,28],"28":[21,35],
+              "35":[28,36],"36":[35,37],"37":[36,38],"38":[37,39],"39":[38,40],"40":[39,41],
+              "41":[40]}}}}"#,
+        Path::new("floppy.json"),
+    )
+    .unwrap();
+    Scene::assemble(
+        Path::new("floor.json"),
+        floor,
+        Path::new("floppy.json"),
+        robot,
+        (10, 1),
+    )
+    .unwrap()
+}
+
+#[test]
+fn lanes_of_a_floppy_robot_under_violent_actions_match_a_lone_simulation() {
+    let model = Arc::new(Model::build(&floppy_scene()));
+    let mut batch: Batch<8> = Batch::new(Arc::clone(&model));
+    let mut lone: Vec<Simulation> = (0..8)
+        .map(|_| Simulation::new(Arc::clone(&model)))
+        .collect();
+    let actuators = batch.actuators().len();
+    let points = model.objects[batch.robot_index().unwrap()].points.len();
+    let mut rng = Lcg(0x5eed);
+    let (mut xs, mut ys) = (vec![0.0; points], vec![0.0; points]);
+    let (mut lx, mut ly) = (vec![0.0; points], vec![0.0; points]);
+    for t in 0..1500 {
+        for (lane, sim) in lone.iter_mut().enumerate() {
+            if t % (3 + lane) == 0 {
+                let action: Vec<f64> = (0..actuators).map(|_| 0.6 + rng.uniform()).collect();
+                batch.set_lane_action(lane, &action);
+                sim.set_action(&action).unwrap();
+            }
+        }
+        let cut = batch.step();
+        for (lane, sim) in lone.iter_mut().enumerate() {
+            assert_eq!(cut[lane], sim.step().self_collision, "t {t}, lane {lane}");
+            batch.robot_positions(lane, &mut xs, &mut ys);
+            sim.robot_positions(&mut lx, &mut ly);
+            assert_eq!(
+                (bits(&xs), bits(&ys)),
+                (bits(&lx), bits(&ly)),
+                "t {t}, lane {lane}"
+            );
+            assert_eq!(batch.time(lane), sim.time(), "t {t}, lane {lane}");
+        }
+    }
+}

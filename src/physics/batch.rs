@@ -448,3 +448,56 @@ impl<const L: usize> Batch<L> {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::Scene;
+
+    fn ubot_batch() -> Batch<4> {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let scene = Scene::load(
+            &root.join("robots/platform.json"),
+            &root.join("robots/ubot.json"),
+            (3, 1),
+        )
+        .expect("the shipped Ubot world loads");
+        Batch::new(Arc::new(Model::build(&scene)))
+    }
+
+    fn lane_state(batch: &mut Batch<4>, lane: usize) -> Vec<u64> {
+        batch
+            .lane_arrays()
+            .iter()
+            .flat_map(|array| array.iter().map(|v| v[lane].to_bits()))
+            .collect()
+    }
+
+    /// The self-collision abort is rare in real runs (no reference run triggers it), so the
+    /// mechanism that freezes an aborted lane for the rest of the step is checked directly:
+    /// a held lane comes back exactly as it was, the others keep moving.
+    #[test]
+    fn a_held_lane_is_restored_exactly_while_the_others_move_on() {
+        let mut batch = ubot_batch();
+        for lane in 0..4 {
+            batch.set_lane_action(lane, &[1.6 - 0.2 * lane as f64; 8]);
+        }
+        for _ in 0..40 {
+            batch.substep();
+        }
+        let held = lane_state(&mut batch, 2);
+        let other = lane_state(&mut batch, 1);
+        batch.hold(2);
+        for _ in 0..7 {
+            batch.substep();
+        }
+        assert_ne!(
+            lane_state(&mut batch, 2),
+            held,
+            "the held lane computed on meanwhile"
+        );
+        batch.release(2);
+        assert_eq!(lane_state(&mut batch, 2), held, "and came back exactly");
+        assert_ne!(lane_state(&mut batch, 1), other, "the other lanes moved on");
+    }
+}
