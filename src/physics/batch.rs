@@ -137,10 +137,6 @@ impl<const L: usize> Batch<L> {
     /// `L` worlds at time 0 over a built model, with the widest SIMD this processor has.
     pub fn new(model: Arc<Model>) -> Self {
         let plan = Arc::new(StepPlan::new(&model));
-        Self::with_plan(model, plan)
-    }
-
-    pub(super) fn with_plan(model: Arc<Model>, plan: Arc<StepPlan>) -> Self {
         let n = model.point_count();
         let m = model.edge_count();
         let lanes = |values: &[f64]| values.iter().map(|&v| [v; L]).collect::<Vec<_>>();

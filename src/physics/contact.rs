@@ -429,12 +429,12 @@ impl TestQueue {
         let (brx, bry, blx, bly) = (&brx[..used], &bry[..used], &blx[..used], &bly[..used]);
         let inside = &mut self.inside[..used];
         for j in 0..used {
-            let a = cross(tlx[j], tly[j], trx[j], tr_y[j]);
-            let b = cross(trx[j], tr_y[j], brx[j], bry[j]);
-            let c = cross(brx[j], bry[j], tlx[j], tly[j]);
-            let d = cross(tlx[j], tly[j], blx[j], bly[j]);
-            let e = cross(blx[j], bly[j], brx[j], bry[j]);
-            inside[j] = (c * a >= 0.0) & (c * b >= 0.0) | (c * d >= 0.0) & (c * e >= 0.0);
+            inside[j] = contains_origin([
+                (tlx[j], tly[j]),
+                (trx[j], tr_y[j]),
+                (brx[j], bry[j]),
+                (blx[j], bly[j]),
+            ]);
         }
         for (t, test) in self.pending.iter().enumerate() {
             let mut found = [false; L];
@@ -792,19 +792,21 @@ fn cross(ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
 fn point_in_voxel<const L: usize>(view: &Lane<'_, L>, p: usize, voxel: &Voxel) -> bool {
     let (px, py) = (view.x(p), view.y(p));
     let rel = |q: usize| (view.x(q) - px, view.y(q) - py);
-    let tl = rel(voxel.points[corner::TL]);
-    let tr = rel(voxel.points[corner::TR]);
-    let bl = rel(voxel.points[corner::BL]);
-    let br = rel(voxel.points[corner::BR]);
+    let [tl, tr, br, bl] = voxel.points;
+    contains_origin([rel(tl), rel(tr), rel(br), rel(bl)])
+}
+
+/// The two triangle tests of `point_in_boxel` on corners relative to the point (TL, TR,
+/// BR, BL): (TL, TR, BR) or (TL, BR, BL), boundary included. Both tests are always made
+/// (they are pure), so that the flat loop of [`TestQueue::flush`] vectorizes.
+#[inline(always)]
+fn contains_origin([tl, tr, br, bl]: [(f64, f64); 4]) -> bool {
     let a = cross(tl.0, tl.1, tr.0, tr.1);
     let b = cross(tr.0, tr.1, br.0, br.1);
     let c = cross(br.0, br.1, tl.0, tl.1);
-    if c * a >= 0.0 && c * b >= 0.0 {
-        return true;
-    }
     let d = cross(tl.0, tl.1, bl.0, bl.1);
     let e = cross(bl.0, bl.1, br.0, br.1);
-    c * d >= 0.0 && c * e >= 0.0
+    (c * a >= 0.0) & (c * b >= 0.0) | (c * d >= 0.0) & (c * e >= 0.0)
 }
 
 /// `get_intersecting(edge1, edge2)`: closed segment intersection, parallel edges excluded.

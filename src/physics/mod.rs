@@ -195,7 +195,7 @@ impl Simulation {
 }
 
 /// The checks `set_action` makes before it changes anything.
-pub fn check_action(
+fn check_action(
     robot: Option<usize>,
     actuators: usize,
     action: &[f64],
