@@ -1,23 +1,16 @@
 //! Genomes evaluated in lockstep batches score exactly as they do one at a time.
 
+mod common;
+
 use spikewalk::config::{Config, ControllerKind};
 use spikewalk::episode::FallPenalty;
 use spikewalk::evaluate::{lockstep_width, Evaluator};
 
 /// Genes spread over a wide range, from a small deterministic generator.
 fn genomes(count: usize, len: usize, seed: u64) -> Vec<Vec<f64>> {
-    let mut state = seed;
+    let mut rng = common::Lcg(seed);
     (0..count)
-        .map(|_| {
-            (0..len)
-                .map(|_| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 6.0
-                })
-                .collect()
-        })
+        .map(|_| (0..len).map(|_| (rng.uniform() - 0.5) * 6.0).collect())
         .collect()
 }
 

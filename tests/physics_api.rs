@@ -116,13 +116,8 @@ fn flat_self_collision_count_equals_evogyms_tree_descent() {
     let object = &sim.model().objects[sim.robot_index().unwrap()];
     // Random leaf boxes (a small LCG keeps the test free of dependencies), parents as the
     // union of their children, as every substep computes them.
-    let mut seed = 0x2545_f491_4f6c_dd1du64;
-    let mut uniform = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = common::Lcg(0x2545_f491_4f6c_dd1d);
+    let mut uniform = move || rng.uniform();
     let mut seen_positive = 0;
     for _ in 0..2000 {
         let spread = 0.2 + uniform();

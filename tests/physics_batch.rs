@@ -6,24 +6,11 @@ mod common;
 use std::path::Path;
 use std::sync::Arc;
 
-use common::{bits, read_csv, reference, ubot_scene};
+use common::{bits, read_csv, reference, ubot_scene, Lcg};
 use spikewalk::physics::contact::{self, ContactInput, ContactPlan, ContactScratch};
 use spikewalk::physics::{Batch, Simd, Simulation};
 use spikewalk::world::json::parse_str;
 use spikewalk::world::{Model, Scene};
-
-/// A small deterministic generator, so the tests need no dependencies.
-struct Lcg(u64);
-
-impl Lcg {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// Eight action schedules for the Ubot: EvoGym's three reference schedules and five random
 /// ones, some of them violent enough to squash the robot into the platform.

@@ -77,6 +77,20 @@ pub fn read_json(path: &Path) -> serde_json::Value {
         .expect("reference JSON parses")
 }
 
+/// A small deterministic generator (Knuth's MMIX LCG), so the tests need no dependencies.
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    /// A uniform value in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 // Optimizer test helpers.
 
 /// Asks a whole population, evaluates it with `f`, tells it, and returns the told pairs.
