@@ -57,12 +57,13 @@ impl<const L: usize> LaneBox<L> {
     /// Bit `l` set where lane `l` overlaps `other` (touching counts).
     #[inline(always)]
     fn overlap_mask(&self, other: &Self) -> u64 {
+        // `|`, not `||`: all four comparisons in every lane, which vectorizes.
         let mut apart = [false; L];
         for l in 0..L {
-            apart[l] = self.min_x[l] > other.max_x[l]
-                || self.max_x[l] < other.min_x[l]
-                || self.min_y[l] > other.max_y[l]
-                || self.max_y[l] < other.min_y[l];
+            apart[l] = (self.min_x[l] > other.max_x[l])
+                | (self.max_x[l] < other.min_x[l])
+                | (self.min_y[l] > other.max_y[l])
+                | (self.max_y[l] < other.min_y[l]);
         }
         mask(&apart) ^ lane_bits::<L>()
     }
