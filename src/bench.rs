@@ -221,44 +221,54 @@ pub fn evaluation_throughput(
     ))
 }
 
-/// Wall time (ms) of replaying one genome: the episode with its full per-step record, and,
-/// with `recording` set, also sent to a recorder writing that .rrd file and closed.
-pub fn replay_wall_time(
+/// Wall times (ms) of replaying one genome: the episode with its full per-step record
+/// ("plain"), and the same replay sent to a recorder writing `recording` (.rrd) and closed.
+/// The two kinds of run alternate, so that a slower stretch of the machine hits both, and
+/// the overhead is the median of each pair's `recorded / plain - 1` (%). Returns the plain
+/// times, the recorded times and the overhead.
+pub fn replay_wall_times(
     evaluator: &Evaluator,
-    recording: Option<&std::path::Path>,
+    recording: &std::path::Path,
     runs: usize,
-) -> Result<Figure, crate::replay::ReplayError> {
+) -> Result<[Figure; 3], crate::replay::ReplayError> {
     use crate::replay::{record_replay, ReplayRequest};
     use crate::viz::{Recorder, RecorderOptions, Sink};
     let genome = sample_genomes(1, evaluator.genome_len(), 13).remove(0);
     let cancel = std::sync::atomic::AtomicBool::new(false);
-    let mut times = Vec::with_capacity(runs);
+    let mut plain = Vec::with_capacity(runs);
+    let mut recorded = Vec::with_capacity(runs);
     for _ in 0..runs {
         let start = Instant::now();
-        match recording {
-            None => {
-                evaluator.evaluate(&genome, true)?;
-            }
-            Some(path) => {
-                let recorder = Recorder::start(
-                    Sink::File(path.to_path_buf()),
-                    RecorderOptions::new("bench", false),
-                )?;
-                let request = ReplayRequest {
-                    prefix: crate::viz::paths::replay_of_file("bench"),
-                    generation: 0,
-                    genome: genome.clone(),
-                    evaluated_fitness: None,
-                };
-                record_replay(&recorder.sender(), evaluator, &request, 1, &cancel)?;
-                recorder.finish()?;
-            }
-        }
-        times.push(start.elapsed().as_secs_f64() * 1e3);
+        evaluator.evaluate(&genome, true)?;
+        plain.push(start.elapsed().as_secs_f64() * 1e3);
+
+        let start = Instant::now();
+        let recorder = Recorder::start(
+            Sink::File(recording.to_path_buf()),
+            RecorderOptions::new("bench", false),
+        )?;
+        let request = ReplayRequest {
+            prefix: crate::viz::paths::replay_of_file("bench"),
+            generation: 0,
+            genome: genome.clone(),
+            evaluated_fitness: None,
+        };
+        record_replay(&recorder.sender(), evaluator, &request, 1, &cancel)?;
+        recorder.finish()?;
+        recorded.push(start.elapsed().as_secs_f64() * 1e3);
     }
-    let name = match recording {
-        None => "replay wall time, no recording",
-        Some(_) => "replay wall time, recorded to .rrd",
-    };
-    Ok(Figure::new(name, "ms", times))
+    let overhead = plain
+        .iter()
+        .zip(&recorded)
+        .map(|(plain, recorded)| (recorded / plain - 1.0) * 100.0)
+        .collect();
+    Ok([
+        Figure::new("replay wall time, no recording", "ms", plain),
+        Figure::new("replay wall time, recorded to .rrd", "ms", recorded),
+        Figure::new(
+            "recording overhead (median of recorded / plain - 1 per run pair)",
+            "%",
+            overhead,
+        ),
+    ])
 }

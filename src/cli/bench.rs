@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::bench::{
     episode_latency, evaluation_throughput, lockstep_episode_time, lockstep_physics_rates,
-    physics_rates, replay_wall_time, Figure,
+    physics_rates, replay_wall_times, Figure,
 };
 use crate::config::Config;
 use crate::evaluate::Evaluator;
@@ -93,18 +93,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         )?);
     }
     progress("replay with and without recording");
-    let plain = replay_wall_time(&evaluator, None, args.runs)?;
     let rrd = std::env::temp_dir().join(format!("spikewalk-bench-{}.rrd", std::process::id()));
-    let recorded = replay_wall_time(&evaluator, Some(&rrd), args.runs);
+    let replays = replay_wall_times(&evaluator, &rrd, args.runs);
     let _ = std::fs::remove_file(&rrd);
-    let recorded = recorded?;
-    let overhead = Figure {
-        name: "recording overhead (recorded / plain - 1)".into(),
-        unit: "%",
-        median: (recorded.median / plain.median - 1.0) * 100.0,
-        runs: Vec::new(),
-    };
-    figures.extend([plain, recorded, overhead]);
+    figures.extend(replays?);
     let report = Report {
         spikewalk_version: env!("CARGO_PKG_VERSION"),
         threads_available: threads,
