@@ -326,6 +326,26 @@ where
     B: Body + ?Sized,
     C: Controller + ?Sized,
 {
+    run_episode_observed(body, controller, genome, settings, &mut |_, _| {})
+}
+
+/// [`run_episode`], showing the record to `observer` while it grows (with
+/// `settings.record`; otherwise `observer` is never called). `observer(record, rows)` says
+/// that the first `rows` rows are complete: row `t`'s positions, the action in force from
+/// `t` on (the last row shows the last action) and the control update at step `t`, if any.
+/// Every row is announced exactly once, in order; the last call announces them all. A
+/// replay uses this to send its frames while the episode still runs.
+pub fn run_episode_observed<B, C>(
+    body: &mut B,
+    controller: &mut C,
+    genome: &[f64],
+    settings: &EpisodeSettings,
+    observer: &mut dyn FnMut(&EpisodeRecord, usize),
+) -> Result<EpisodeOutcome, EpisodeError>
+where
+    B: Body + ?Sized,
+    C: Controller + ?Sized,
+{
     if settings.control_every == 0 {
         return Err(EpisodeError::ControlEvery(settings.control_every));
     }
@@ -362,6 +382,9 @@ where
         record.push_positions(&xs, &ys, &corners, &axes);
     }
     if let Some(point) = first_non_finite(&xs, &ys) {
+        if let Some(record) = &record {
+            observer(record, 1);
+        }
         return Ok(non_finite_outcome(0, point, 0, 0, record));
     }
 
@@ -390,6 +413,7 @@ where
         }
         if let Some(record) = &mut record {
             record.actions.extend_from_slice(&actions);
+            observer(record, step + 1);
         }
         let self_collided = body.step();
         self_collision_steps += usize::from(self_collided);
@@ -399,6 +423,9 @@ where
             record.push_positions(&xs, &ys, &corners, &axes);
         }
         if let Some(point) = first_non_finite(&xs, &ys) {
+            if let Some(record) = &record {
+                observer(record, step + 2);
+            }
             return Ok(non_finite_outcome(
                 step + 1,
                 point,
@@ -409,6 +436,9 @@ where
         }
     }
 
+    if let Some(record) = &record {
+        observer(record, settings.steps + 1);
+    }
     let feet = telemetry::bottom_row_points(&initial_ys);
     let score = score(
         (&initial_xs, &initial_ys),

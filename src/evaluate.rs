@@ -11,8 +11,8 @@ use crate::control::telemetry;
 use crate::control::telemetry::ActuatorAxis;
 use crate::control::{ControlError, Controller, SnnController};
 use crate::episode::{
-    first_non_finite, non_finite_outcome, run_episode, score, Body, EpisodeError, EpisodeOutcome,
-    Termination,
+    first_non_finite, non_finite_outcome, run_episode, run_episode_observed, score, Body,
+    EpisodeError, EpisodeOutcome, EpisodeRecord, Termination,
 };
 use crate::genome::{check_genome_length, GenomeError};
 use crate::physics::{Batch, Simulation};
@@ -162,6 +162,26 @@ impl Evaluator {
         let mut sim = self.simulation();
         let settings = self.config.episode_settings(record);
         Ok(run_episode(&mut sim, controller, genome, &settings)?)
+    }
+
+    /// Runs one episode of `genome` with its record, shown to `observer` row by row as it
+    /// grows ([`run_episode_observed`]).
+    pub fn evaluate_observed(
+        &self,
+        genome: &[f64],
+        observer: &mut dyn FnMut(&EpisodeRecord, usize),
+    ) -> Result<EpisodeOutcome, EvaluateError> {
+        self.check_genome(genome)?;
+        let mut controller = self.controller()?;
+        let mut sim = self.simulation();
+        let settings = self.config.episode_settings(true);
+        Ok(run_episode_observed(
+            &mut sim,
+            controller.as_mut(),
+            genome,
+            &settings,
+            observer,
+        )?)
     }
 
     /// The fitness of `genome` (minimised; the worst value for a diverging episode).

@@ -50,7 +50,8 @@ pub struct ReplayRequest {
 }
 
 /// Re-simulates `request.genome`, sends its start, one frame per step (`every` thins the
-/// logged per-step rows; spikes are always kept) and its end. Returns the episode outcome,
+/// logged per-step rows; spikes are always kept) and its end. The frames go out while the
+/// episode runs, so the logger works alongside the simulation. Returns the episode outcome,
 /// or `None` when `cancel` was raised (checked between frames; the replay is left open).
 pub fn record_replay(
     sender: &VizSender,
@@ -59,26 +60,27 @@ pub fn record_replay(
     every: u32,
     cancel: &AtomicBool,
 ) -> Result<Option<EpisodeOutcome>, ReplayError> {
-    let outcome = evaluator.evaluate(&request.genome, true)?;
-    let record = outcome
-        .record
-        .as_ref()
-        .expect("evaluate(record = true) keeps the record");
+    let mut stream = FrameStream::new(
+        sender,
+        evaluator,
+        &request.prefix,
+        request.generation,
+        every,
+        cancel,
+    );
+    let outcome = evaluator.evaluate_observed(&request.genome, &mut |record, rows| {
+        stream.send(record, rows)
+    })?;
     let result = RecordedEpisode {
         fitness: outcome.fitness,
         displacement: outcome.displacement,
         evaluated_fitness: request.evaluated_fitness,
     };
-    let stopped = send_record(
-        sender,
-        evaluator,
-        &request.prefix,
-        request.generation,
-        record,
-        &result,
-        every,
-        cancel,
-    )?;
+    let record = outcome
+        .record
+        .as_ref()
+        .expect("evaluate_observed keeps the record");
+    let stopped = stream.finish(record, &result)?;
     Ok(stopped.is_none().then_some(outcome))
 }
 
@@ -95,11 +97,9 @@ pub struct RecordedEpisode {
 }
 
 /// Sends a stored episode record as a replay under `prefix`: its start (with the world of
-/// `evaluator`), one frame per position row and its end. A record maps to frames as: the
-/// robot's points; the action in force; actuator lengths; at control-update steps the
-/// spikes (bit `n = neurons·actuator + neuron`) and the fed inputs; membrane = level ÷
-/// threshold, held between updates; fitness so far = 100 − (mean x(t) − mean x(0)).
-/// Returns the first step not sent when `cancel` was raised (the replay is left open).
+/// `evaluator`), one frame per position row and its end (see [`FrameStream`] for how rows
+/// become frames). Returns the first step not sent when `cancel` was raised (the replay is
+/// left open).
 #[allow(clippy::too_many_arguments)]
 pub fn send_record(
     sender: &VizSender,
@@ -111,66 +111,165 @@ pub fn send_record(
     every: u32,
     cancel: &AtomicBool,
 ) -> Result<Option<u64>, ReplayError> {
-    let too_large = record.point_count > MAX_POINTS
-        || record.actuator_count > MAX_ACTUATORS
-        || record.neurons_per_actuator * record.actuator_count > MAX_NEURONS
-        || record.inputs_per_actuator > MAX_INPUTS;
-    if too_large {
-        return Err(ReplayError::TooLarge {
-            points: record.point_count,
-            actuators: record.actuator_count,
-            neurons: record.neurons_per_actuator,
-            inputs: record.inputs_per_actuator,
-        });
+    let mut stream = FrameStream::new(sender, evaluator, prefix, generation, every, cancel);
+    stream.send(record, record.position_rows());
+    stream.finish(record, result)
+}
+
+/// Turns the rows of an episode record into replay frames, as they become complete. A row
+/// maps to a frame as: the robot's points; the action in force; actuator lengths; at
+/// control-update steps the spikes (bit `n = neurons·actuator + neuron`) and the fed
+/// inputs; membrane = level ÷ threshold, held between updates; fitness so far =
+/// 100 − (mean x(t) − mean x(0)). The replay starts with the first row. A failure or a
+/// raised `cancel` stops the sending; [`FrameStream::finish`] reports it.
+struct FrameStream<'a> {
+    sender: &'a VizSender,
+    evaluator: &'a Evaluator,
+    prefix: &'a str,
+    generation: u64,
+    every: u32,
+    cancel: &'a AtomicBool,
+    /// The replay, once its first row has been seen.
+    replay: Option<ReplayRecorder>,
+    /// Rows sent so far.
+    sent: usize,
+    /// Control updates met so far.
+    update: usize,
+    membrane: [f32; MAX_NEURONS],
+    initial_mean: f64,
+    /// The first step not sent because `cancel` was raised.
+    stopped: Option<u64>,
+    error: Option<ReplayError>,
+}
+
+impl<'a> FrameStream<'a> {
+    fn new(
+        sender: &'a VizSender,
+        evaluator: &'a Evaluator,
+        prefix: &'a str,
+        generation: u64,
+        every: u32,
+        cancel: &'a AtomicBool,
+    ) -> Self {
+        FrameStream {
+            sender,
+            evaluator,
+            prefix,
+            generation,
+            every,
+            cancel,
+            replay: None,
+            sent: 0,
+            update: 0,
+            membrane: [0.0; MAX_NEURONS],
+            initial_mean: 0.0,
+            stopped: None,
+            error: None,
+        }
     }
-    let sim = evaluator.simulation();
-    let replay = ReplayRecorder::start(
-        sender,
-        prefix,
-        generation,
-        every,
-        &sim,
-        record.inputs_per_actuator,
-    )?;
-    let id = replay.id();
-    let initial_mean = numpy_mean(record.positions(0).0);
-    let action_rows = record.actions.len() / record.actuator_count.max(1);
-    let mut update = 0;
-    let mut membrane = [0.0f32; MAX_NEURONS];
-    let rows = record.position_rows();
-    for t in 0..rows {
-        if cancel.load(Ordering::Relaxed) {
-            return Ok(Some(t as u64));
+
+    /// Sends the frames of rows `sent..rows` of `record`.
+    fn send(&mut self, record: &EpisodeRecord, rows: usize) {
+        if self.stopped.is_some() || self.error.is_some() {
+            return;
         }
-        let mut frame = Box::new(Frame::new(id, t as u64));
-        let (xs, ys) = record.positions(t);
-        for ((slot, &x), &y) in frame.pos.iter_mut().zip(xs).zip(ys) {
-            *slot = [x as f32, y as f32];
+        if let Err(e) = self.try_send(record, rows) {
+            self.error = Some(e);
         }
-        // The last position row has no step after it: it shows the last action in force.
-        if let Some(last) = action_rows.checked_sub(1) {
-            for (slot, &a) in frame.target.iter_mut().zip(record.action(t.min(last))) {
-                *slot = a as f32;
+    }
+
+    fn try_send(&mut self, record: &EpisodeRecord, rows: usize) -> Result<(), ReplayError> {
+        if self.replay.is_none() && rows > 0 {
+            self.start(record)?;
+        }
+        let Some(replay) = &self.replay else {
+            return Ok(());
+        };
+        let id = replay.id();
+        let action_rows = record.actions.len() / record.actuator_count.max(1);
+        for t in self.sent..rows {
+            if self.cancel.load(Ordering::Relaxed) {
+                self.stopped = Some(t as u64);
+                return Ok(());
             }
+            let mut frame = Box::new(Frame::new(id, t as u64));
+            let (xs, ys) = record.positions(t);
+            for ((slot, &x), &y) in frame.pos.iter_mut().zip(xs).zip(ys) {
+                *slot = [x as f32, y as f32];
+            }
+            // The last position row has no step after it: it shows the last action in force.
+            if let Some(last) = action_rows.checked_sub(1) {
+                for (slot, &a) in frame.target.iter_mut().zip(record.action(t.min(last))) {
+                    *slot = a as f32;
+                }
+            }
+            for (slot, &l) in frame.length.iter_mut().zip(record.lengths(t)) {
+                *slot = l as f32;
+            }
+            if record.control_steps.get(self.update) == Some(&t) {
+                write_update(record, self.update, &mut frame, &mut self.membrane);
+                self.update += 1;
+            }
+            frame.membrane = self.membrane;
+            frame.fitness = TARGET_DISTANCE - (numpy_mean(xs) - self.initial_mean);
+            self.sender.send(VizMsg::Frame(frame))?;
+            self.sent = t + 1;
         }
-        for (slot, &l) in frame.length.iter_mut().zip(record.lengths(t)) {
-            *slot = l as f32;
-        }
-        if record.control_steps.get(update) == Some(&t) {
-            write_update(record, update, &mut frame, &mut membrane);
-            update += 1;
-        }
-        frame.membrane = membrane;
-        frame.fitness = TARGET_DISTANCE - (numpy_mean(xs) - initial_mean);
-        sender.send(VizMsg::Frame(frame))?;
+        Ok(())
     }
-    replay.end(
-        result.fitness,
-        result.displacement,
-        rows.saturating_sub(1) as u64,
-        result.evaluated_fitness,
-    )?;
-    Ok(None)
+
+    /// Announces the replay, sized by the record's first row.
+    fn start(&mut self, record: &EpisodeRecord) -> Result<(), ReplayError> {
+        let too_large = record.point_count > MAX_POINTS
+            || record.actuator_count > MAX_ACTUATORS
+            || record.neurons_per_actuator * record.actuator_count > MAX_NEURONS
+            || record.inputs_per_actuator > MAX_INPUTS;
+        if too_large {
+            return Err(ReplayError::TooLarge {
+                points: record.point_count,
+                actuators: record.actuator_count,
+                neurons: record.neurons_per_actuator,
+                inputs: record.inputs_per_actuator,
+            });
+        }
+        let sim = self.evaluator.simulation();
+        self.replay = Some(ReplayRecorder::start(
+            self.sender,
+            self.prefix,
+            self.generation,
+            self.every,
+            &sim,
+            record.inputs_per_actuator,
+        )?);
+        self.initial_mean = numpy_mean(record.positions(0).0);
+        Ok(())
+    }
+
+    /// Sends what is left of `record` and the replay's end; returns the first step not sent
+    /// when `cancel` was raised (the replay is left open), or the error that stopped it.
+    fn finish(
+        mut self,
+        record: &EpisodeRecord,
+        result: &RecordedEpisode,
+    ) -> Result<Option<u64>, ReplayError> {
+        self.send(record, record.position_rows());
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        if self.stopped.is_some() {
+            return Ok(self.stopped);
+        }
+        let rows = record.position_rows();
+        if let Some(replay) = self.replay {
+            replay.end(
+                result.fitness,
+                result.displacement,
+                rows.saturating_sub(1) as u64,
+                result.evaluated_fitness,
+            )?;
+        }
+        Ok(None)
+    }
 }
 
 /// Spikes, inputs and membrane levels (÷ threshold) of control update `update`.

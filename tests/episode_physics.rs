@@ -157,3 +157,24 @@ fn run_prints_the_fitness_of_a_genome_file_and_writes_neuron_logs() {
     assert!(!failed.status.success());
     assert!(stderr.contains("72") && stderr.contains('9'), "{stderr}");
 }
+
+#[test]
+fn an_observed_episode_announces_each_record_row_once_in_order_and_all_at_the_end() {
+    let paper = evaluator("paper");
+    let g = genome(72, 5);
+    let mut announced = Vec::new();
+    let mut complete = true;
+    let outcome = paper
+        .evaluate_observed(&g, &mut |record, rows| {
+            let actions = record.actions.len() / record.actuator_count;
+            // Row t needs its positions and the action in force from t (or the last one).
+            complete &= record.position_rows() >= rows && actions >= rows.min(1000);
+            announced.push(rows);
+        })
+        .unwrap();
+    assert!(complete, "a row was announced before it was complete");
+    assert_eq!(announced, (1..=1001).collect::<Vec<_>>());
+    let plain = paper.evaluate(&g, true).unwrap();
+    assert_eq!(outcome.fitness.to_bits(), plain.fitness.to_bits());
+    assert_eq!(outcome.record, plain.record);
+}

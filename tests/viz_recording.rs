@@ -447,3 +447,158 @@ fn the_none_sink_records_nothing_and_accepts_every_message() {
     assert!(finished.memory.is_none());
     assert_eq!(finished.dropped, 0);
 }
+
+#[test]
+fn a_replay_longer_than_one_batch_of_columns_has_every_step_once_in_order() {
+    let steps = 4200;
+    let mut truth = None;
+    let msgs = record(replay_options("long replay"), |viz| {
+        truth = Some(synthetic_replay(viz, "replay/gen003", 3, steps, 1)?);
+        Ok(())
+    });
+    let truth = truth.unwrap();
+    let chunks = recording_chunks(&msgs);
+    let fitness = scalars_of(&chunks, "replay/gen003/fitness", "step");
+    let logged_steps: Vec<i64> = fitness.iter().map(|&(t, _)| t).collect();
+    assert_eq!(logged_steps, (0..=steps as i64).collect::<Vec<_>>());
+    assert_eq!(fitness.last().unwrap().1, truth.fitness);
+    let voxel_chunks = chunks
+        .iter()
+        .filter(|c| path_of(c) == "replay/gen003/robot/voxels" && !c.is_static())
+        .count();
+    assert!(voxel_chunks > 1, "the replay spans several batches");
+    assert_eq!(
+        masses_at(&chunks, "replay/gen003/robot/masses", 1500).len(),
+        32
+    );
+    assert_eq!(
+        strips_at(&chunks, "replay/gen003/robot/voxels", 4200).len(),
+        17
+    );
+    let samples = scalars_of(&chunks, "replay/gen003/inputs/a5/d1", "step");
+    let sampled: Vec<u64> = samples.iter().map(|&(t, _)| t as u64).collect();
+    assert_eq!(sampled, truth.samples);
+}
+
+#[test]
+fn an_interruption_mid_replay_keeps_the_frames_already_sent() {
+    let msgs = record(replay_options("cut replay"), |viz| {
+        let mut sim = ubot_sim();
+        let mut replay =
+            spikewalk::viz::ReplayRecorder::start(viz, "replay/gen000", 0, 1, &sim, 2)?;
+        for step in 0..40 {
+            let sample = spikewalk::viz::ControllerSample::default();
+            replay.record(&sim, step, &sample, 100.0 - step as f64)?;
+            sim.step();
+        }
+        viz.send(VizMsg::Interrupted {
+            generation: 0,
+            step: Some(40),
+        })
+    });
+    let chunks = recording_chunks(&msgs);
+    let rows = temporal_rows(&chunks);
+    assert_eq!(rows["replay/gen000/robot/voxels"], 40);
+    assert_eq!(rows["replay/gen000/fitness"], 40);
+    let events = events(&chunks);
+    assert_eq!(
+        events.last(),
+        Some(&(
+            "WARN".to_owned(),
+            "interrupted at gen 0, step 40".to_owned()
+        ))
+    );
+}
+
+/// The scalar rows of every temporal entity, `(step, value bits)` (a membrane level is NaN
+/// while the threshold is 0).
+fn replay_rows(chunks: &[Chunk]) -> Vec<(String, Vec<(i64, u64)>)> {
+    let rows = temporal_rows(chunks);
+    rows.keys()
+        .map(|entity| {
+            let rows = scalars_of(chunks, entity, "step");
+            let bits = rows.iter().map(|&(t, v)| (t, v.to_bits())).collect();
+            (entity.clone(), bits)
+        })
+        .collect()
+}
+
+#[test]
+fn a_replay_streamed_while_simulating_logs_what_its_stored_record_logs() {
+    use spikewalk::config::Config;
+    use spikewalk::evaluate::Evaluator;
+    use spikewalk::replay::{record_replay, send_record, RecordedEpisode, ReplayRequest};
+    use std::sync::atomic::AtomicBool;
+
+    let mut config = Config::builtin("paper").unwrap();
+    config.steps = 150;
+    let evaluator = Evaluator::new(&config).unwrap();
+    let genome: Vec<f64> = (0..evaluator.genome_len())
+        .map(|i| ((i * 37 % 11) as f64 - 5.0) * 0.3)
+        .collect();
+    let cancel = AtomicBool::new(false);
+    let streamed = record(replay_options("streamed"), |viz| {
+        let request = ReplayRequest {
+            prefix: "replay/genome".to_owned(),
+            generation: 0,
+            genome: genome.clone(),
+            evaluated_fitness: None,
+        };
+        record_replay(viz, &evaluator, &request, 1, &cancel)
+            .map(|_| ())
+            .map_err(|e| match e {
+                spikewalk::replay::ReplayError::Viz(e) => e,
+                other => panic!("{other}"),
+            })
+    });
+    let outcome = evaluator.evaluate(&genome, true).unwrap();
+    let stored = record(replay_options("stored"), |viz| {
+        let result = RecordedEpisode {
+            fitness: outcome.fitness,
+            displacement: outcome.displacement,
+            evaluated_fitness: None,
+        };
+        let record = outcome.record.as_ref().unwrap();
+        send_record(
+            viz,
+            &evaluator,
+            "replay/genome",
+            0,
+            record,
+            &result,
+            1,
+            &cancel,
+        )
+        .map(|_| ())
+        .map_err(|e| match e {
+            spikewalk::replay::ReplayError::Viz(e) => e,
+            other => panic!("{other}"),
+        })
+    });
+    let (streamed, stored) = (recording_chunks(&streamed), recording_chunks(&stored));
+    assert_eq!(temporal_rows(&streamed), temporal_rows(&stored));
+    assert_eq!(temporal_rows(&streamed)["replay/genome/robot/masses"], 151);
+    let (a, b) = (replay_rows(&streamed), replay_rows(&stored));
+    assert_eq!(a.len(), b.len());
+    for ((entity, rows_a), (_, rows_b)) in a.iter().zip(&b) {
+        let first = rows_a.iter().zip(rows_b).position(|(x, y)| x != y);
+        assert!(
+            first.is_none(),
+            "{entity}: rows differ from row {first:?} on"
+        );
+        assert_eq!(rows_a.len(), rows_b.len(), "{entity}");
+    }
+    for step in [0, 75, 150] {
+        let path = "replay/genome/robot/masses";
+        assert_eq!(
+            masses_at(&streamed, path, step),
+            masses_at(&stored, path, step)
+        );
+        let path = "replay/genome/robot/voxels";
+        assert_eq!(
+            strips_at(&streamed, path, step),
+            strips_at(&stored, path, step)
+        );
+    }
+    assert_eq!(events(&streamed), events(&stored));
+}

@@ -1,7 +1,9 @@
 //! Turns [`VizMsg`]s into Rerun rows (spec §2): the only code that logs.
 //!
-//! Time rule: Rerun's time cursor is per thread and sticky, so every message starts with
-//! `reset_time()` and then sets exactly the one timeline it needs.
+//! Time rule: Rerun's time cursor is per thread and sticky, so every message logged with
+//! `log` starts with `reset_time()` and then sets exactly the one timeline it needs.
+//! Replay rows are buffered and sent as columns ([`super::columns`]) whose only timeline is
+//! `step`.
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,12 +16,13 @@ use rerun::datatypes::{TensorBuffer, TensorData};
 use rerun::external::arrow::array::{ArrayRef, BooleanArray, StringArray, UInt64Array};
 use rerun::external::arrow::buffer::ScalarBuffer;
 use rerun::{
-    AnyValues, Boxes2D, Color, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines,
-    SeriesPoints, Tensor, TextDocument, TextLog, TextLogLevel,
+    AnyValues, Boxes2D, Color, LineStrips2D, RecordingStream, Scalars, SeriesLines, SeriesPoints,
+    Tensor, TextDocument, TextLog, TextLogLevel,
 };
 
 use super::blueprint::blueprint_with_matrices;
 use super::colors::{self, Rgb};
+use super::columns::{ReplayColumns, RowStyle};
 use super::messages::{
     EventLevel, Frame, MatrixPlot, Rect, ReplayId, RobotTopology, RunInfo, VizMsg,
     NEURONS_PER_NETWORK,
@@ -50,6 +53,21 @@ const MASS_RADIUS: f32 = 0.06;
 const GROUND_RADIUS: f32 = 0.05;
 /// Longest a live flush may take before the logger goes on without waiting.
 const LIVE_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
+/// Frames of a replay buffered before its rows are sent as columns, to a file and to a
+/// live viewer (which shows them at once). Replays stream their frames while the episode
+/// runs, so batches let the SDK encode and write alongside the simulation; the buffers
+/// stay bounded (about 1.5 KB per Ubot frame).
+const FILE_BATCH_FRAMES: usize = 256;
+const LIVE_BATCH_FRAMES: usize = 25;
+
+/// The styles of every drawn replay row.
+fn row_style() -> RowStyle {
+    RowStyle {
+        voxel_radius: VOXEL_LINE_RADIUS,
+        mass_radius: MASS_RADIUS,
+        mass_color: color(colors::MASS),
+    }
+}
 
 fn color(rgb: Rgb) -> Color {
     Color::from_rgb(rgb[0], rgb[1], rgb[2])
@@ -70,6 +88,8 @@ struct Replay {
     draw_order: Vec<usize>,
     strips: Vec<[[f32; 2]; 5]>,
     strip_colors: Vec<Color>,
+    /// Rows not sent yet.
+    columns: ReplayColumns,
 }
 
 /// The logging state: the stream plus what earlier messages set up.
@@ -166,6 +186,7 @@ impl Logger {
                     Some(step) => format!("interrupted at gen {generation}, step {step}"),
                     None => format!("interrupted at gen {generation}"),
                 };
+                self.send_pending_rows()?;
                 self.event(generation, EventLevel::Warn, &text)?;
                 self.flush()
             }
@@ -174,6 +195,7 @@ impl Logger {
                     Some(best) => format!("run end: {generations} generations, best {best:.3}"),
                     None => format!("run end: {generations} generations"),
                 };
+                self.send_pending_rows()?;
                 self.event(generations.saturating_sub(1), EventLevel::Info, &text)?;
                 self.flush()
             }
@@ -206,11 +228,6 @@ impl Logger {
         self.rec.reset_time();
         self.rec
             .set_time_sequence(paths::GENERATION, clamp_i64(generation));
-    }
-
-    fn at_step(&self, step: u64) {
-        self.rec.reset_time();
-        self.rec.set_time_sequence(paths::STEP, clamp_i64(step));
     }
 
     fn run_start(&mut self, info: &RunInfo) -> Result<(), VizError> {
@@ -362,9 +379,17 @@ impl Logger {
             .iter()
             .map(|&v| color(colors::material(topology.voxels[v].kind)))
             .collect();
+        let columns = ReplayColumns::new(
+            topology.voxels.len(),
+            topology.points,
+            topology.actuators,
+            topology.actuators * NEURONS_PER_NETWORK,
+            topology.inputs_per_network,
+        );
         self.replays.insert(
             replay,
             Replay {
+                columns,
                 paths,
                 generation,
                 every: u64::from(every.max(1)),
@@ -494,11 +519,9 @@ impl Logger {
     }
 
     fn frame(&mut self, frame: &Frame) -> Result<(), VizError> {
-        self.at_step(frame.step);
         let Some(replay) = self.replays.get_mut(&frame.replay) else {
             return Err(VizError::UnknownReplay(frame.replay.0));
         };
-        let rec = &self.rec;
         let topology = &replay.topology;
         let pos = &frame.pos[..topology.points];
         for p in pos {
@@ -508,7 +531,7 @@ impl Logger {
         if !replay.ground_logged {
             replay.ground_logged = true;
             log_ground(
-                rec,
+                &self.rec,
                 &replay.paths.ground,
                 &replay.platform,
                 replay.min_x - GROUND_BEHIND,
@@ -516,6 +539,7 @@ impl Logger {
             )?;
         }
 
+        let step = clamp_i64(frame.step);
         if frame.step.is_multiple_of(replay.every) {
             let flip = |p: usize| {
                 let [x, y] = frame.pos[p];
@@ -540,57 +564,55 @@ impl Logger {
                     *strip_color = color(colors::diverging(drive));
                 }
             }
-            rec.log(
-                replay.paths.voxels.as_str(),
-                &LineStrips2D::new(replay.strips.iter().copied())
-                    .with_colors(replay.strip_colors.iter().copied())
-                    .with_radii([VOXEL_LINE_RADIUS]),
-            )?;
-            rec.log(
-                replay.paths.masses.as_str(),
-                &Points2D::new((0..pos.len()).map(flip))
-                    .with_radii([MASS_RADIUS])
-                    .with_colors([color(colors::MASS)]),
-            )?;
             let mean_x = pos.iter().map(|p| f64::from(p[0])).sum::<f64>() / pos.len() as f64;
-            rec.log(replay.paths.mean_x.as_str(), &Scalars::single(mean_x))?;
-            rec.log(
-                replay.paths.fitness.as_str(),
-                &Scalars::single(frame.fitness),
-            )?;
-            for i in 0..topology.actuators {
-                rec.log(
-                    replay.paths.target[i].as_str(),
-                    &Scalars::single(f64::from(frame.target[i])),
-                )?;
-                rec.log(
-                    replay.paths.length[i].as_str(),
-                    &Scalars::single(f64::from(frame.length[i])),
-                )?;
-            }
-            for n in 0..topology.actuators * NEURONS_PER_NETWORK {
-                rec.log(
-                    replay.paths.membrane[n].as_str(),
-                    &Scalars::single(f64::from(frame.membrane[n])),
-                )?;
-            }
+            let actuators = topology.actuators;
+            replay.columns.push_drawn(
+                step,
+                &replay.strips,
+                &replay.strip_colors,
+                (0..pos.len()).map(flip),
+                (mean_x, frame.fitness),
+                (&frame.target[..actuators], &frame.length[..actuators]),
+                &frame.membrane[..actuators * NEURONS_PER_NETWORK],
+            );
         }
 
         // Spikes and input samples are sparse events: always at their exact steps.
         for n in 0..topology.actuators * NEURONS_PER_NETWORK {
             if frame.spiked(n) {
-                rec.log(replay.paths.spikes[n].as_str(), &Scalars::single(n as f64))?;
+                replay.columns.push_spike(n, step);
             }
         }
         if let Some(inputs) = &frame.inputs {
-            for (i, values) in inputs.iter().enumerate().take(topology.actuators) {
-                for (j, &value) in values.iter().enumerate().take(topology.inputs_per_network) {
-                    rec.log(
-                        replay.paths.inputs[i][j].as_str(),
-                        &Scalars::single(f64::from(value)),
-                    )?;
-                }
-            }
+            let width = topology.inputs_per_network;
+            replay.columns.push_inputs(
+                step,
+                inputs
+                    .iter()
+                    .take(topology.actuators)
+                    .map(|values| &values[..width]),
+            );
+        }
+        replay.columns.count_frame();
+        let batch = if self.live {
+            LIVE_BATCH_FRAMES
+        } else {
+            FILE_BATCH_FRAMES
+        };
+        if replay.columns.frames() >= batch {
+            replay
+                .columns
+                .send(&self.rec, &replay.paths, &row_style())?;
+        }
+        Ok(())
+    }
+
+    /// Sends the buffered rows of every open replay (before an interruption or the end).
+    pub(crate) fn send_pending_rows(&mut self) -> Result<(), VizError> {
+        for replay in self.replays.values_mut() {
+            replay
+                .columns
+                .send(&self.rec, &replay.paths, &row_style())?;
         }
         Ok(())
     }
@@ -603,9 +625,10 @@ impl Logger {
         steps: u64,
         evaluated_fitness: Option<f64>,
     ) -> Result<(), VizError> {
-        let Some(state) = self.replays.remove(&replay) else {
+        let Some(mut state) = self.replays.remove(&replay) else {
             return Err(VizError::UnknownReplay(replay.0));
         };
+        state.columns.send(&self.rec, &state.paths, &row_style())?;
         if state.min_x <= state.max_x {
             // Static overwrites the start-time line: the default 2D bounds follow the robot.
             log_ground(

@@ -21,6 +21,7 @@
 
 pub mod blueprint;
 pub mod colors;
+mod columns;
 pub mod frames;
 mod logger;
 pub mod messages;

@@ -380,10 +380,12 @@ fn run_logger(mut logger: Logger, rx: Receiver<Envelope>) -> Result<(), VizError
         }
     }
     drop(rx);
+    // A replay cut short still gets the rows it was sent.
+    let pending = logger.send_pending_rows();
     let flushed = logger.flush();
     // Dropping the stream is what writes the .rrd footer.
     drop(logger.into_stream());
-    result.and(flushed)
+    result.and(pending).and(flushed)
 }
 
 /// The URL to reach the viewer at; spawns it first for [`Live::Spawn`].
