@@ -89,8 +89,8 @@ impl ReplayColumns {
     }
 
     /// A drawn frame at `step`: voxel outlines with their colours, point masses (already
-    /// flipped to y-up), mean x, fitness so far, and per actuator target and length, per
-    /// neuron the membrane level.
+    /// flipped for the viewer's y-down axes), mean x, fitness so far, and per actuator
+    /// target and length, per neuron the membrane level.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn push_drawn(
         &mut self,
