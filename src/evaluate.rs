@@ -11,8 +11,8 @@ use crate::control::telemetry;
 use crate::control::telemetry::ActuatorAxis;
 use crate::control::{ControlError, Controller, SnnController};
 use crate::episode::{
-    first_non_finite, non_finite_outcome, run_episode, run_episode_observed, score, Body,
-    EpisodeError, EpisodeOutcome, EpisodeRecord, Termination,
+    first_non_finite, non_finite_outcome, run_episode_observed, score, Body, EpisodeError,
+    EpisodeOutcome, EpisodeRecord, Termination,
 };
 use crate::genome::{check_genome_length, GenomeError};
 use crate::physics::{Batch, Simulation};
@@ -158,10 +158,7 @@ impl Evaluator {
         genome: &[f64],
         record: bool,
     ) -> Result<EpisodeOutcome, EvaluateError> {
-        self.check_genome(genome)?;
-        let mut sim = self.simulation();
-        let settings = self.config.episode_settings(record);
-        Ok(run_episode(&mut sim, controller, genome, &settings)?)
+        self.run_observed(controller, genome, record, &mut |_, _| {})
     }
 
     /// Runs one episode of `genome` with its record, shown to `observer` row by row as it
@@ -171,16 +168,23 @@ impl Evaluator {
         genome: &[f64],
         observer: &mut dyn FnMut(&EpisodeRecord, usize),
     ) -> Result<EpisodeOutcome, EvaluateError> {
-        self.check_genome(genome)?;
         let mut controller = self.controller()?;
+        self.run_observed(controller.as_mut(), genome, true, observer)
+    }
+
+    /// One episode of `genome` on a fresh world of this evaluator.
+    fn run_observed(
+        &self,
+        controller: &mut dyn Controller,
+        genome: &[f64],
+        record: bool,
+        observer: &mut dyn FnMut(&EpisodeRecord, usize),
+    ) -> Result<EpisodeOutcome, EvaluateError> {
+        self.check_genome(genome)?;
         let mut sim = self.simulation();
-        let settings = self.config.episode_settings(true);
+        let settings = self.config.episode_settings(record);
         Ok(run_episode_observed(
-            &mut sim,
-            controller.as_mut(),
-            genome,
-            &settings,
-            observer,
+            &mut sim, controller, genome, &settings, observer,
         )?)
     }
 

@@ -111,9 +111,7 @@ pub fn send_record(
     every: u32,
     cancel: &AtomicBool,
 ) -> Result<Option<u64>, ReplayError> {
-    let mut stream = FrameStream::new(sender, evaluator, prefix, generation, every, cancel);
-    stream.send(record, record.position_rows());
-    stream.finish(record, result)
+    FrameStream::new(sender, evaluator, prefix, generation, every, cancel).finish(record, result)
 }
 
 /// Turns the rows of an episode record into replay frames, as they become complete. A row

@@ -523,6 +523,14 @@ fn replay_rows(chunks: &[Chunk]) -> Vec<(String, Vec<(i64, u64)>)> {
         .collect()
 }
 
+/// The recording error of a replay; any other failure fails the test.
+fn viz_error(e: spikewalk::replay::ReplayError) -> VizError {
+    match e {
+        spikewalk::replay::ReplayError::Viz(e) => e,
+        other => panic!("{other}"),
+    }
+}
+
 #[test]
 fn a_replay_streamed_while_simulating_logs_what_its_stored_record_logs() {
     use spikewalk::config::Config;
@@ -546,10 +554,7 @@ fn a_replay_streamed_while_simulating_logs_what_its_stored_record_logs() {
         };
         record_replay(viz, &evaluator, &request, 1, &cancel)
             .map(|_| ())
-            .map_err(|e| match e {
-                spikewalk::replay::ReplayError::Viz(e) => e,
-                other => panic!("{other}"),
-            })
+            .map_err(viz_error)
     });
     let outcome = evaluator.evaluate(&genome, true).unwrap();
     let stored = record(replay_options("stored"), |viz| {
@@ -570,10 +575,7 @@ fn a_replay_streamed_while_simulating_logs_what_its_stored_record_logs() {
             &cancel,
         )
         .map(|_| ())
-        .map_err(|e| match e {
-            spikewalk::replay::ReplayError::Viz(e) => e,
-            other => panic!("{other}"),
-        })
+        .map_err(viz_error)
     });
     let (streamed, stored) = (recording_chunks(&streamed), recording_chunks(&stored));
     assert_eq!(temporal_rows(&streamed), temporal_rows(&stored));
