@@ -114,12 +114,18 @@ pub fn send_record(
     FrameStream::new(sender, evaluator, prefix, generation, every, cancel).finish(record, result)
 }
 
+/// Frames a replay hands to the channel at once. Sending each frame as it is made would wake
+/// the logging thread (a system call) for nearly every frame, since the logger keeps up;
+/// in bursts, it wakes about once per burst and the simulation thread keeps its pace.
+const FRAME_BURST: usize = 32;
+
 /// Turns the rows of an episode record into replay frames, as they become complete. A row
 /// maps to a frame as: the robot's points; the action in force; actuator lengths; at
 /// control-update steps the spikes (bit `n = neurons·actuator + neuron`) and the fed
 /// inputs; membrane = level ÷ threshold, held between updates; fitness so far =
-/// 100 − (mean x(t) − mean x(0)). The replay starts with the first row. A failure or a
-/// raised `cancel` stops the sending; [`FrameStream::finish`] reports it.
+/// 100 − (mean x(t) − mean x(0)). The replay starts with the first row. Frames go to the
+/// channel in bursts of [`FRAME_BURST`]. A failure or a raised `cancel` stops the sending;
+/// [`FrameStream::finish`] sends the frames already made and reports it.
 struct FrameStream<'a> {
     sender: &'a VizSender,
     evaluator: &'a Evaluator,
@@ -129,8 +135,10 @@ struct FrameStream<'a> {
     cancel: &'a AtomicBool,
     /// The replay, once its first row has been seen.
     replay: Option<ReplayRecorder>,
-    /// Rows sent so far.
+    /// Rows made into frames so far.
     sent: usize,
+    /// Frames made and not yet handed to the channel.
+    burst: Vec<Frame>,
     /// Control updates met so far.
     update: usize,
     membrane: [f32; MAX_NEURONS],
@@ -158,6 +166,7 @@ impl<'a> FrameStream<'a> {
             cancel,
             replay: None,
             sent: 0,
+            burst: Vec::with_capacity(FRAME_BURST),
             update: 0,
             membrane: [0.0; MAX_NEURONS],
             initial_mean: 0.0,
@@ -190,7 +199,8 @@ impl<'a> FrameStream<'a> {
                 self.stopped = Some(t as u64);
                 return Ok(());
             }
-            let mut frame = Box::new(Frame::new(id, t as u64));
+            self.burst.push(Frame::new(id, t as u64));
+            let frame = self.burst.last_mut().expect("just pushed");
             let (xs, ys) = record.positions(t);
             for ((slot, &x), &y) in frame.pos.iter_mut().zip(xs).zip(ys) {
                 *slot = [x as f32, y as f32];
@@ -205,13 +215,23 @@ impl<'a> FrameStream<'a> {
                 *slot = l as f32;
             }
             if record.control_steps.get(self.update) == Some(&t) {
-                write_update(record, self.update, &mut frame, &mut self.membrane);
+                write_update(record, self.update, frame, &mut self.membrane);
                 self.update += 1;
             }
             frame.membrane = self.membrane;
             frame.fitness = TARGET_DISTANCE - (numpy_mean(xs) - self.initial_mean);
-            self.sender.send(VizMsg::Frame(frame))?;
             self.sent = t + 1;
+            if self.burst.len() == FRAME_BURST {
+                self.send_burst()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Hands the frames made so far to the channel, in order.
+    fn send_burst(&mut self) -> Result<(), ReplayError> {
+        for frame in self.burst.drain(..) {
+            self.sender.send(VizMsg::Frame(Box::new(frame)))?;
         }
         Ok(())
     }
@@ -254,6 +274,8 @@ impl<'a> FrameStream<'a> {
         if let Some(e) = self.error {
             return Err(e);
         }
+        // The frames made before a raised `cancel` belong to the replay too.
+        self.send_burst()?;
         if self.stopped.is_some() {
             return Ok(self.stopped);
         }
@@ -301,5 +323,63 @@ fn write_update(
             }
         }
         frame.inputs = Some(inputs);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+
+    fn frame_steps(msgs: &[VizMsg]) -> Vec<u64> {
+        msgs.iter()
+            .filter_map(|msg| match msg {
+                VizMsg::Frame(frame) => Some(frame.step),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn frames_go_out_in_bursts_and_a_cancel_still_sends_the_frames_made_before_it() {
+        let mut config = Config::builtin("paper").expect("the paper preset exists");
+        config.steps = 80;
+        let evaluator = Evaluator::new(&config).expect("the paper preset builds");
+        let genome = vec![0.5; evaluator.genome_len()];
+        let outcome = evaluator.evaluate(&genome, true).expect("the episode runs");
+        let record = outcome.record.as_ref().expect("asked for the record");
+        let (sender, take) = crate::viz::capture();
+        let cancel = AtomicBool::new(false);
+        let mut stream = FrameStream::new(&sender, &evaluator, "replay/test", 0, 1, &cancel);
+
+        stream.send(record, FRAME_BURST + 13);
+        let first = take();
+        assert!(matches!(first.first(), Some(VizMsg::ReplayStart { .. })));
+        let burst: Vec<u64> = (0..FRAME_BURST as u64).collect();
+        assert_eq!(frame_steps(&first), burst, "one full burst, the rest held");
+
+        cancel.store(true, Ordering::Relaxed);
+        stream.send(record, FRAME_BURST + 20);
+        let result = RecordedEpisode {
+            fitness: outcome.fitness,
+            displacement: outcome.displacement,
+            evaluated_fitness: None,
+        };
+        let stopped = stream.finish(record, &result).expect("sending works");
+        let stop = (FRAME_BURST + 13) as u64;
+        assert_eq!(stopped, Some(stop), "stopped at the first frame not made");
+        let rest = take();
+        let held: Vec<u64> = (FRAME_BURST as u64..stop).collect();
+        assert_eq!(
+            frame_steps(&rest),
+            held,
+            "the held frames are sent, in order"
+        );
+        assert!(
+            !rest
+                .iter()
+                .any(|msg| matches!(msg, VizMsg::ReplayEnd { .. })),
+            "a cancelled replay is left open"
+        );
     }
 }

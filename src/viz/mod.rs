@@ -36,6 +36,8 @@ pub use logger::ColorBy;
 pub use messages::{
     EventLevel, Frame, MatrixPlot, Rect, ReplayId, RobotTopology, RunInfo, VizMsg, VoxelQuad,
 };
+#[cfg(test)]
+pub(crate) use recorder::capture;
 pub use recorder::{
     Finished, Live, Recorder, RecorderOptions, Sink, VizSender, CHANNEL_CAPACITY,
     DEFAULT_CONNECT_URL,

@@ -388,6 +388,26 @@ fn run_logger(mut logger: Logger, rx: Receiver<Envelope>) -> Result<(), VizError
     result.and(pending).and(flushed)
 }
 
+/// A sender whose messages stay in a channel, for unit tests of what the simulation side
+/// sends; the returned function takes the messages sent so far.
+#[cfg(test)]
+pub(crate) fn capture() -> (VizSender, impl Fn() -> Vec<VizMsg>) {
+    let (tx, rx) = crossbeam_channel::unbounded();
+    let sender = VizSender {
+        tx: Some(tx),
+        ..VizSender::disabled()
+    };
+    let take = move || {
+        rx.try_iter()
+            .filter_map(|envelope| match envelope {
+                Envelope::Msg(msg) => Some(msg),
+                Envelope::Finish => None,
+            })
+            .collect()
+    };
+    (sender, take)
+}
+
 /// The URL to reach the viewer at; spawns it first for [`Live::Spawn`].
 fn viewer_url(live: &Live) -> Result<String, VizError> {
     match live {
