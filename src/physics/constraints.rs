@@ -9,7 +9,7 @@
 use std::ops::Range;
 
 use super::springs::gather_differences;
-use super::Lanes;
+use super::{lanes, Lanes};
 use crate::world::{Model, VoxelType};
 
 /// Pass A limit: every edge within ±25 % of its initial length.
@@ -42,7 +42,7 @@ impl Band {
     fn surely_inside<const L: usize>(&self, squared: &Lanes<L>) -> bool {
         let mut inside = true;
         for &q2 in squared {
-            inside &= q2 > self.low && q2 < self.high;
+            inside &= (q2 > self.low) & (q2 < self.high);
         }
         inside
     }
@@ -108,21 +108,26 @@ pub fn constrain_edges<const L: usize>(
                 correction_y[e] = [0.0; L];
                 continue;
             }
+            // Lane-wise without branches (so it vectorizes): every lane computes EvoGym's
+            // correction with the bound its stress selects, and lanes inside the band take 0.
             let init = model.init_length[e];
             for l in 0..L {
                 let dist = squared[l].sqrt();
                 let stress = dist / init;
-                let magnitude = if stress > upper {
-                    (dist - init * upper) / (dist * 2.0)
-                } else if stress < lower {
-                    (dist - init * lower) / (dist * 2.0)
+                let (over, under) = (stress > upper, stress < lower);
+                let bound = if over { upper } else { lower };
+                let magnitude = (dist - init * bound) / (dist * 2.0);
+                let active = over | under;
+                correction_x[e][l] = if active {
+                    qx[l] * magnitude * SOFT_GAIN
                 } else {
-                    correction_x[e][l] = 0.0;
-                    correction_y[e][l] = 0.0;
-                    continue;
+                    0.0
                 };
-                correction_x[e][l] = qx[l] * magnitude * SOFT_GAIN;
-                correction_y[e][l] = qy[l] * magnitude * SOFT_GAIN;
+                correction_y[e][l] = if active {
+                    qy[l] * magnitude * SOFT_GAIN
+                } else {
+                    0.0
+                };
             }
         }
     }
@@ -167,25 +172,24 @@ pub fn constrain_edges<const L: usize>(
         if band.surely_inside(&squared) {
             continue;
         }
+        // Lane-wise without branches, as in pass A; lanes inside the band keep their
+        // positions untouched (not `+ 0.0`, which would turn -0.0 into 0.0).
         let init = model.init_length[e];
+        let mut active = [false; L];
+        let mut magnitude = [0.0; L];
         for l in 0..L {
             let dist = squared[l].sqrt();
             let stress = dist / init;
-            let magnitude = if stress >= upper {
-                (dist - init * upper) / (dist * 2.0)
-            } else if stress <= lower {
-                (dist - init * lower) / (dist * 2.0)
-            } else {
-                continue;
-            };
-            let (cx, cy) = (
-                qx[l] * magnitude * RIGID_GAIN,
-                qy[l] * magnitude * RIGID_GAIN,
-            );
-            x[a][l] -= cx;
-            y[a][l] -= cy;
-            x[b][l] += cx;
-            y[b][l] += cy;
+            let (over, under) = (stress >= upper, stress <= lower);
+            let bound = if over { upper } else { lower };
+            magnitude[l] = (dist - init * bound) / (dist * 2.0);
+            active[l] = over | under;
         }
+        let cx: Lanes<L> = lanes(|l| qx[l] * magnitude[l] * RIGID_GAIN);
+        let cy: Lanes<L> = lanes(|l| qy[l] * magnitude[l] * RIGID_GAIN);
+        x[a] = lanes(|l| if active[l] { xa[l] - cx[l] } else { xa[l] });
+        y[a] = lanes(|l| if active[l] { ya[l] - cy[l] } else { ya[l] });
+        x[b] = lanes(|l| if active[l] { xb[l] + cx[l] } else { xb[l] });
+        y[b] = lanes(|l| if active[l] { yb[l] + cy[l] } else { yb[l] });
     }
 }
