@@ -226,6 +226,86 @@ fn contact_forces_match_evogyms_tree_descent_with_a_loose_block_and_a_floor() {
     );
 }
 
+/// Eight lanes of the Ubot lifted clear of the platform and crumpled (every point moved by
+/// up to ±0.06, more than half a voxel), so that neighbouring voxels fold into each other:
+/// every force is a self-contact, most of them between voxels that share a corner or a side.
+/// Each lane's forces must be the descent's for that lane alone.
+#[test]
+fn self_contacts_of_crumpled_lanes_match_evogyms_tree_descent_bit_for_bit() {
+    const L: usize = 8;
+    let model = Model::build(&ubot_scene());
+    let plan = ContactPlan::new(&model);
+    let mut scratch = ContactScratch::new(L);
+    let mut rng = Lcg(23);
+    let mut contacts = 0;
+    for trial in 0..100 {
+        let mut x: Vec<[f64; L]> = model.initial_x.iter().map(|&v| [v; L]).collect();
+        let mut y: Vec<[f64; L]> = model.initial_y.iter().map(|&v| [v + 1.0; L]).collect();
+        let mut vx = vec![[0.0; L]; x.len()];
+        let mut vy = vec![[0.0; L]; x.len()];
+        for object in model.objects.iter().filter(|o| !o.is_static) {
+            for p in object.points.clone() {
+                for l in 0..L {
+                    x[p][l] += (rng.uniform() - 0.5) * 0.12;
+                    y[p][l] += (rng.uniform() - 0.5) * 0.12;
+                    vx[p][l] = (rng.uniform() - 0.5) * 4.0;
+                    vy[p][l] = (rng.uniform() - 0.5) * 4.0;
+                }
+            }
+        }
+        let input = ContactInput {
+            model: &model,
+            x: &x,
+            y: &y,
+            vx: &vx,
+            vy: &vy,
+        };
+        let boxes = contact::initial_boxes(&model, &x, &y);
+        let n = x.len();
+        let (mut fast_x, mut fast_y) = (vec![[0.0; L]; n], vec![[0.0; L]; n]);
+        contact::collide(
+            &input,
+            &plan,
+            &boxes,
+            &mut scratch,
+            (&mut fast_x, &mut fast_y),
+        );
+        for l in 0..L {
+            let lane = |v: &[[f64; L]]| v.iter().map(|p| [p[l]]).collect::<Vec<[f64; 1]>>();
+            let (lx, ly, lvx, lvy) = (lane(&x), lane(&y), lane(&vx), lane(&vy));
+            let lone = ContactInput {
+                model: &model,
+                x: &lx,
+                y: &ly,
+                vx: &lvx,
+                vy: &lvy,
+            };
+            let plain: Vec<Vec<_>> = boxes
+                .iter()
+                .map(|nodes| nodes.iter().map(|b| b.lane(l)).collect())
+                .collect();
+            let (mut slow_x, mut slow_y) = (vec![[0.0]; n], vec![[0.0]; n]);
+            contact::reference::collide(&lone, &plain, &mut slow_x, &mut slow_y);
+            let fast = |f: &[[f64; L]]| f.iter().map(|p| p[l].to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                fast(&fast_x),
+                bits(slow_x.as_flattened()),
+                "trial {trial} lane {l}: x"
+            );
+            assert_eq!(
+                fast(&fast_y),
+                bits(slow_y.as_flattened()),
+                "trial {trial} lane {l}: y"
+            );
+            contacts += slow_x.iter().filter(|f| f[0] != 0.0).count();
+        }
+    }
+    assert!(
+        contacts > 2000,
+        "the crumpled lanes touch themselves ({contacts})"
+    );
+}
+
 /// A long, thin, floppy L of actuators, which random full-range actions throw about.
 fn floppy_scene() -> Scene {
     let floor = parse_str(

@@ -54,6 +54,20 @@ impl<const L: usize> LaneBox<L> {
         }
     }
 
+    /// Whether some lane overlaps `other` (touching counts): the common question, answered
+    /// with one reduction before any lane mask is made.
+    #[inline(always)]
+    fn overlaps_some(&self, other: &Self) -> bool {
+        let mut some = false;
+        for l in 0..L {
+            some |= !((self.min_x[l] > other.max_x[l])
+                | (self.max_x[l] < other.min_x[l])
+                | (self.min_y[l] > other.max_y[l])
+                | (self.max_y[l] < other.min_y[l]));
+        }
+        some
+    }
+
     /// Bit `l` set where lane `l` overlaps `other` (touching counts).
     #[inline(always)]
     fn overlap_mask(&self, other: &Self) -> u64 {
@@ -231,20 +245,35 @@ impl TreeIndex {
 #[derive(Debug, Clone)]
 enum PairSearch {
     /// Both objects move: every leaf pair is checked (for an object against itself, each
-    /// unordered pair of distinct leaves once).
-    Moving(Vec<LeafPairTests>),
+    /// unordered pair of distinct leaves once). Pairs whose voxels share a point always
+    /// overlap (both boxes hold that point), so their tests are listed flat.
+    Moving {
+        touching: Vec<LeafTest>,
+        apart: Vec<LeafPairTests>,
+    },
     /// `a` moves and `b` never does: each of `a`'s leaves queries `b`'s tree.
     StaticB,
     /// `a` never moves and `b` does.
     StaticA,
 }
 
-/// A leaf pair of two moving objects and the corner tests its visit makes: `(call, slot,
-/// point, reference voxel's corners)`, without the corners the two voxels share.
+/// A leaf pair of two moving objects and the corner tests its visit makes, without the
+/// corners the two voxels share.
 #[derive(Debug, Clone)]
 struct LeafPairTests {
     leaves: (u32, u32),
-    tests: Vec<(u8, u8, usize, [usize; 4])>,
+    tests: Vec<LeafTest>,
+}
+
+/// One corner test of a leaf pair's visit: `point` of call `call`'s main voxel, corner
+/// `slot`, against the reference voxel's `corners` (TL, TR, BR, BL).
+#[derive(Debug, Clone, Copy)]
+struct LeafTest {
+    leaves: (u32, u32),
+    call: u8,
+    slot: u8,
+    point: usize,
+    corners: [usize; 4],
 }
 
 /// One pair of objects in EvoGym's loop order (`i ≤ j`).
@@ -283,28 +312,39 @@ impl ContactPlan {
                             objects[i].surface_voxels.len() as u32,
                             objects[j].surface_voxels.len() as u32,
                         );
+                        let mut touching = Vec::new();
+                        let mut apart = Vec::new();
                         let leaf_pairs = (0..na)
                             .flat_map(|a| (0..nb).map(move |b| (a, b)))
-                            .filter(|&(a, b)| i != j || a < b)
-                            .map(|(la, lb)| {
-                                let va = leaf_voxel(&objects[i], la as usize);
-                                let vb = leaf_voxel(&objects[j], lb as usize);
-                                let mut tests = Vec::new();
-                                for (call, main, reference) in [(0, va, vb), (1, vb, va)] {
-                                    for (slot, &p) in main.points.iter().enumerate() {
-                                        if i == j && reference.points.contains(&p) {
-                                            continue;
-                                        }
-                                        tests.push((call, slot as u8, p, reference.points));
+                            .filter(|&(a, b)| i != j || a < b);
+                        for (la, lb) in leaf_pairs {
+                            let va = leaf_voxel(&objects[i], la as usize);
+                            let vb = leaf_voxel(&objects[j], lb as usize);
+                            let mut tests = Vec::new();
+                            for (call, main, reference) in [(0, va, vb), (1, vb, va)] {
+                                for (slot, &p) in main.points.iter().enumerate() {
+                                    if i == j && reference.points.contains(&p) {
+                                        continue;
                                     }
+                                    tests.push(LeafTest {
+                                        leaves: (la, lb),
+                                        call,
+                                        slot: slot as u8,
+                                        point: p,
+                                        corners: reference.points,
+                                    });
                                 }
-                                LeafPairTests {
+                            }
+                            if va.points.iter().any(|p| vb.points.contains(p)) {
+                                touching.extend(tests);
+                            } else {
+                                apart.push(LeafPairTests {
                                     leaves: (la, lb),
                                     tests,
-                                }
-                            })
-                            .collect();
-                        PairSearch::Moving(leaf_pairs)
+                                });
+                            }
+                        }
+                        PairSearch::Moving { touching, apart }
                     }
                 };
                 pairs.push(ObjectPairPlan { a: i, b: j, search });
@@ -347,8 +387,20 @@ struct Hit {
 pub struct ContactScratch {
     hits: Vec<Vec<Hit>>,
     stack: Vec<usize>,
-    queue: TestQueue,
+    batch: TestBatch,
 }
+
+/// Corner positions relative to the point of up to [`TEST_BATCH`] leaf tests, TL, TR, BR,
+/// BL, x then y, test-major with one value per lane; and the tests' verdicts. Gathered
+/// test by test, then judged in one flat loop over tests × lanes, which vectorizes.
+#[derive(Debug, Clone)]
+struct TestBatch {
+    rel: [Vec<f64>; 8],
+    inside: Vec<bool>,
+}
+
+/// Tests judged per flat loop (their corners stay in the L1 cache).
+const TEST_BATCH: usize = 32;
 
 impl ContactScratch {
     /// Buffers for `lanes` lanes.
@@ -356,107 +408,11 @@ impl ContactScratch {
         ContactScratch {
             hits: (0..lanes).map(|_| Vec::with_capacity(64)).collect(),
             stack: Vec::with_capacity(64),
-            queue: TestQueue::new(lanes),
+            batch: TestBatch {
+                rel: std::array::from_fn(|_| vec![0.0; TEST_BATCH * lanes]),
+                inside: vec![false; TEST_BATCH * lanes],
+            },
         }
-    }
-}
-
-/// Point-in-voxel tests of moving leaf pairs, queued so that a chunk of them runs as one
-/// flat loop over tests × lanes (which the compiler vectorizes reliably).
-#[derive(Debug, Clone)]
-struct TestQueue {
-    /// Corner positions relative to the point: TL, TR, BR, BL, x then y; test-major.
-    rel: [Vec<f64>; 8],
-    inside: Vec<bool>,
-    pending: Vec<PendingTest>,
-}
-
-/// What a queued test records if it finds the point inside.
-#[derive(Debug, Clone, Copy)]
-struct PendingTest {
-    hit: Hit,
-    overlap: u64,
-    /// For one object against itself: the swapped visit meets the contact again.
-    twice: bool,
-}
-
-/// Tests per flat loop.
-const QUEUE_CHUNK: usize = 32;
-
-impl TestQueue {
-    fn new(lanes: usize) -> Self {
-        TestQueue {
-            rel: std::array::from_fn(|_| vec![0.0; QUEUE_CHUNK * lanes]),
-            inside: vec![false; QUEUE_CHUNK * lanes],
-            pending: Vec::with_capacity(QUEUE_CHUNK),
-        }
-    }
-
-    /// Queues the test of point `p` against the voxel with `corners` (TL, TR, BR, BL).
-    #[inline(always)]
-    fn push<const L: usize>(
-        &mut self,
-        input: &ContactInput<'_, L>,
-        (p, corners): (usize, [usize; 4]),
-        test: PendingTest,
-        hits: &mut [Vec<Hit>],
-    ) {
-        let n = self.pending.len();
-        let (px, py) = (input.x[p], input.y[p]);
-        for (k, &q) in corners.iter().enumerate() {
-            let (qx, qy) = (input.x[q], input.y[q]);
-            let [rx, ry] = self
-                .rel
-                .get_disjoint_mut([2 * k, 2 * k + 1])
-                .expect("distinct");
-            let (rx, ry) = (&mut rx[n * L..(n + 1) * L], &mut ry[n * L..(n + 1) * L]);
-            for l in 0..L {
-                rx[l] = qx[l] - px[l];
-                ry[l] = qy[l] - py[l];
-            }
-        }
-        self.pending.push(test);
-        if self.pending.len() == QUEUE_CHUNK {
-            self.flush::<L>(hits);
-        }
-    }
-
-    /// Runs the queued tests (`Boxel::point_in_boxel`, lane by lane) and records the hits.
-    #[inline(always)]
-    fn flush<const L: usize>(&mut self, hits: &mut [Vec<Hit>]) {
-        let used = self.pending.len() * L;
-        let [tlx, tly, trx, tr_y, brx, bry, blx, bly] = &self.rel;
-        let (tlx, tly, trx, tr_y) = (&tlx[..used], &tly[..used], &trx[..used], &tr_y[..used]);
-        let (brx, bry, blx, bly) = (&brx[..used], &bry[..used], &blx[..used], &bly[..used]);
-        let inside = &mut self.inside[..used];
-        for j in 0..used {
-            inside[j] = contains_origin([
-                (tlx[j], tly[j]),
-                (trx[j], tr_y[j]),
-                (brx[j], bry[j]),
-                (blx[j], bly[j]),
-            ]);
-        }
-        for (t, test) in self.pending.iter().enumerate() {
-            let mut found = [false; L];
-            found.copy_from_slice(&inside[t * L..(t + 1) * L]);
-            let mut lanes = mask(&found) & test.overlap;
-            while lanes != 0 {
-                let lane = lanes.trailing_zeros() as usize;
-                lanes &= lanes - 1;
-                hits[lane].push(test.hit);
-                if test.twice {
-                    let hit = test.hit;
-                    hits[lane].push(Hit {
-                        leaf_a: hit.leaf_b,
-                        leaf_b: hit.leaf_a,
-                        call: 1 - hit.call,
-                        ..hit
-                    });
-                }
-            }
-        }
-        self.pending.clear();
     }
 }
 
@@ -523,10 +479,10 @@ pub fn collide<const L: usize>(
     for (rank, pair) in plan.pairs.iter().enumerate() {
         let rank = rank as u32;
         match &pair.search {
-            PairSearch::Moving(leaf_pairs) => find_moving(
+            PairSearch::Moving { touching, apart } => find_moving(
                 input,
                 (&boxes[pair.a], &boxes[pair.b]),
-                leaf_pairs,
+                (touching, apart),
                 rank,
                 pair.a == pair.b,
                 scratch,
@@ -580,35 +536,104 @@ pub fn collide<const L: usize>(
 fn find_moving<const L: usize>(
     input: &ContactInput<'_, L>,
     (a_boxes, b_boxes): (&[LaneBox<L>], &[LaneBox<L>]),
-    leaf_pairs: &[LeafPairTests],
+    (touching, apart): (&[LeafTest], &[LeafPairTests]),
     rank: u32,
     same_object: bool,
     scratch: &mut ContactScratch,
 ) {
-    let ContactScratch { hits, queue, .. } = scratch;
-    for pair in leaf_pairs {
+    let ContactScratch { hits, batch, .. } = scratch;
+    let found = (rank, same_object);
+    judge(input, touching, lane_bits::<L>(), found, batch, hits);
+    for pair in apart {
         let (la, lb) = pair.leaves;
-        let overlap = a_boxes[la as usize].overlap_mask(&b_boxes[lb as usize]);
-        if overlap == 0 {
-            continue;
-        }
-        for &(call, slot, p, reference) in &pair.tests {
-            let hit = Hit {
-                pair: rank,
-                leaf_a: la,
-                leaf_b: lb,
-                call,
-                slot,
-            };
-            let test = PendingTest {
-                hit,
-                overlap,
-                twice: same_object,
-            };
-            queue.push(input, (p, reference), test, hits);
+        let (a, b) = (&a_boxes[la as usize], &b_boxes[lb as usize]);
+        if a.overlaps_some(b) {
+            judge(input, &pair.tests, a.overlap_mask(b), found, batch, hits);
         }
     }
-    queue.flush::<L>(hits);
+}
+
+/// `point_in_boxel` of leaf tests in every lane; records a hit in the lanes of `overlap`
+/// where the point is inside (and, for one object against itself, the swapped visit's
+/// hit). `(rank, same_object)` says which object pair the tests belong to. The corners are
+/// gathered test by test, then judged in one flat loop over tests × lanes.
+#[inline(always)]
+fn judge<const L: usize>(
+    input: &ContactInput<'_, L>,
+    tests: &[LeafTest],
+    overlap: u64,
+    (rank, same_object): (u32, bool),
+    batch: &mut TestBatch,
+    hits: &mut [Vec<Hit>],
+) {
+    for tests in tests.chunks(TEST_BATCH) {
+        let [tlx, tly, trx, tr_y, brx, bry, blx, bly] = &mut batch.rel;
+        for (k, (rx, ry)) in [(tlx, tly), (trx, tr_y), (brx, bry), (blx, bly)]
+            .into_iter()
+            .enumerate()
+        {
+            let (rx, ry) = (rx.as_chunks_mut::<L>().0, ry.as_chunks_mut::<L>().0);
+            for ((rx, ry), test) in rx.iter_mut().zip(ry.iter_mut()).zip(tests) {
+                let (px, py) = (&input.x[test.point], &input.y[test.point]);
+                let (qx, qy) = (&input.x[test.corners[k]], &input.y[test.corners[k]]);
+                *rx = lanes(|l| qx[l] - px[l]);
+                *ry = lanes(|l| qy[l] - py[l]);
+            }
+        }
+        let used = tests.len() * L;
+        let [tlx, tly, trx, tr_y, brx, bry, blx, bly] = &batch.rel;
+        let (tlx, tly, trx, tr_y) = (&tlx[..used], &tly[..used], &trx[..used], &tr_y[..used]);
+        let (brx, bry, blx, bly) = (&brx[..used], &bry[..used], &blx[..used], &bly[..used]);
+        let inside = &mut batch.inside[..used];
+        let mut some = false;
+        for j in 0..used {
+            inside[j] = contains_origin([
+                (tlx[j], tly[j]),
+                (trx[j], tr_y[j]),
+                (brx[j], bry[j]),
+                (blx[j], bly[j]),
+            ]);
+            some |= inside[j];
+        }
+        if !some {
+            continue;
+        }
+        for (test, inside) in tests.iter().zip(inside.as_chunks::<L>().0) {
+            record_hits(test, mask(inside) & overlap, rank, same_object, hits);
+        }
+    }
+}
+
+/// Records `test`'s contact in the lanes of `found` (and, for one object, the swapped
+/// visit's).
+#[inline(always)]
+fn record_hits(
+    test: &LeafTest,
+    mut found: u64,
+    rank: u32,
+    same_object: bool,
+    hits: &mut [Vec<Hit>],
+) {
+    let hit = Hit {
+        pair: rank,
+        leaf_a: test.leaves.0,
+        leaf_b: test.leaves.1,
+        call: test.call,
+        slot: test.slot,
+    };
+    while found != 0 {
+        let lane = found.trailing_zeros() as usize;
+        found &= found - 1;
+        hits[lane].push(hit);
+        if same_object {
+            hits[lane].push(Hit {
+                leaf_a: hit.leaf_b,
+                leaf_b: hit.leaf_a,
+                call: 1 - hit.call,
+                ..hit
+            });
+        }
+    }
 }
 
 /// Contacts between a moving object and one that never moves: each moving leaf whose box
@@ -799,7 +824,7 @@ fn point_in_voxel<const L: usize>(view: &Lane<'_, L>, p: usize, voxel: &Voxel) -
 
 /// The two triangle tests of `point_in_boxel` on corners relative to the point (TL, TR,
 /// BR, BL): (TL, TR, BR) or (TL, BR, BL), boundary included. Both tests are always made
-/// (they are pure), so that the flat loop of [`TestQueue::flush`] vectorizes.
+/// (they are pure), so that a loop over lanes vectorizes.
 #[inline(always)]
 fn contains_origin([tl, tr, br, bl]: [(f64, f64); 4]) -> bool {
     let a = cross(tl.0, tl.1, tr.0, tr.1);
