@@ -227,18 +227,52 @@ fn contact_forces_match_evogyms_tree_descent_with_a_loose_block_and_a_floor() {
 }
 
 /// Eight lanes of the Ubot lifted clear of the platform and crumpled (every point moved by
-/// up to ±0.06, more than half a voxel), so that neighbouring voxels fold into each other:
-/// every force is a self-contact, most of them between voxels that share a corner or a side.
-/// Each lane's forces must be the descent's for that lane alone.
+/// up to ±0.06 to ±0.16, more than half a voxel), so that neighbouring voxels fold into
+/// each other: every force is a self-contact, most of them between voxels that share a
+/// corner or a side. Each lane's forces must be the descent's for that lane alone, and its
+/// self-collision verdict (§7), counted during the search, EvoGym's count's.
 #[test]
 fn self_contacts_of_crumpled_lanes_match_evogyms_tree_descent_bit_for_bit() {
+    check_crumpled_lanes(&ubot_scene(), 23);
+}
+
+/// As above for a 3 × 3 robot whose centre voxel is joined to its left neighbour only: it
+/// shares no point with the voxels above, below and beside it, which are nevertheless its
+/// 8-neighbours, so the self-collision test must not count those pairs.
+#[test]
+fn self_collision_skips_neighbours_that_share_no_point() {
+    let world = spikewalk::world::json::read_file(&common::robot_file("platform.json")).unwrap();
+    let robot = parse_str(
+        r#"{"grid_width": 3, "grid_height": 3, "objects": {"ring": {
+            "indices": [0, 1, 2, 3, 4, 5, 6, 7, 8], "types": [3, 2, 3, 4, 2, 4, 3, 1, 3],
+            "neighbors": {"0":[1,3],"1":[0,2],"2":[1,5],"3":[0,6,4],"4":[3],"5":[2,8],
+              "6":[3,7],"7":[6,8],"8":[7,5]}}}}"#,
+        Path::new("ring.json"),
+    )
+    .unwrap();
+    let scene = Scene::assemble(
+        &common::robot_file("platform.json"),
+        world,
+        Path::new("ring.json"),
+        robot,
+        (3, 1),
+    )
+    .unwrap();
+    check_crumpled_lanes(&scene, 29);
+}
+
+fn check_crumpled_lanes(scene: &Scene, seed: u64) {
     const L: usize = 8;
-    let model = Model::build(&ubot_scene());
+    let model = Model::build(scene);
     let plan = ContactPlan::new(&model);
     let mut scratch = ContactScratch::new(L);
-    let mut rng = Lcg(23);
+    let mut rng = Lcg(seed);
+    let robot = model.objects.iter().position(|o| o.is_robot).unwrap();
+    let limit = model.objects[robot].surface_voxels.len();
     let mut contacts = 0;
+    let mut verdicts = [0; 2];
     for trial in 0..100 {
+        let shake = 0.12 + 0.2 * (trial % 5) as f64 / 4.0;
         let mut x: Vec<[f64; L]> = model.initial_x.iter().map(|&v| [v; L]).collect();
         let mut y: Vec<[f64; L]> = model.initial_y.iter().map(|&v| [v + 1.0; L]).collect();
         let mut vx = vec![[0.0; L]; x.len()];
@@ -246,8 +280,8 @@ fn self_contacts_of_crumpled_lanes_match_evogyms_tree_descent_bit_for_bit() {
         for object in model.objects.iter().filter(|o| !o.is_static) {
             for p in object.points.clone() {
                 for l in 0..L {
-                    x[p][l] += (rng.uniform() - 0.5) * 0.12;
-                    y[p][l] += (rng.uniform() - 0.5) * 0.12;
+                    x[p][l] += (rng.uniform() - 0.5) * shake;
+                    y[p][l] += (rng.uniform() - 0.5) * shake;
                     vx[p][l] = (rng.uniform() - 0.5) * 4.0;
                     vy[p][l] = (rng.uniform() - 0.5) * 4.0;
                 }
@@ -270,6 +304,7 @@ fn self_contacts_of_crumpled_lanes_match_evogyms_tree_descent_bit_for_bit() {
             &mut scratch,
             (&mut fast_x, &mut fast_y),
         );
+        let colliding = contact::self_colliding(&model, &plan, &boxes, &scratch);
         for l in 0..L {
             let lane = |v: &[[f64; L]]| v.iter().map(|p| [p[l]]).collect::<Vec<[f64; 1]>>();
             let (lx, ly, lvx, lvy) = (lane(&x), lane(&y), lane(&vx), lane(&vy));
@@ -298,11 +333,22 @@ fn self_contacts_of_crumpled_lanes_match_evogyms_tree_descent_bit_for_bit() {
                 "trial {trial} lane {l}: y"
             );
             contacts += slow_x.iter().filter(|f| f[0] != 0.0).count();
+            let count = contact::count_self_collisions(&model.objects[robot], &plain[robot]);
+            assert_eq!(
+                colliding[l],
+                count > limit,
+                "trial {trial} lane {l}: {count}"
+            );
+            verdicts[usize::from(colliding[l])] += 1;
         }
     }
     assert!(
         contacts > 2000,
         "the crumpled lanes touch themselves ({contacts})"
+    );
+    assert!(
+        verdicts[0] > 50 && verdicts[1] > 50,
+        "lanes with and without self-collision: {verdicts:?}"
     );
 }
 

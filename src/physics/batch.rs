@@ -373,7 +373,8 @@ impl<const L: usize> Batch<L> {
             (&mut self.state.x, &mut self.state.y),
             (&mut self.correction_x, &mut self.correction_y),
         );
-        let colliding = contact::self_colliding(model, &plan.contact, &self.boxes);
+        let colliding =
+            contact::self_colliding(model, &plan.contact, &self.boxes, &self.contact_scratch);
         self.update_true_velocity();
         colliding
     }

@@ -250,6 +250,9 @@ enum PairSearch {
     Moving {
         touching: Vec<LeafTest>,
         apart: Vec<LeafPairTests>,
+        /// For a robot against itself, the self-collision test's limit (§7): the search
+        /// also counts the overlapping distant pairs, which are all among `apart`.
+        self_collision_limit: Option<u64>,
     },
     /// `a` moves and `b` never does: each of `a`'s leaves queries `b`'s tree.
     StaticB,
@@ -263,6 +266,9 @@ enum PairSearch {
 struct LeafPairTests {
     leaves: (u32, u32),
     tests: Vec<LeafTest>,
+    /// The voxels are not 8-neighbours in the grid: the self-collision test counts the
+    /// pair when its boxes overlap.
+    distant: bool,
 }
 
 /// One corner test of a leaf pair's visit: `point` of call `call`'s main voxel, corner
@@ -289,9 +295,9 @@ struct ObjectPairPlan {
 pub struct ContactPlan {
     trees: Vec<TreeIndex>,
     pairs: Vec<ObjectPairPlan>,
-    /// Robots (object index) with their distant leaf pairs, each unordered pair once, for
-    /// the self-collision test.
-    robots: Vec<(usize, Vec<(u32, u32)>)>,
+    /// Robots (object index) whose self-collision test the contact search does not make
+    /// (robots that cannot move), with their distant leaf pairs, each unordered pair once.
+    uncounted_robots: Vec<(usize, Vec<(u32, u32)>)>,
 }
 
 impl ContactPlan {
@@ -338,20 +344,36 @@ impl ContactPlan {
                             if va.points.iter().any(|p| vb.points.contains(p)) {
                                 touching.extend(tests);
                             } else {
+                                let distant = i == j
+                                    && objects[i]
+                                        .distant_leaf_pairs
+                                        .contains(&(la as usize, lb as usize));
                                 apart.push(LeafPairTests {
                                     leaves: (la, lb),
                                     tests,
+                                    distant,
                                 });
                             }
                         }
-                        PairSearch::Moving { touching, apart }
+                        let self_collision_limit = (i == j && objects[i].is_robot)
+                            .then(|| objects[i].surface_voxels.len() as u64);
+                        if self_collision_limit.is_some() {
+                            let counted = apart.iter().filter(|p| p.distant).count();
+                            let distant = objects[i].distant_leaf_pairs.len() / 2;
+                            assert_eq!(counted, distant, "distant voxels share no point");
+                        }
+                        PairSearch::Moving {
+                            touching,
+                            apart,
+                            self_collision_limit,
+                        }
                     }
                 };
                 pairs.push(ObjectPairPlan { a: i, b: j, search });
             }
         }
-        let robots = (0..objects.len())
-            .filter(|&o| objects[o].is_robot)
+        let uncounted_robots = (0..objects.len())
+            .filter(|&o| objects[o].is_robot && objects[o].is_static)
             .map(|o| {
                 let pairs = objects[o]
                     .distant_leaf_pairs
@@ -365,7 +387,7 @@ impl ContactPlan {
         ContactPlan {
             trees,
             pairs,
-            robots,
+            uncounted_robots,
         }
     }
 }
@@ -388,6 +410,8 @@ pub struct ContactScratch {
     hits: Vec<Vec<Hit>>,
     stack: Vec<usize>,
     batch: TestBatch,
+    /// Lanes where the last contact search found a robot colliding with itself (§7).
+    self_colliding: u64,
 }
 
 /// Corner positions relative to the point of up to [`TEST_BATCH`] leaf tests, TL, TR, BR,
@@ -412,6 +436,7 @@ impl ContactScratch {
                 rel: std::array::from_fn(|_| vec![0.0; TEST_BATCH * lanes]),
                 inside: vec![false; TEST_BATCH * lanes],
             },
+            self_colliding: 0,
         }
     }
 }
@@ -475,16 +500,20 @@ pub fn collide<const L: usize>(
     for hits in &mut scratch.hits {
         hits.clear();
     }
+    scratch.self_colliding = 0;
     let objects = &input.model.objects;
     for (rank, pair) in plan.pairs.iter().enumerate() {
         let rank = rank as u32;
         match &pair.search {
-            PairSearch::Moving { touching, apart } => find_moving(
+            PairSearch::Moving {
+                touching,
+                apart,
+                self_collision_limit,
+            } => find_moving(
                 input,
                 (&boxes[pair.a], &boxes[pair.b]),
                 (touching, apart),
-                rank,
-                pair.a == pair.b,
+                (rank, pair.a == pair.b, *self_collision_limit),
                 scratch,
             ),
             PairSearch::StaticB | PairSearch::StaticA => {
@@ -537,19 +566,35 @@ fn find_moving<const L: usize>(
     input: &ContactInput<'_, L>,
     (a_boxes, b_boxes): (&[LaneBox<L>], &[LaneBox<L>]),
     (touching, apart): (&[LeafTest], &[LeafPairTests]),
-    rank: u32,
-    same_object: bool,
+    (rank, same_object, self_collision_limit): (u32, bool, Option<u64>),
     scratch: &mut ContactScratch,
 ) {
-    let ContactScratch { hits, batch, .. } = scratch;
+    let ContactScratch {
+        hits,
+        batch,
+        self_colliding,
+        ..
+    } = scratch;
     let found = (rank, same_object);
     judge(input, touching, lane_bits::<L>(), found, batch, hits);
+    // Overlapping distant pairs, each unordered pair counting twice (§7).
+    let mut count = [0u64; L];
     for pair in apart {
         let (la, lb) = pair.leaves;
         let (a, b) = (&a_boxes[la as usize], &b_boxes[lb as usize]);
         if a.overlaps_some(b) {
-            judge(input, &pair.tests, a.overlap_mask(b), found, batch, hits);
+            let overlap = a.overlap_mask(b);
+            judge(input, &pair.tests, overlap, found, batch, hits);
+            if pair.distant {
+                for l in 0..L {
+                    count[l] += 2 * ((overlap >> l) & 1);
+                }
+            }
         }
+    }
+    if let Some(limit) = self_collision_limit {
+        let over: [bool; L] = lanes(|l| count[l] > limit);
+        *self_colliding |= mask(&over);
     }
 }
 
@@ -767,17 +812,19 @@ fn visit_order<const L: usize>(
     (h.call, h.slot).cmp(&(k.call, k.slot))
 }
 
-/// Counts each robot's non-adjacent overlapping leaf pairs (spec §7) in every lane and
-/// reports the lanes where some robot has more of them than surface voxels. Overlap is
-/// symmetric, so each unordered pair counts twice.
+/// The self-collision test (spec §7) in every lane: the lanes where some robot has more
+/// overlapping non-adjacent leaf pairs than surface voxels (each unordered pair counting
+/// twice). [`collide`] counts them while it searches, so call this after it, with the
+/// same boxes; robots that cannot move are counted here.
 #[inline(always)]
 pub fn self_colliding<const L: usize>(
     model: &Model,
     plan: &ContactPlan,
     boxes: &[Vec<LaneBox<L>>],
+    scratch: &ContactScratch,
 ) -> [bool; L] {
-    let mut colliding = [false; L];
-    for (r, pairs) in &plan.robots {
+    let mut colliding: [bool; L] = lanes(|l| scratch.self_colliding >> l & 1 == 1);
+    for (r, pairs) in &plan.uncounted_robots {
         let boxes = &boxes[*r];
         let mut count = [0u64; L];
         for &(a, b) in pairs {
