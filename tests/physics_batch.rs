@@ -150,6 +150,9 @@ fn check_contacts_against_the_descent(scene: &Scene, trials: usize, seed: u64) -
     let mut scratch = ContactScratch::new(1);
     let mut rng = Lcg(seed);
     let mut contacts = 0;
+    // Reused from trial to trial, as a simulation reuses them from substep to substep.
+    let n = model.point_count();
+    let (mut fast_x, mut fast_y) = (vec![[0.0]; n], vec![[0.0]; n]);
     for trial in 0..trials {
         let shake = 0.01 + 0.04 * rng.uniform();
         let sink = 0.06 * rng.uniform();
@@ -173,8 +176,6 @@ fn check_contacts_against_the_descent(scene: &Scene, trials: usize, seed: u64) -
             vy: &vy,
         };
         let boxes = contact::initial_boxes(&model, &x, &y);
-        let n = x.len();
-        let (mut fast_x, mut fast_y) = (vec![[0.0]; n], vec![[0.0]; n]);
         contact::collide(
             &input,
             &plan,

@@ -295,6 +295,10 @@ struct ObjectPairPlan {
 pub struct ContactPlan {
     trees: Vec<TreeIndex>,
     pairs: Vec<ObjectPairPlan>,
+    /// Points of the objects that can move, as ranges: the forces the search resets.
+    moving_points: Vec<std::ops::Range<usize>>,
+    /// Whether each point belongs to an object that cannot move.
+    static_point: Vec<bool>,
     /// Robots (object index) whose self-collision test the contact search does not make
     /// (robots that cannot move), with their distant leaf pairs, each unordered pair once.
     uncounted_robots: Vec<(usize, Vec<(u32, u32)>)>,
@@ -384,9 +388,20 @@ impl ContactPlan {
                 (o, pairs)
             })
             .collect();
+        let moving_points = objects
+            .iter()
+            .filter(|o| !o.is_static)
+            .map(|o| o.points.clone())
+            .collect();
+        let mut static_point = vec![false; model.point_count()];
+        for object in objects.iter().filter(|o| o.is_static) {
+            static_point[object.points.clone()].fill(true);
+        }
         ContactPlan {
             trees,
             pairs,
+            moving_points,
+            static_point,
             uncounted_robots,
         }
     }
@@ -412,6 +427,8 @@ pub struct ContactScratch {
     batch: TestBatch,
     /// Lanes where the last contact search found a robot colliding with itself (§7).
     self_colliding: u64,
+    /// Points of objects that cannot move which the last search gave forces to.
+    touched_static: Vec<usize>,
 }
 
 /// Corner positions relative to the point of up to [`TEST_BATCH`] leaf tests, TL, TR, BR,
@@ -437,6 +454,7 @@ impl ContactScratch {
                 inside: vec![false; TEST_BATCH * lanes],
             },
             self_colliding: 0,
+            touched_static: Vec::with_capacity(256),
         }
     }
 }
@@ -487,6 +505,12 @@ fn leaf_voxel(object: &ObjectModel, leaf: usize) -> &Voxel {
 }
 
 /// `resolve_collisions`: fills `cx, cy` with this substep's contact forces, lane by lane.
+///
+/// Most points of a world usually belong to terrain that cannot move, and only a few of
+/// them ever get a force, so the search resets the moving objects' entries and the
+/// terrain entries it gave forces to last time, not every entry: `cx, cy` must be zero at
+/// the terrain's points when they are first passed in, and then passed in again as this
+/// call leaves them (or zero there again).
 #[inline(always)]
 pub fn collide<const L: usize>(
     input: &ContactInput<'_, L>,
@@ -495,8 +519,15 @@ pub fn collide<const L: usize>(
     scratch: &mut ContactScratch,
     (cx, cy): (&mut [Lanes<L>], &mut [Lanes<L>]),
 ) {
-    cx.fill([0.0; L]);
-    cy.fill([0.0; L]);
+    for range in &plan.moving_points {
+        cx[range.clone()].fill([0.0; L]);
+        cy[range.clone()].fill([0.0; L]);
+    }
+    for &p in &scratch.touched_static {
+        cx[p] = [0.0; L];
+        cy[p] = [0.0; L];
+    }
+    scratch.touched_static.clear();
     for hits in &mut scratch.hits {
         hits.clear();
     }
@@ -554,6 +585,10 @@ pub fn collide<const L: usize>(
             };
             let slot = hit.slot as usize;
             point_response(&view, main.points[slot], slot, main, reference, cx, cy);
+            // The response reaches the point and two corners of the reference voxel.
+            let reached = main.points.iter().chain(&reference.points);
+            let touched = reached.filter(|&&q| plan.static_point[q]);
+            scratch.touched_static.extend(touched);
         }
     }
 }
