@@ -58,6 +58,7 @@ impl Simd {
 pub(super) struct StepPlan {
     pub(super) dynamic_points: Vec<Range<usize>>,
     pub(super) dynamic_edges: Vec<Range<usize>>,
+    pub(super) incidence: springs::Incidence,
     pub(super) constraints: constraints::ConstraintPlan,
     /// Movable points that are not fixed, as ranges.
     pub(super) unfixed_points: Vec<Range<usize>>,
@@ -91,6 +92,7 @@ impl StepPlan {
             }
         }
         StepPlan {
+            incidence: springs::Incidence::new(model, &dynamic_points, &dynamic_edges),
             unfixed_points,
             dynamic_points,
             dynamic_edges,
@@ -358,6 +360,7 @@ impl<const L: usize> Batch<L> {
             model,
             points: &plan.dynamic_points,
             edges: &plan.dynamic_edges,
+            incidence: &plan.incidence,
             rest: &self.rest,
             stiffness: &self.stiffness,
             unfixed: &plan.unfixed_points,

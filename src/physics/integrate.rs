@@ -87,6 +87,8 @@ pub struct Frozen<'a, const L: usize> {
     pub points: &'a [Range<usize>],
     /// Edges that join movable points.
     pub edges: &'a [Range<usize>],
+    /// The movable edges at each movable point.
+    pub incidence: &'a springs::Incidence,
     /// Rest lengths of this substep.
     pub rest: &'a [Lanes<L>],
     /// Spring constant of every edge, repeated per lane.
@@ -118,13 +120,9 @@ fn slope_times_dt<const L: usize>(
         edge_fy,
         slip,
     } = scratch;
-    for range in frozen.points {
-        fx[range.clone()].fill([0.0; L]);
-        fy[range.clone()].fill([0.0; L]);
-    }
-    springs::add_spring_forces(
+    springs::spring_forces(
         frozen.model,
-        frozen.edges,
+        (frozen.edges, frozen.incidence),
         (&s.x, &s.y),
         lengths,
         frozen.rest,

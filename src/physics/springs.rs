@@ -34,15 +34,54 @@ pub fn update_rest_lengths<const L: usize>(
     }
 }
 
-/// Adds every spring's force to `fx, fy` (which start at zero): first `F_a -= f` for all
-/// edges in order, then `F_b += f`, as EvoGym's indexed Eigen updates do. `lengths`, when
-/// given, are the edge lengths of these positions, already measured. The work is split
-/// into a gather per edge and one flat pass over edges × lanes, which vectorizes.
+/// For every movable point, the movable edges that end at it in edge order: first those it
+/// is the `a` end of, then those it is the `b` end of. EvoGym sums spring forces with two
+/// indexed passes over the edges (`F_a -= f` for all edges, then `F_b += f`), so a point's
+/// force is exactly `0 − f(a-edges in order) + f(b-edges in order)`: summing down this
+/// list, in a register, gives the same bits without the passes' stores and reloads.
+#[derive(Debug, Clone)]
+pub struct Incidence {
+    /// The movable points.
+    points: Vec<usize>,
+    /// `edges[starts[i]..starts[i + 1]]` end at `points[i]`, the first `a_ends[i]` at `a`.
+    starts: Vec<usize>,
+    a_ends: Vec<usize>,
+    edges: Vec<usize>,
+}
+
+impl Incidence {
+    /// The incidence of `edges` on `points` (both movable, as ranges).
+    pub fn new(model: &Model, points: &[Range<usize>], edges: &[Range<usize>]) -> Self {
+        let edge_list = || edges.iter().cloned().flatten();
+        let mut incidence = Incidence {
+            points: Vec::new(),
+            starts: vec![0],
+            a_ends: Vec::new(),
+            edges: Vec::new(),
+        };
+        for p in points.iter().cloned().flatten() {
+            incidence.points.push(p);
+            let a_side: Vec<usize> = edge_list().filter(|&e| model.edge_a[e] == p).collect();
+            incidence.a_ends.push(a_side.len());
+            incidence.edges.extend(a_side);
+            incidence
+                .edges
+                .extend(edge_list().filter(|&e| model.edge_b[e] == p));
+            incidence.starts.push(incidence.edges.len());
+        }
+        incidence
+    }
+}
+
+/// Sets `fx, fy` of every movable point to the sum of its springs' forces, as EvoGym's
+/// indexed Eigen updates sum them (see [`Incidence`]). `lengths`, when given, are the edge
+/// lengths of these positions, already measured. The work is split into a gather per edge,
+/// one flat pass over edges × lanes, which vectorizes, and a sum per point.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn add_spring_forces<const L: usize>(
+pub fn spring_forces<const L: usize>(
     model: &Model,
-    edges: &[Range<usize>],
+    (edges, incidence): (&[Range<usize>], &Incidence),
     (x, y): (&[Lanes<L>], &[Lanes<L>]),
     lengths: Option<&[Lanes<L>]>,
     rest: &[Lanes<L>],
@@ -76,23 +115,22 @@ pub fn add_spring_forces<const L: usize>(
             }
         }
     }
-    for range in edges {
-        for e in range.clone() {
-            let a = model.edge_a[e];
+    for (i, &p) in incidence.points.iter().enumerate() {
+        let list = &incidence.edges[incidence.starts[i]..incidence.starts[i + 1]];
+        let (minus, plus) = list.split_at(incidence.a_ends[i]);
+        let (mut sum_x, mut sum_y) = ([0.0; L], [0.0; L]);
+        for &e in minus {
             let (f_x, f_y) = (edge_fx[e], edge_fy[e]);
-            let (px, py) = (fx[a], fy[a]);
-            fx[a] = lanes(|l| px[l] - f_x[l]);
-            fy[a] = lanes(|l| py[l] - f_y[l]);
+            sum_x = lanes(|l| sum_x[l] - f_x[l]);
+            sum_y = lanes(|l| sum_y[l] - f_y[l]);
         }
-    }
-    for range in edges {
-        for e in range.clone() {
-            let b = model.edge_b[e];
+        for &e in plus {
             let (f_x, f_y) = (edge_fx[e], edge_fy[e]);
-            let (px, py) = (fx[b], fy[b]);
-            fx[b] = lanes(|l| px[l] + f_x[l]);
-            fy[b] = lanes(|l| py[l] + f_y[l]);
+            sum_x = lanes(|l| sum_x[l] + f_x[l]);
+            sum_y = lanes(|l| sum_y[l] + f_y[l]);
         }
+        fx[p] = sum_x;
+        fy[p] = sum_y;
     }
 }
 
