@@ -372,7 +372,7 @@ impl<const L: usize> Batch<L> {
         constraints::constrain_edges(
             model,
             &plan.constraints,
-            &plan.dynamic_edges,
+            (&plan.dynamic_edges, &plan.incidence),
             (&mut self.state.x, &mut self.state.y),
             (&mut self.correction_x, &mut self.correction_y),
         );

@@ -8,7 +8,7 @@
 
 use std::ops::Range;
 
-use super::springs::gather_differences;
+use super::springs::{gather_differences, Incidence};
 use super::{lanes, Lanes};
 use crate::world::{Model, VoxelType};
 
@@ -84,12 +84,12 @@ impl ConstraintPlan {
 
 /// `resolve_edge_constraints`: pass A on all edges from the positions before the pass,
 /// then pass B sequentially on the rigid sides (ignoring the fixed flags). `edges` are the
-/// edges that can move; the others join fixed points only.
+/// edges that can move (the others join fixed points only), `incidence` their ends.
 #[inline(always)]
 pub fn constrain_edges<const L: usize>(
     model: &Model,
     plan: &ConstraintPlan,
-    edges: &[Range<usize>],
+    (edges, incidence): (&[Range<usize>], &Incidence),
     (x, y): (&mut [Lanes<L>], &mut [Lanes<L>]),
     (correction_x, correction_y): (&mut [Lanes<L>], &mut [Lanes<L>]),
 ) {
@@ -131,30 +131,13 @@ pub fn constrain_edges<const L: usize>(
             }
         }
     }
-    for range in edges {
-        for e in range.clone() {
-            let a = model.edge_a[e];
-            if !model.fixed[a] {
-                let (px, py, cx, cy) = (x[a], y[a], correction_x[e], correction_y[e]);
-                for l in 0..L {
-                    x[a][l] = px[l] - cx[l];
-                    y[a][l] = py[l] - cy[l];
-                }
-            }
-        }
-    }
-    for range in edges {
-        for e in range.clone() {
-            let b = model.edge_b[e];
-            if !model.fixed[b] {
-                let (px, py, cx, cy) = (x[b], y[b], correction_x[e], correction_y[e]);
-                for l in 0..L {
-                    x[b][l] = px[l] + cx[l];
-                    y[b][l] = py[l] + cy[l];
-                }
-            }
-        }
-    }
+    // Fixed points keep their place.
+    incidence.sum_onto(
+        (correction_x, correction_y),
+        (x, y),
+        false,
+        Some(&model.fixed),
+    );
 
     let upper = 1.0 + RIGID_LIMIT;
     let lower = 1.0 - RIGID_LIMIT;

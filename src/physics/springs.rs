@@ -71,6 +71,44 @@ impl Incidence {
         }
         incidence
     }
+
+    /// For every listed point `p` (except where `skip[p]`): `out[p] = start − values of
+    /// its a-edges in order + values of its b-edges in order`, where `start` is 0 when
+    /// `from_zero`, else `out[p]`: EvoGym's two indexed passes over the edges (`out_a -=
+    /// v` for all edges, then `out_b += v`), summed in a register.
+    #[inline(always)]
+    pub fn sum_onto<const L: usize>(
+        &self,
+        (values_x, values_y): (&[Lanes<L>], &[Lanes<L>]),
+        (out_x, out_y): (&mut [Lanes<L>], &mut [Lanes<L>]),
+        from_zero: bool,
+        skip: Option<&[bool]>,
+    ) {
+        for (i, &p) in self.points.iter().enumerate() {
+            if skip.is_some_and(|skip| skip[p]) {
+                continue;
+            }
+            let list = &self.edges[self.starts[i]..self.starts[i + 1]];
+            let (minus, plus) = list.split_at(self.a_ends[i]);
+            let (mut sum_x, mut sum_y) = if from_zero {
+                ([0.0; L], [0.0; L])
+            } else {
+                (out_x[p], out_y[p])
+            };
+            for &e in minus {
+                let (v_x, v_y) = (values_x[e], values_y[e]);
+                sum_x = lanes(|l| sum_x[l] - v_x[l]);
+                sum_y = lanes(|l| sum_y[l] - v_y[l]);
+            }
+            for &e in plus {
+                let (v_x, v_y) = (values_x[e], values_y[e]);
+                sum_x = lanes(|l| sum_x[l] + v_x[l]);
+                sum_y = lanes(|l| sum_y[l] + v_y[l]);
+            }
+            out_x[p] = sum_x;
+            out_y[p] = sum_y;
+        }
+    }
 }
 
 /// Sets `fx, fy` of every movable point to the sum of its springs' forces, as EvoGym's
@@ -115,23 +153,7 @@ pub fn spring_forces<const L: usize>(
             }
         }
     }
-    for (i, &p) in incidence.points.iter().enumerate() {
-        let list = &incidence.edges[incidence.starts[i]..incidence.starts[i + 1]];
-        let (minus, plus) = list.split_at(incidence.a_ends[i]);
-        let (mut sum_x, mut sum_y) = ([0.0; L], [0.0; L]);
-        for &e in minus {
-            let (f_x, f_y) = (edge_fx[e], edge_fy[e]);
-            sum_x = lanes(|l| sum_x[l] - f_x[l]);
-            sum_y = lanes(|l| sum_y[l] - f_y[l]);
-        }
-        for &e in plus {
-            let (f_x, f_y) = (edge_fx[e], edge_fy[e]);
-            sum_x = lanes(|l| sum_x[l] + f_x[l]);
-            sum_y = lanes(|l| sum_y[l] + f_y[l]);
-        }
-        fx[p] = sum_x;
-        fy[p] = sum_y;
-    }
+    incidence.sum_onto((edge_fx, edge_fy), (fx, fy), true, None);
 }
 
 /// `q = p_a − p_b` of every edge in `edges`, all lanes.
