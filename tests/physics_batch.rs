@@ -142,30 +142,57 @@ fn crowded_scene() -> Scene {
     .unwrap()
 }
 
-/// Shakes every movable point, sinks some into the floor and gives them velocities, then
-/// checks the contact forces of the fast pass against EvoGym's tree descent.
-fn check_contacts_against_the_descent(scene: &Scene, trials: usize, seed: u64) -> usize {
+/// How a trial moves the world's movable points: every coordinate by up to ±shake/2 and
+/// every y by the same offset (down into the floor, or up clear of it).
+struct Disturbance {
+    shake: f64,
+    offset: f64,
+}
+
+/// What the trials met: forces that are not zero, and lanes without and with a robot
+/// colliding with itself.
+struct Tally {
+    contacts: usize,
+    verdicts: [usize; 2],
+}
+
+/// Disturbs every movable point in `L` lanes (`disturb` chooses how, per trial), gives
+/// them random velocities, then checks each lane's contact forces against EvoGym's tree
+/// descent for that lane alone, and its self-collision verdict (§7, counted during the
+/// search) against EvoGym's count. The force arrays are reused from trial to trial, as a
+/// simulation reuses them from substep to substep.
+fn check_contacts_against_the_descent<const L: usize>(
+    scene: &Scene,
+    trials: usize,
+    seed: u64,
+    mut disturb: impl FnMut(&mut Lcg, usize) -> Disturbance,
+) -> Tally {
     let model = Model::build(scene);
     let plan = ContactPlan::new(&model);
-    let mut scratch = ContactScratch::new(1);
+    let mut scratch = ContactScratch::new(L);
     let mut rng = Lcg(seed);
-    let mut contacts = 0;
-    // Reused from trial to trial, as a simulation reuses them from substep to substep.
+    let robot = model.objects.iter().position(|o| o.is_robot).unwrap();
+    let limit = model.objects[robot].surface_voxels.len();
+    let mut tally = Tally {
+        contacts: 0,
+        verdicts: [0; 2],
+    };
     let n = model.point_count();
-    let (mut fast_x, mut fast_y) = (vec![[0.0]; n], vec![[0.0]; n]);
+    let (mut fast_x, mut fast_y) = (vec![[0.0; L]; n], vec![[0.0; L]; n]);
     for trial in 0..trials {
-        let shake = 0.01 + 0.04 * rng.uniform();
-        let sink = 0.06 * rng.uniform();
-        let mut x: Vec<[f64; 1]> = model.initial_x.iter().map(|&v| [v]).collect();
-        let mut y: Vec<[f64; 1]> = model.initial_y.iter().map(|&v| [v]).collect();
-        let mut vx = vec![[0.0]; x.len()];
-        let mut vy = vec![[0.0]; x.len()];
+        let Disturbance { shake, offset } = disturb(&mut rng, trial);
+        let mut x: Vec<[f64; L]> = model.initial_x.iter().map(|&v| [v; L]).collect();
+        let mut y: Vec<[f64; L]> = model.initial_y.iter().map(|&v| [v; L]).collect();
+        let mut vx = vec![[0.0; L]; n];
+        let mut vy = vec![[0.0; L]; n];
         for object in model.objects.iter().filter(|o| !o.is_static) {
             for p in object.points.clone() {
-                x[p][0] += (rng.uniform() - 0.5) * shake;
-                y[p][0] += (rng.uniform() - 0.5) * shake - sink;
-                vx[p][0] = (rng.uniform() - 0.5) * 4.0;
-                vy[p][0] = (rng.uniform() - 0.5) * 4.0;
+                for l in 0..L {
+                    x[p][l] += (rng.uniform() - 0.5) * shake;
+                    y[p][l] += (rng.uniform() - 0.5) * shake + offset;
+                    vx[p][l] = (rng.uniform() - 0.5) * 4.0;
+                    vy[p][l] = (rng.uniform() - 0.5) * 4.0;
+                }
             }
         }
         let input = ContactInput {
@@ -183,30 +210,58 @@ fn check_contacts_against_the_descent(scene: &Scene, trials: usize, seed: u64) -
             &mut scratch,
             (&mut fast_x, &mut fast_y),
         );
-        let plain: Vec<Vec<_>> = boxes
-            .iter()
-            .map(|nodes| nodes.iter().map(|b| b.lane(0)).collect())
-            .collect();
-        let (mut slow_x, mut slow_y) = (vec![[0.0]; n], vec![[0.0]; n]);
-        contact::reference::collide(&input, &plain, &mut slow_x, &mut slow_y);
-        assert_eq!(
-            bits(fast_x.as_flattened()),
-            bits(slow_x.as_flattened()),
-            "trial {trial}: x forces"
-        );
-        assert_eq!(
-            bits(fast_y.as_flattened()),
-            bits(slow_y.as_flattened()),
-            "trial {trial}: y forces"
-        );
-        contacts += slow_x.iter().filter(|f| f[0] != 0.0).count();
+        let colliding = contact::self_colliding(&model, &plan, &boxes, &scratch);
+        for l in 0..L {
+            let lane = |v: &[[f64; L]]| v.iter().map(|p| [p[l]]).collect::<Vec<[f64; 1]>>();
+            let (lx, ly, lvx, lvy) = (lane(&x), lane(&y), lane(&vx), lane(&vy));
+            let lone = ContactInput {
+                model: &model,
+                x: &lx,
+                y: &ly,
+                vx: &lvx,
+                vy: &lvy,
+            };
+            let plain: Vec<Vec<_>> = boxes
+                .iter()
+                .map(|nodes| nodes.iter().map(|b| b.lane(l)).collect())
+                .collect();
+            let (mut slow_x, mut slow_y) = (vec![[0.0]; n], vec![[0.0]; n]);
+            contact::reference::collide(&lone, &plain, &mut slow_x, &mut slow_y);
+            let fast = |f: &[[f64; L]]| f.iter().map(|p| p[l].to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                fast(&fast_x),
+                bits(slow_x.as_flattened()),
+                "trial {trial} lane {l}: x forces"
+            );
+            assert_eq!(
+                fast(&fast_y),
+                bits(slow_y.as_flattened()),
+                "trial {trial} lane {l}: y forces"
+            );
+            tally.contacts += slow_x.iter().filter(|f| f[0] != 0.0).count();
+            let count = contact::count_self_collisions(&model.objects[robot], &plain[robot]);
+            assert_eq!(
+                colliding[l],
+                count > limit,
+                "trial {trial} lane {l}: {count} distant overlaps"
+            );
+            tally.verdicts[usize::from(colliding[l])] += 1;
+        }
     }
-    contacts
+    tally
+}
+
+/// Shaken by ±0.005 to ±0.025 and sunk by up to 0.06 into the floor.
+fn shaken(rng: &mut Lcg, _trial: usize) -> Disturbance {
+    Disturbance {
+        shake: 0.01 + 0.04 * rng.uniform(),
+        offset: -0.06 * rng.uniform(),
+    }
 }
 
 #[test]
 fn contact_forces_match_evogyms_tree_descent_bit_for_bit_on_the_ubot_world() {
-    let touched = check_contacts_against_the_descent(&ubot_scene(), 400, 11);
+    let touched = check_contacts_against_the_descent::<1>(&ubot_scene(), 400, 11, shaken).contacts;
     assert!(
         touched > 2000,
         "the trials produce many contacts ({touched})"
@@ -220,7 +275,7 @@ fn contact_forces_match_evogyms_tree_descent_with_a_loose_block_and_a_floor() {
     let names: Vec<&str> = model.objects.iter().map(|o| o.name.as_str()).collect();
     assert_eq!(names, ["robot", "a_floor", "b_block"], "load order");
     assert!(model.objects[1].is_static && !model.objects[2].is_static);
-    let touched = check_contacts_against_the_descent(&scene, 400, 12);
+    let touched = check_contacts_against_the_descent::<1>(&scene, 400, 12, shaken).contacts;
     assert!(
         touched > 2000,
         "the trials produce many contacts ({touched})"
@@ -262,94 +317,22 @@ fn self_collision_skips_neighbours_that_share_no_point() {
     check_crumpled_lanes(&scene, 29);
 }
 
+/// Eight lanes lifted clear of the platform and crumpled, each fifth of the trials more.
 fn check_crumpled_lanes(scene: &Scene, seed: u64) {
-    const L: usize = 8;
-    let model = Model::build(scene);
-    let plan = ContactPlan::new(&model);
-    let mut scratch = ContactScratch::new(L);
-    let mut rng = Lcg(seed);
-    let robot = model.objects.iter().position(|o| o.is_robot).unwrap();
-    let limit = model.objects[robot].surface_voxels.len();
-    let mut contacts = 0;
-    let mut verdicts = [0; 2];
-    for trial in 0..100 {
-        let shake = 0.12 + 0.2 * (trial % 5) as f64 / 4.0;
-        let mut x: Vec<[f64; L]> = model.initial_x.iter().map(|&v| [v; L]).collect();
-        let mut y: Vec<[f64; L]> = model.initial_y.iter().map(|&v| [v + 1.0; L]).collect();
-        let mut vx = vec![[0.0; L]; x.len()];
-        let mut vy = vec![[0.0; L]; x.len()];
-        for object in model.objects.iter().filter(|o| !o.is_static) {
-            for p in object.points.clone() {
-                for l in 0..L {
-                    x[p][l] += (rng.uniform() - 0.5) * shake;
-                    y[p][l] += (rng.uniform() - 0.5) * shake;
-                    vx[p][l] = (rng.uniform() - 0.5) * 4.0;
-                    vy[p][l] = (rng.uniform() - 0.5) * 4.0;
-                }
-            }
-        }
-        let input = ContactInput {
-            model: &model,
-            x: &x,
-            y: &y,
-            vx: &vx,
-            vy: &vy,
-        };
-        let boxes = contact::initial_boxes(&model, &x, &y);
-        let n = x.len();
-        let (mut fast_x, mut fast_y) = (vec![[0.0; L]; n], vec![[0.0; L]; n]);
-        contact::collide(
-            &input,
-            &plan,
-            &boxes,
-            &mut scratch,
-            (&mut fast_x, &mut fast_y),
-        );
-        let colliding = contact::self_colliding(&model, &plan, &boxes, &scratch);
-        for l in 0..L {
-            let lane = |v: &[[f64; L]]| v.iter().map(|p| [p[l]]).collect::<Vec<[f64; 1]>>();
-            let (lx, ly, lvx, lvy) = (lane(&x), lane(&y), lane(&vx), lane(&vy));
-            let lone = ContactInput {
-                model: &model,
-                x: &lx,
-                y: &ly,
-                vx: &lvx,
-                vy: &lvy,
-            };
-            let plain: Vec<Vec<_>> = boxes
-                .iter()
-                .map(|nodes| nodes.iter().map(|b| b.lane(l)).collect())
-                .collect();
-            let (mut slow_x, mut slow_y) = (vec![[0.0]; n], vec![[0.0]; n]);
-            contact::reference::collide(&lone, &plain, &mut slow_x, &mut slow_y);
-            let fast = |f: &[[f64; L]]| f.iter().map(|p| p[l].to_bits()).collect::<Vec<_>>();
-            assert_eq!(
-                fast(&fast_x),
-                bits(slow_x.as_flattened()),
-                "trial {trial} lane {l}: x"
-            );
-            assert_eq!(
-                fast(&fast_y),
-                bits(slow_y.as_flattened()),
-                "trial {trial} lane {l}: y"
-            );
-            contacts += slow_x.iter().filter(|f| f[0] != 0.0).count();
-            let count = contact::count_self_collisions(&model.objects[robot], &plain[robot]);
-            assert_eq!(
-                colliding[l],
-                count > limit,
-                "trial {trial} lane {l}: {count}"
-            );
-            verdicts[usize::from(colliding[l])] += 1;
-        }
-    }
+    let crumpled = |_: &mut Lcg, trial: usize| Disturbance {
+        shake: 0.12 + 0.2 * (trial % 5) as f64 / 4.0,
+        offset: 1.0,
+    };
+    let tally = check_contacts_against_the_descent::<8>(scene, 100, seed, crumpled);
     assert!(
-        contacts > 2000,
-        "the crumpled lanes touch themselves ({contacts})"
+        tally.contacts > 2000,
+        "the crumpled lanes touch themselves ({})",
+        tally.contacts
     );
     assert!(
-        verdicts[0] > 50 && verdicts[1] > 50,
-        "lanes with and without self-collision: {verdicts:?}"
+        tally.verdicts[0] > 50 && tally.verdicts[1] > 50,
+        "lanes without and with self-collision: {:?}",
+        tally.verdicts
     );
 }
 
