@@ -52,21 +52,30 @@ pub struct Incidence {
 impl Incidence {
     /// The incidence of `edges` on `points` (both movable, as ranges).
     pub fn new(model: &Model, points: &[Range<usize>], edges: &[Range<usize>]) -> Self {
-        let edge_list = || edges.iter().cloned().flatten();
+        let points: Vec<usize> = points.iter().cloned().flatten().collect();
+        let mut slot = vec![usize::MAX; model.point_count()];
+        for (i, &p) in points.iter().enumerate() {
+            slot[p] = i;
+        }
+        // Edge order is kept within each list: edges are visited in order.
+        let (mut a_side, mut b_side) = (
+            vec![Vec::new(); points.len()],
+            vec![Vec::new(); points.len()],
+        );
+        for e in edges.iter().cloned().flatten() {
+            a_side[slot[model.edge_a[e]]].push(e);
+            b_side[slot[model.edge_b[e]]].push(e);
+        }
         let mut incidence = Incidence {
-            points: Vec::new(),
+            points,
             starts: vec![0],
             a_ends: Vec::new(),
             edges: Vec::new(),
         };
-        for p in points.iter().cloned().flatten() {
-            incidence.points.push(p);
-            let a_side: Vec<usize> = edge_list().filter(|&e| model.edge_a[e] == p).collect();
-            incidence.a_ends.push(a_side.len());
-            incidence.edges.extend(a_side);
-            incidence
-                .edges
-                .extend(edge_list().filter(|&e| model.edge_b[e] == p));
+        for (a, b) in a_side.into_iter().zip(b_side) {
+            incidence.a_ends.push(a.len());
+            incidence.edges.extend(a);
+            incidence.edges.extend(b);
             incidence.starts.push(incidence.edges.len());
         }
         incidence
