@@ -54,16 +54,23 @@ impl<const L: usize> LaneBox<L> {
         }
     }
 
+    /// Whether lane `l` of the two boxes is apart (touching is not).
+    #[inline(always)]
+    fn apart(&self, other: &Self, l: usize) -> bool {
+        // `|`, not `||`: all four comparisons in every lane, which vectorizes.
+        (self.min_x[l] > other.max_x[l])
+            | (self.max_x[l] < other.min_x[l])
+            | (self.min_y[l] > other.max_y[l])
+            | (self.max_y[l] < other.min_y[l])
+    }
+
     /// Whether some lane overlaps `other` (touching counts): the common question, answered
     /// with one reduction before any lane mask is made.
     #[inline(always)]
     fn overlaps_some(&self, other: &Self) -> bool {
         let mut some = false;
         for l in 0..L {
-            some |= !((self.min_x[l] > other.max_x[l])
-                | (self.max_x[l] < other.min_x[l])
-                | (self.min_y[l] > other.max_y[l])
-                | (self.max_y[l] < other.min_y[l]));
+            some |= !self.apart(other, l);
         }
         some
     }
@@ -71,14 +78,7 @@ impl<const L: usize> LaneBox<L> {
     /// Bit `l` set where lane `l` overlaps `other` (touching counts).
     #[inline(always)]
     fn overlap_mask(&self, other: &Self) -> u64 {
-        // `|`, not `||`: all four comparisons in every lane, which vectorizes.
-        let mut apart = [false; L];
-        for l in 0..L {
-            apart[l] = (self.min_x[l] > other.max_x[l])
-                | (self.max_x[l] < other.min_x[l])
-                | (self.min_y[l] > other.max_y[l])
-                | (self.max_y[l] < other.min_y[l]);
-        }
+        let apart: [bool; L] = lanes(|l| self.apart(other, l));
         mask(&apart) ^ lane_bits::<L>()
     }
 }
@@ -388,11 +388,7 @@ impl ContactPlan {
                 (o, pairs)
             })
             .collect();
-        let moving_points = objects
-            .iter()
-            .filter(|o| !o.is_static)
-            .map(|o| o.points.clone())
-            .collect();
+        let (moving_points, _) = model.dynamic_ranges();
         let mut static_point = vec![false; model.point_count()];
         for object in objects.iter().filter(|o| o.is_static) {
             static_point[object.points.clone()].fill(true);
@@ -621,15 +617,23 @@ fn find_moving<const L: usize>(
             let overlap = a.overlap_mask(b);
             judge(input, &pair.tests, overlap, found, batch, hits);
             if pair.distant {
-                for l in 0..L {
-                    count[l] += 2 * ((overlap >> l) & 1);
-                }
+                count_pair(&mut count, overlap);
             }
         }
     }
     if let Some(limit) = self_collision_limit {
         let over: [bool; L] = lanes(|l| count[l] > limit);
         *self_colliding |= mask(&over);
+    }
+}
+
+/// Counts an unordered leaf pair, twice, in the lanes of `overlap` (§7).
+#[inline(always)]
+fn count_pair<const L: usize>(count: &mut [u64; L], overlap: u64) {
+    if overlap != 0 {
+        for (l, count) in count.iter_mut().enumerate() {
+            *count += 2 * ((overlap >> l) & 1);
+        }
     }
 }
 
@@ -863,12 +867,10 @@ pub fn self_colliding<const L: usize>(
         let boxes = &boxes[*r];
         let mut count = [0u64; L];
         for &(a, b) in pairs {
-            let overlap = boxes[a as usize].overlap_mask(&boxes[b as usize]);
-            if overlap != 0 {
-                for l in 0..L {
-                    count[l] += 2 * ((overlap >> l) & 1);
-                }
-            }
+            count_pair(
+                &mut count,
+                boxes[a as usize].overlap_mask(&boxes[b as usize]),
+            );
         }
         let limit = model.objects[*r].surface_voxels.len() as u64;
         for l in 0..L {
