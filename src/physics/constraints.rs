@@ -108,27 +108,20 @@ pub fn constrain_edges<const L: usize>(
                 correction_y[e] = [0.0; L];
                 continue;
             }
-            // Lane-wise without branches (so it vectorizes): every lane computes EvoGym's
-            // correction with the bound its stress selects, and lanes inside the band take 0.
-            let init = model.init_length[e];
-            for l in 0..L {
-                let dist = squared[l].sqrt();
-                let stress = dist / init;
-                let (over, under) = (stress > upper, stress < lower);
-                let bound = if over { upper } else { lower };
-                let magnitude = (dist - init * bound) / (dist * 2.0);
-                let active = over | under;
-                correction_x[e][l] = if active {
-                    qx[l] * magnitude * SOFT_GAIN
-                } else {
-                    0.0
-                };
-                correction_y[e][l] = if active {
-                    qy[l] * magnitude * SOFT_GAIN
-                } else {
-                    0.0
-                };
-            }
+            // Lanes inside the band take 0.
+            let (active, magnitude) =
+                exact_correction(&squared, model.init_length[e], (lower, upper), false);
+            let correction = |q: &Lanes<L>| -> Lanes<L> {
+                lanes(|l| {
+                    if active[l] {
+                        q[l] * magnitude[l] * SOFT_GAIN
+                    } else {
+                        0.0
+                    }
+                })
+            };
+            correction_x[e] = correction(&qx);
+            correction_y[e] = correction(&qy);
         }
     }
     // Fixed points keep their place.
@@ -155,19 +148,10 @@ pub fn constrain_edges<const L: usize>(
         if band.surely_inside(&squared) {
             continue;
         }
-        // Lane-wise without branches, as in pass A; lanes inside the band keep their
-        // positions untouched (not `+ 0.0`, which would turn -0.0 into 0.0).
-        let init = model.init_length[e];
-        let mut active = [false; L];
-        let mut magnitude = [0.0; L];
-        for l in 0..L {
-            let dist = squared[l].sqrt();
-            let stress = dist / init;
-            let (over, under) = (stress >= upper, stress <= lower);
-            let bound = if over { upper } else { lower };
-            magnitude[l] = (dist - init * bound) / (dist * 2.0);
-            active[l] = over | under;
-        }
+        // Lanes inside the band keep their positions untouched (not `+ 0.0`, which would
+        // turn -0.0 into 0.0).
+        let (active, magnitude) =
+            exact_correction(&squared, model.init_length[e], (lower, upper), true);
         let cx: Lanes<L> = lanes(|l| qx[l] * magnitude[l] * RIGID_GAIN);
         let cy: Lanes<L> = lanes(|l| qy[l] * magnitude[l] * RIGID_GAIN);
         x[a] = lanes(|l| if active[l] { xa[l] - cx[l] } else { xa[l] });
@@ -175,4 +159,33 @@ pub fn constrain_edges<const L: usize>(
         x[b] = lanes(|l| if active[l] { xb[l] + cx[l] } else { xb[l] });
         y[b] = lanes(|l| if active[l] { yb[l] + cy[l] } else { yb[l] });
     }
+}
+
+/// EvoGym's exact test of one edge in every lane, from its squared length: whether its
+/// stress `|q| / L0` is outside the band `(lower, upper)` (with `inclusive`, at its ends
+/// too), and the magnitude of its correction, `(|q| − L0·bound) / (2|q|)` with the bound it
+/// crosses. Without branches, so it vectorizes; lanes inside the band compute a magnitude
+/// that is not used.
+#[inline(always)]
+fn exact_correction<const L: usize>(
+    squared: &Lanes<L>,
+    init: f64,
+    (lower, upper): (f64, f64),
+    inclusive: bool,
+) -> ([bool; L], Lanes<L>) {
+    let mut active = [false; L];
+    let mut magnitude = [0.0; L];
+    for l in 0..L {
+        let dist = squared[l].sqrt();
+        let stress = dist / init;
+        let (over, under) = if inclusive {
+            (stress >= upper, stress <= lower)
+        } else {
+            (stress > upper, stress < lower)
+        };
+        let bound = if over { upper } else { lower };
+        magnitude[l] = (dist - init * bound) / (dist * 2.0);
+        active[l] = over | under;
+    }
+    (active, magnitude)
 }
