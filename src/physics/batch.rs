@@ -6,6 +6,7 @@
 use std::ops::Range;
 use std::sync::Arc;
 
+use super::aligned::LaneVec;
 use super::contact::{self, ContactPlan, ContactScratch, LaneBox};
 use super::integrate::{self, Frozen, Phase, Rk4Scratch, DT};
 use super::{actuator_table, constraints, springs, Actuator, Lanes, SUBSTEPS_PER_STEP};
@@ -112,24 +113,24 @@ pub struct Batch<const L: usize> {
     plan: Arc<StepPlan>,
     simd: Simd,
     state: Phase<L>,
-    last_x: Vec<Lanes<L>>,
-    last_y: Vec<Lanes<L>>,
-    true_vx: Vec<Lanes<L>>,
-    true_vy: Vec<Lanes<L>>,
-    rest: Vec<Lanes<L>>,
-    goal: Vec<Lanes<L>>,
-    stiffness: Vec<Lanes<L>>,
-    start_length: Vec<Lanes<L>>,
-    contact_x: Vec<Lanes<L>>,
-    contact_y: Vec<Lanes<L>>,
-    correction_x: Vec<Lanes<L>>,
-    correction_y: Vec<Lanes<L>>,
+    last_x: LaneVec<L>,
+    last_y: LaneVec<L>,
+    true_vx: LaneVec<L>,
+    true_vy: LaneVec<L>,
+    rest: LaneVec<L>,
+    goal: LaneVec<L>,
+    stiffness: LaneVec<L>,
+    start_length: LaneVec<L>,
+    contact_x: LaneVec<L>,
+    contact_y: LaneVec<L>,
+    correction_x: LaneVec<L>,
+    correction_y: LaneVec<L>,
     boxes: Vec<Vec<LaneBox<L>>>,
     scratch: Rk4Scratch<L>,
     contact_scratch: ContactScratch,
     time: [u64; L],
-    snapshot_x: Vec<Lanes<L>>,
-    snapshot_y: Vec<Lanes<L>>,
+    snapshot_x: LaneVec<L>,
+    snapshot_y: LaneVec<L>,
     /// State of lanes whose step a self-collision cut short, held until the others finish
     /// (buffers kept between steps, so holding allocates nothing).
     held: Vec<Vec<f64>>,
@@ -141,28 +142,28 @@ impl<const L: usize> Batch<L> {
         let plan = Arc::new(StepPlan::new(&model));
         let n = model.point_count();
         let m = model.edge_count();
-        let lanes = |values: &[f64]| values.iter().map(|&v| [v; L]).collect::<Vec<_>>();
+        let lanes = LaneVec::<L>::splat;
         let state = Phase {
             x: lanes(&model.initial_x),
             y: lanes(&model.initial_y),
-            vx: vec![[0.0; L]; n],
-            vy: vec![[0.0; L]; n],
+            vx: LaneVec::zeros(n),
+            vy: LaneVec::zeros(n),
         };
         let boxes = contact::initial_boxes(&model, &state.x, &state.y);
         Batch {
             simd: Simd::detect(),
             last_x: state.x.clone(),
             last_y: state.y.clone(),
-            true_vx: vec![[0.0; L]; n],
-            true_vy: vec![[0.0; L]; n],
+            true_vx: LaneVec::zeros(n),
+            true_vy: LaneVec::zeros(n),
             rest: lanes(&model.init_length),
             goal: lanes(&model.init_length),
             stiffness: lanes(&model.stiffness),
-            start_length: vec![[0.0; L]; m],
-            contact_x: vec![[0.0; L]; n],
-            contact_y: vec![[0.0; L]; n],
-            correction_x: vec![[0.0; L]; m],
-            correction_y: vec![[0.0; L]; m],
+            start_length: LaneVec::zeros(m),
+            contact_x: LaneVec::zeros(n),
+            contact_y: LaneVec::zeros(n),
+            correction_x: LaneVec::zeros(m),
+            correction_y: LaneVec::zeros(m),
             boxes,
             scratch: Rk4Scratch::new(n, m),
             contact_scratch: ContactScratch::new(L),
@@ -261,7 +262,7 @@ impl<const L: usize> Batch<L> {
     }
 
     /// The per-lane arrays a step changes, in a fixed order.
-    fn lane_arrays(&mut self) -> [&mut Vec<Lanes<L>>; 9] {
+    fn lane_arrays(&mut self) -> [&mut LaneVec<L>; 9] {
         [
             &mut self.state.x,
             &mut self.state.y,

@@ -11,6 +11,7 @@
 
 use std::cmp::Ordering;
 
+use super::aligned::AlignedF64s;
 use super::{lanes, Lanes};
 use crate::world::bbtree::{BoundingBox, TreeNode};
 use crate::world::build::{corner, side, Model, ObjectModel, Voxel};
@@ -30,8 +31,10 @@ const PARALLEL_DET: f64 = 0.0001;
 /// Edges shorter than this are degenerate for the distance test.
 const DEGENERATE_LENGTH: f64 = 0.000001;
 
-/// Bounding boxes of one tree node in every lane.
+/// Bounding boxes of one tree node in every lane. Aligned to a cache line, as the lane
+/// arrays are (see [`super::aligned`]): with 8 lanes each bound is one AVX-512 register.
 #[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
 pub struct LaneBox<const L: usize> {
     /// Lower x.
     pub min_x: Lanes<L>,
@@ -432,7 +435,7 @@ pub struct ContactScratch {
 /// test by test, then judged in one flat loop over tests × lanes, which vectorizes.
 #[derive(Debug, Clone)]
 struct TestBatch {
-    rel: [Vec<f64>; 8],
+    rel: [AlignedF64s; 8],
     inside: Vec<bool>,
 }
 
@@ -446,7 +449,7 @@ impl ContactScratch {
             hits: (0..lanes).map(|_| Vec::with_capacity(64)).collect(),
             stack: Vec::with_capacity(64),
             batch: TestBatch {
-                rel: std::array::from_fn(|_| vec![0.0; TEST_BATCH * lanes]),
+                rel: std::array::from_fn(|_| AlignedF64s::zeros(TEST_BATCH * lanes)),
                 inside: vec![false; TEST_BATCH * lanes],
             },
             self_colliding: 0,

@@ -4,6 +4,7 @@
 
 use std::ops::Range;
 
+use super::aligned::LaneVec;
 use super::springs;
 use super::Lanes;
 use crate::world::Model;
@@ -23,23 +24,23 @@ const DYNAMIC_FRICTION: f64 = 0.2;
 #[derive(Debug, Clone)]
 pub struct Phase<const L: usize> {
     /// x.
-    pub x: Vec<Lanes<L>>,
+    pub x: LaneVec<L>,
     /// y.
-    pub y: Vec<Lanes<L>>,
+    pub y: LaneVec<L>,
     /// Velocity x.
-    pub vx: Vec<Lanes<L>>,
+    pub vx: LaneVec<L>,
     /// Velocity y.
-    pub vy: Vec<Lanes<L>>,
+    pub vy: LaneVec<L>,
 }
 
 impl<const L: usize> Phase<L> {
     /// A zero phase for `n` points.
     pub fn zeros(n: usize) -> Self {
         Phase {
-            x: vec![[0.0; L]; n],
-            y: vec![[0.0; L]; n],
-            vx: vec![[0.0; L]; n],
-            vy: vec![[0.0; L]; n],
+            x: LaneVec::zeros(n),
+            y: LaneVec::zeros(n),
+            vx: LaneVec::zeros(n),
+            vy: LaneVec::zeros(n),
         }
     }
 }
@@ -55,11 +56,11 @@ pub struct Rk4Scratch<const L: usize> {
 /// Buffers of one derivative evaluation.
 #[derive(Debug, Clone)]
 struct Forces<const L: usize> {
-    fx: Vec<Lanes<L>>,
-    fy: Vec<Lanes<L>>,
-    edge_fx: Vec<Lanes<L>>,
-    edge_fy: Vec<Lanes<L>>,
-    slip: Vec<Lanes<L>>,
+    fx: LaneVec<L>,
+    fy: LaneVec<L>,
+    edge_fx: LaneVec<L>,
+    edge_fy: LaneVec<L>,
+    slip: LaneVec<L>,
 }
 
 impl<const L: usize> Rk4Scratch<L> {
@@ -69,11 +70,11 @@ impl<const L: usize> Rk4Scratch<L> {
             k: std::array::from_fn(|_| Phase::zeros(points)),
             stage: Phase::zeros(points),
             forces: Forces {
-                fx: vec![[0.0; L]; points],
-                fy: vec![[0.0; L]; points],
-                edge_fx: vec![[0.0; L]; edges],
-                edge_fy: vec![[0.0; L]; edges],
-                slip: vec![[0.0; L]; points],
+                fx: LaneVec::zeros(points),
+                fy: LaneVec::zeros(points),
+                edge_fx: LaneVec::zeros(edges),
+                edge_fy: LaneVec::zeros(edges),
+                slip: LaneVec::zeros(points),
             },
         }
     }

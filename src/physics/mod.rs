@@ -9,6 +9,7 @@
 // Lane loops (`for l in 0..L`) index several arrays by the same lane: that is their point.
 #![allow(clippy::needless_range_loop)]
 
+pub mod aligned;
 pub mod batch;
 pub mod constraints;
 pub mod contact;
