@@ -360,7 +360,6 @@ impl<const L: usize> Batch<L> {
         let frozen = Frozen {
             model,
             points: &plan.dynamic_points,
-            edges: &plan.dynamic_edges,
             incidence: &plan.incidence,
             rest: &self.rest,
             stiffness: &self.stiffness,

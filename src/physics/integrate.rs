@@ -86,9 +86,7 @@ pub struct Frozen<'a, const L: usize> {
     pub model: &'a Model,
     /// Points that can move; the others are fixed and influence nothing else.
     pub points: &'a [Range<usize>],
-    /// Edges that join movable points.
-    pub edges: &'a [Range<usize>],
-    /// The movable edges at each movable point.
+    /// The movable edges at each movable point, in chunks (see [`springs::spring_forces`]).
     pub incidence: &'a springs::Incidence,
     /// Rest lengths of this substep.
     pub rest: &'a [Lanes<L>],
@@ -123,7 +121,7 @@ fn slope_times_dt<const L: usize>(
     } = scratch;
     springs::spring_forces(
         frozen.model,
-        (frozen.edges, frozen.incidence),
+        frozen.incidence,
         (&s.x, &s.y),
         lengths,
         frozen.rest,

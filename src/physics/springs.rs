@@ -47,7 +47,15 @@ pub struct Incidence {
     starts: Vec<usize>,
     a_ends: Vec<usize>,
     edges: Vec<usize>,
+    /// The movable edges in chunks of at most [`CHUNK`], in order, each with the points
+    /// (indices into `points`, listed in `ready`) whose last edge it holds.
+    chunks: Vec<(Range<usize>, Range<usize>)>,
+    ready: Vec<usize>,
 }
+
+/// Edges per chunk of [`spring_forces`]: few, so that the out-of-order core overlaps one
+/// chunk's square roots and divisions with the loads and sums around them.
+const CHUNK: usize = 8;
 
 impl Incidence {
     /// The incidence of `edges` on `points` (both movable, as ranges).
@@ -71,6 +79,8 @@ impl Incidence {
             starts: vec![0],
             a_ends: Vec::new(),
             edges: Vec::new(),
+            chunks: Vec::new(),
+            ready: Vec::new(),
         };
         for (a, b) in a_side.into_iter().zip(b_side) {
             incidence.a_ends.push(a.len());
@@ -78,7 +88,42 @@ impl Incidence {
             incidence.edges.extend(b);
             incidence.starts.push(incidence.edges.len());
         }
+        incidence.schedule(edges);
         incidence
+    }
+
+    /// Cuts `edges` into chunks and lists with each chunk the points whose last edge it
+    /// holds (a point without edges goes with the first).
+    fn schedule(&mut self, edges: &[Range<usize>]) {
+        let mut chunks: Vec<Range<usize>> = edges
+            .iter()
+            .flat_map(|range| {
+                let end = range.end;
+                range
+                    .clone()
+                    .step_by(CHUNK)
+                    .map(move |start| start..(start + CHUNK).min(end))
+            })
+            .collect();
+        if chunks.is_empty() {
+            chunks.push(0..0);
+        }
+        let mut ready: Vec<Vec<usize>> = vec![Vec::new(); chunks.len()];
+        for i in 0..self.points.len() {
+            let last = self.edges[self.starts[i]..self.starts[i + 1]].iter().max();
+            let chunk = last.map_or(0, |e| {
+                chunks
+                    .iter()
+                    .position(|c| c.contains(e))
+                    .expect("the chunks cover every movable edge")
+            });
+            ready[chunk].push(i);
+        }
+        for (range, points) in chunks.into_iter().zip(ready) {
+            let start = self.ready.len();
+            self.ready.extend(points);
+            self.chunks.push((range, start..self.ready.len()));
+        }
     }
 
     /// For every listed point `p` (except where `skip[p]`): `out[p] = start − values of
@@ -88,7 +133,7 @@ impl Incidence {
     #[inline(always)]
     pub fn sum_onto<const L: usize>(
         &self,
-        (values_x, values_y): (&[Lanes<L>], &[Lanes<L>]),
+        values: (&[Lanes<L>], &[Lanes<L>]),
         (out_x, out_y): (&mut [Lanes<L>], &mut [Lanes<L>]),
         from_zero: bool,
         skip: Option<&[bool]>,
@@ -97,38 +142,50 @@ impl Incidence {
             if skip.is_some_and(|skip| skip[p]) {
                 continue;
             }
-            let list = &self.edges[self.starts[i]..self.starts[i + 1]];
-            let (minus, plus) = list.split_at(self.a_ends[i]);
-            let (mut sum_x, mut sum_y) = if from_zero {
+            let start = if from_zero {
                 ([0.0; L], [0.0; L])
             } else {
                 (out_x[p], out_y[p])
             };
-            for &e in minus {
-                let (v_x, v_y) = (values_x[e], values_y[e]);
-                sum_x = lanes(|l| sum_x[l] - v_x[l]);
-                sum_y = lanes(|l| sum_y[l] - v_y[l]);
-            }
-            for &e in plus {
-                let (v_x, v_y) = (values_x[e], values_y[e]);
-                sum_x = lanes(|l| sum_x[l] + v_x[l]);
-                sum_y = lanes(|l| sum_y[l] + v_y[l]);
-            }
-            out_x[p] = sum_x;
-            out_y[p] = sum_y;
+            (out_x[p], out_y[p]) = self.sum_at(i, values, start);
         }
+    }
+
+    /// `start` minus the values of listed point `i`'s a-edges, plus those of its b-edges,
+    /// in order (see [`Incidence::sum_onto`]).
+    #[inline(always)]
+    fn sum_at<const L: usize>(
+        &self,
+        i: usize,
+        (values_x, values_y): (&[Lanes<L>], &[Lanes<L>]),
+        (mut sum_x, mut sum_y): (Lanes<L>, Lanes<L>),
+    ) -> (Lanes<L>, Lanes<L>) {
+        let list = &self.edges[self.starts[i]..self.starts[i + 1]];
+        let (minus, plus) = list.split_at(self.a_ends[i]);
+        for &e in minus {
+            let (v_x, v_y) = (values_x[e], values_y[e]);
+            sum_x = lanes(|l| sum_x[l] - v_x[l]);
+            sum_y = lanes(|l| sum_y[l] - v_y[l]);
+        }
+        for &e in plus {
+            let (v_x, v_y) = (values_x[e], values_y[e]);
+            sum_x = lanes(|l| sum_x[l] + v_x[l]);
+            sum_y = lanes(|l| sum_y[l] + v_y[l]);
+        }
+        (sum_x, sum_y)
     }
 }
 
 /// Sets `fx, fy` of every movable point to the sum of its springs' forces, as EvoGym's
 /// indexed Eigen updates sum them (see [`Incidence`]). `lengths`, when given, are the edge
-/// lengths of these positions, already measured. The work is split into a gather per edge,
-/// one flat pass over edges × lanes, which vectorizes, and a sum per point.
+/// lengths of these positions, already measured. The edges go in chunks: a gather per
+/// edge, one flat pass over the chunk's edges × lanes, which vectorizes, then the sums of
+/// the points the chunk completes.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn spring_forces<const L: usize>(
     model: &Model,
-    (edges, incidence): (&[Range<usize>], &Incidence),
+    incidence: &Incidence,
     (x, y): (&[Lanes<L>], &[Lanes<L>]),
     lengths: Option<&[Lanes<L>]>,
     rest: &[Lanes<L>],
@@ -136,7 +193,7 @@ pub fn spring_forces<const L: usize>(
     (edge_fx, edge_fy): (&mut [Lanes<L>], &mut [Lanes<L>]),
     (fx, fy): (&mut [Lanes<L>], &mut [Lanes<L>]),
 ) {
-    for range in edges {
+    for (range, ready) in &incidence.chunks {
         gather_differences(model, range.clone(), (x, y), (edge_fx, edge_fy));
         let qx = edge_fx[range.clone()].as_flattened_mut();
         let qy = edge_fy[range.clone()].as_flattened_mut();
@@ -161,8 +218,12 @@ pub fn spring_forces<const L: usize>(
                 }
             }
         }
+        for &i in &incidence.ready[ready.clone()] {
+            let p = incidence.points[i];
+            let zero = ([0.0; L], [0.0; L]);
+            (fx[p], fy[p]) = incidence.sum_at(i, (edge_fx, edge_fy), zero);
+        }
     }
-    incidence.sum_onto((edge_fx, edge_fy), (fx, fy), true, None);
 }
 
 /// `q = p_a − p_b` of every edge in `edges`, all lanes.
@@ -178,5 +239,78 @@ pub fn gather_differences<const L: usize>(
         let (xa, xb, ya, yb) = (x[a], x[b], y[a], y[b]);
         qx[e] = lanes(|l| xa[l] - xb[l]);
         qy[e] = lanes(|l| ya[l] - yb[l]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::world::{json, Scene};
+
+    /// The Ubot, a fixed floor and a loose block, loaded in that order (robots first, then
+    /// by name): the movable points and edges come in two ranges, the floor's between them.
+    fn two_movers() -> Model {
+        let world = json::parse_str(
+            r#"{"grid_width": 12, "grid_height": 4, "objects": {
+                "a_floor": {"indices": [0,1,2,3,4,5,6,7,8,9,10,11],
+                  "types": [5,5,5,5,5,5,5,5,5,5,5,5],
+                  "neighbors": {"0":[1],"1":[0,2],"2":[1,3],"3":[2,4],"4":[3,5],"5":[4,6],
+                    "6":[5,7],"7":[6,8],"8":[7,9],"9":[8,10],"10":[9,11],"11":[10]}},
+                "b_block": {"indices": [20, 21, 32, 33], "types": [2, 1, 2, 2],
+                  "neighbors": {"20":[21,32],"21":[20,33],"32":[20,33],"33":[21,32]}}}}"#,
+            Path::new("two_movers.json"),
+        )
+        .expect("the test world parses");
+        let robot_file = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/ubot.json");
+        let robot = json::read_file(&robot_file).expect("the shipped Ubot loads");
+        let scene = Scene::assemble(
+            Path::new("two_movers.json"),
+            world,
+            &robot_file,
+            robot,
+            (3, 1),
+        )
+        .expect("the test scene assembles");
+        Model::build(&scene)
+    }
+
+    #[test]
+    fn each_movable_point_is_summed_once_after_the_chunk_with_its_last_edge() {
+        let model = two_movers();
+        let (points, edges) = model.dynamic_ranges();
+        assert_eq!(edges.len(), 2, "the floor's edges lie between the movers'");
+        let incidence = Incidence::new(&model, &points, &edges);
+        // The chunks are the movable edges in order, none longer than CHUNK.
+        let chunked: Vec<usize> = incidence
+            .chunks
+            .iter()
+            .flat_map(|(c, _)| c.clone())
+            .collect();
+        let movable: Vec<usize> = edges.iter().cloned().flatten().collect();
+        assert_eq!(chunked, movable);
+        assert!(incidence.chunks.iter().all(|(c, _)| c.len() <= CHUNK));
+        // Every movable point once, once all its edges are done.
+        let mut seen = vec![0; model.point_count()];
+        for (done, (_, ready)) in incidence.chunks.iter().enumerate() {
+            let done_edges: Vec<usize> = incidence.chunks[..=done]
+                .iter()
+                .flat_map(|(c, _)| c.clone())
+                .collect();
+            for &i in &incidence.ready[ready.clone()] {
+                let p = incidence.points[i];
+                seen[p] += 1;
+                let own = movable
+                    .iter()
+                    .filter(|&&e| model.edge_a[e] == p || model.edge_b[e] == p);
+                assert!(own.clone().count() > 0, "point {p} has springs");
+                assert!(own.into_iter().all(|e| done_edges.contains(e)), "point {p}");
+            }
+        }
+        for p in 0..model.point_count() {
+            let is_movable = points.iter().any(|r| r.contains(&p));
+            assert_eq!(seen[p], usize::from(is_movable), "point {p}");
+        }
     }
 }
