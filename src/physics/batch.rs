@@ -71,7 +71,7 @@ pub(super) struct StepPlan {
 }
 
 impl StepPlan {
-    pub(super) fn new(model: &Model) -> Self {
+    pub(super) fn new(model: &Model, lanes: usize) -> Self {
         let robot = model.object_index(crate::world::ROBOT_NAME);
         let actuators = robot.map(|r| actuator_table(model, r)).unwrap_or_default();
         let (dynamic_points, dynamic_edges) = model.dynamic_ranges();
@@ -93,7 +93,7 @@ impl StepPlan {
             }
         }
         StepPlan {
-            incidence: springs::Incidence::new(model, &dynamic_points, &dynamic_edges),
+            incidence: springs::Incidence::new(model, &dynamic_points, &dynamic_edges, lanes),
             unfixed_points,
             dynamic_points,
             dynamic_edges,
@@ -139,7 +139,7 @@ pub struct Batch<const L: usize> {
 impl<const L: usize> Batch<L> {
     /// `L` worlds at time 0 over a built model, with the widest SIMD this processor has.
     pub fn new(model: Arc<Model>) -> Self {
-        let plan = Arc::new(StepPlan::new(&model));
+        let plan = Arc::new(StepPlan::new(&model, L));
         let n = model.point_count();
         let m = model.edge_count();
         let lanes = LaneVec::<L>::splat;

@@ -47,19 +47,26 @@ pub struct Incidence {
     starts: Vec<usize>,
     a_ends: Vec<usize>,
     edges: Vec<usize>,
-    /// The movable edges in chunks of at most [`CHUNK`], in order, each with the points
-    /// (indices into `points`, listed in `ready`) whose last edge it holds.
+    /// The movable edges in chunks, in order, each with the points (indices into
+    /// `points`, listed in `ready`) whose last edge it holds.
     chunks: Vec<(Range<usize>, Range<usize>)>,
     ready: Vec<usize>,
 }
 
-/// Edges per chunk of [`spring_forces`]: few, so that the out-of-order core overlaps one
-/// chunk's square roots and divisions with the loads and sums around them.
-const CHUNK: usize = 8;
+/// Edge × lane values per chunk of [`spring_forces`] (8 edges of 8 lanes): few, so that
+/// the out-of-order core overlaps one chunk's square roots and divisions with the loads
+/// and sums around them, yet enough for the chunk's flat loop to run at full vector width.
+const CHUNK_VALUES: usize = 64;
 
 impl Incidence {
-    /// The incidence of `edges` on `points` (both movable, as ranges).
-    pub fn new(model: &Model, points: &[Range<usize>], edges: &[Range<usize>]) -> Self {
+    /// The incidence of `edges` on `points` (both movable, as ranges), for forces of
+    /// `lanes` lanes.
+    pub fn new(
+        model: &Model,
+        points: &[Range<usize>],
+        edges: &[Range<usize>],
+        lanes: usize,
+    ) -> Self {
         let points: Vec<usize> = points.iter().cloned().flatten().collect();
         let mut slot = vec![usize::MAX; model.point_count()];
         for (i, &p) in points.iter().enumerate() {
@@ -88,21 +95,21 @@ impl Incidence {
             incidence.edges.extend(b);
             incidence.starts.push(incidence.edges.len());
         }
-        incidence.schedule(edges);
+        incidence.schedule(edges, (CHUNK_VALUES / lanes.max(1)).max(1));
         incidence
     }
 
-    /// Cuts `edges` into chunks and lists with each chunk the points whose last edge it
-    /// holds (a point without edges goes with the first).
-    fn schedule(&mut self, edges: &[Range<usize>]) {
+    /// Cuts `edges` into chunks of `size` and lists with each chunk the points whose last
+    /// edge it holds (a point without edges goes with the first).
+    fn schedule(&mut self, edges: &[Range<usize>], size: usize) {
         let mut chunks: Vec<Range<usize>> = edges
             .iter()
             .flat_map(|range| {
                 let end = range.end;
                 range
                     .clone()
-                    .step_by(CHUNK)
-                    .map(move |start| start..(start + CHUNK).min(end))
+                    .step_by(size)
+                    .map(move |start| start..(start + size).min(end))
             })
             .collect();
         if chunks.is_empty() {
@@ -281,8 +288,9 @@ mod tests {
         let model = two_movers();
         let (points, edges) = model.dynamic_ranges();
         assert_eq!(edges.len(), 2, "the floor's edges lie between the movers'");
-        let incidence = Incidence::new(&model, &points, &edges);
-        // The chunks are the movable edges in order, none longer than CHUNK.
+        let lanes = 8;
+        let incidence = Incidence::new(&model, &points, &edges, lanes);
+        // The chunks are the movable edges in order, none longer than its share.
         let chunked: Vec<usize> = incidence
             .chunks
             .iter()
@@ -290,7 +298,7 @@ mod tests {
             .collect();
         let movable: Vec<usize> = edges.iter().cloned().flatten().collect();
         assert_eq!(chunked, movable);
-        assert!(incidence.chunks.iter().all(|(c, _)| c.len() <= CHUNK));
+        assert!(incidence.chunks.iter().all(|(c, _)| c.len() * lanes <= CHUNK_VALUES));
         // Every movable point once, once all its edges are done.
         let mut seen = vec![0; model.point_count()];
         for (done, (_, ready)) in incidence.chunks.iter().enumerate() {
