@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use common::{bits, read_csv, reference, ubot_scene, Lcg};
 use spikewalk::physics::contact::{self, ContactInput, ContactPlan, ContactScratch};
+use spikewalk::physics::integrate::DT;
 use spikewalk::physics::{Batch, Simd, Simulation};
 use spikewalk::world::json::parse_str;
 use spikewalk::world::{Model, Scene};
@@ -183,15 +184,15 @@ fn check_contacts_against_the_descent<const L: usize>(
         let Disturbance { shake, offset } = disturb(&mut rng, trial);
         let mut x: Vec<[f64; L]> = model.initial_x.iter().map(|&v| [v; L]).collect();
         let mut y: Vec<[f64; L]> = model.initial_y.iter().map(|&v| [v; L]).collect();
-        let mut vx = vec![[0.0; L]; n];
-        let mut vy = vec![[0.0; L]; n];
+        // Where the points were a substep ago: velocities of up to ±2 in each direction.
+        let (mut last_x, mut last_y) = (x.clone(), y.clone());
         for object in model.objects.iter().filter(|o| !o.is_static) {
             for p in object.points.clone() {
                 for l in 0..L {
                     x[p][l] += (rng.uniform() - 0.5) * shake;
                     y[p][l] += (rng.uniform() - 0.5) * shake + offset;
-                    vx[p][l] = (rng.uniform() - 0.5) * 4.0;
-                    vy[p][l] = (rng.uniform() - 0.5) * 4.0;
+                    last_x[p][l] = x[p][l] - (rng.uniform() - 0.5) * 4.0 * DT;
+                    last_y[p][l] = y[p][l] - (rng.uniform() - 0.5) * 4.0 * DT;
                 }
             }
         }
@@ -199,8 +200,8 @@ fn check_contacts_against_the_descent<const L: usize>(
             model: &model,
             x: &x,
             y: &y,
-            vx: &vx,
-            vy: &vy,
+            last_x: &last_x,
+            last_y: &last_y,
         };
         let boxes = contact::initial_boxes(&model, &x, &y);
         contact::collide(
@@ -213,13 +214,13 @@ fn check_contacts_against_the_descent<const L: usize>(
         let colliding = contact::self_colliding(&model, &plan, &boxes, &scratch);
         for l in 0..L {
             let lane = |v: &[[f64; L]]| v.iter().map(|p| [p[l]]).collect::<Vec<[f64; 1]>>();
-            let (lx, ly, lvx, lvy) = (lane(&x), lane(&y), lane(&vx), lane(&vy));
+            let (lx, ly, last_lx, last_ly) = (lane(&x), lane(&y), lane(&last_x), lane(&last_y));
             let lone = ContactInput {
                 model: &model,
                 x: &lx,
                 y: &ly,
-                vx: &lvx,
-                vy: &lvy,
+                last_x: &last_lx,
+                last_y: &last_ly,
             };
             let plain: Vec<Vec<_>> = boxes
                 .iter()

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use super::aligned::LaneVec;
 use super::contact::{self, ContactPlan, ContactScratch, LaneBox};
-use super::integrate::{self, Frozen, Phase, Rk4Scratch, DT};
+use super::integrate::{self, Frozen, Phase, Rk4Scratch};
 use super::{actuator_table, constraints, springs, Actuator, Lanes, SUBSTEPS_PER_STEP};
 use crate::world::build::VOXEL_SIZE;
 use crate::world::Model;
@@ -113,10 +113,12 @@ pub struct Batch<const L: usize> {
     plan: Arc<StepPlan>,
     simd: Simd,
     state: Phase<L>,
+    /// Positions at the start of the previous substep. EvoGym's `update_true_vel` computes
+    /// every point's `(x − x_before) / dt` at the end of each substep, read only by the
+    /// next substep's contacts; they compute it from these positions themselves, for the
+    /// few points they touch (same bits, without a division per point and substep).
     last_x: LaneVec<L>,
     last_y: LaneVec<L>,
-    true_vx: LaneVec<L>,
-    true_vy: LaneVec<L>,
     rest: LaneVec<L>,
     goal: LaneVec<L>,
     stiffness: LaneVec<L>,
@@ -154,8 +156,6 @@ impl<const L: usize> Batch<L> {
             simd: Simd::detect(),
             last_x: state.x.clone(),
             last_y: state.y.clone(),
-            true_vx: LaneVec::zeros(n),
-            true_vy: LaneVec::zeros(n),
             rest: lanes(&model.init_length),
             goal: lanes(&model.init_length),
             stiffness: lanes(&model.stiffness),
@@ -262,7 +262,7 @@ impl<const L: usize> Batch<L> {
     }
 
     /// The per-lane arrays a step changes, in a fixed order.
-    fn lane_arrays(&mut self) -> [&mut LaneVec<L>; 9] {
+    fn lane_arrays(&mut self) -> [&mut LaneVec<L>; 7] {
         [
             &mut self.state.x,
             &mut self.state.y,
@@ -270,8 +270,6 @@ impl<const L: usize> Batch<L> {
             &mut self.state.vy,
             &mut self.last_x,
             &mut self.last_y,
-            &mut self.true_vx,
-            &mut self.true_vy,
             &mut self.rest,
         ]
     }
@@ -339,8 +337,8 @@ impl<const L: usize> Batch<L> {
             model,
             x: &self.state.x,
             y: &self.state.y,
-            vx: &self.true_vx,
-            vy: &self.true_vy,
+            last_x: &self.last_x,
+            last_y: &self.last_y,
         };
         contact::collide(
             &input,
@@ -349,6 +347,11 @@ impl<const L: usize> Batch<L> {
             &mut self.contact_scratch,
             (&mut self.contact_x, &mut self.contact_y),
         );
+        // The next substep's contacts take their velocities from these positions.
+        for range in &plan.dynamic_points {
+            self.last_x[range.clone()].copy_from_slice(&self.state.x[range.clone()]);
+            self.last_y[range.clone()].copy_from_slice(&self.state.y[range.clone()]);
+        }
         springs::update_rest_lengths(
             model,
             &plan.dynamic_edges,
@@ -376,31 +379,7 @@ impl<const L: usize> Batch<L> {
             (&mut self.state.x, &mut self.state.y),
             (&mut self.correction_x, &mut self.correction_y),
         );
-        let colliding =
-            contact::self_colliding(model, &plan.contact, &self.boxes, &self.contact_scratch);
-        self.update_true_velocity();
-        colliding
-    }
-
-    /// `update_true_vel`: finite-difference velocity including the constraint corrections.
-    #[inline(always)]
-    fn update_true_velocity(&mut self) {
-        for range in &self.plan.dynamic_points {
-            for i in range.clone() {
-                let (x, y, last_x, last_y) = (
-                    self.state.x[i],
-                    self.state.y[i],
-                    self.last_x[i],
-                    self.last_y[i],
-                );
-                self.true_vx[i] = super::lanes(|l| (x[l] - last_x[l]) / DT);
-                self.true_vy[i] = super::lanes(|l| (y[l] - last_y[l]) / DT);
-            }
-        }
-        for range in &self.plan.dynamic_points {
-            self.last_x[range.clone()].copy_from_slice(&self.state.x[range.clone()]);
-            self.last_y[range.clone()].copy_from_slice(&self.state.y[range.clone()]);
-        }
+        contact::self_colliding(model, &plan.contact, &self.boxes, &self.contact_scratch)
     }
 
     /// Lane `lane`'s positions of object `object` as EvoGym's

@@ -12,6 +12,7 @@
 use std::cmp::Ordering;
 
 use super::aligned::AlignedF64s;
+use super::integrate::DT;
 use super::{lanes, Lanes};
 use crate::world::bbtree::{BoundingBox, TreeNode};
 use crate::world::build::{corner, side, Model, ObjectModel, Voxel};
@@ -466,10 +467,11 @@ pub struct ContactInput<'a, const L: usize> {
     pub x: &'a [Lanes<L>],
     /// Current y.
     pub y: &'a [Lanes<L>],
-    /// Finite-difference velocity x (`vel_true`).
-    pub vx: &'a [Lanes<L>],
-    /// Finite-difference velocity y.
-    pub vy: &'a [Lanes<L>],
+    /// x at the start of the previous substep. EvoGym's finite-difference velocity
+    /// `vel_true` is `(x − last_x) / dt`; it is worked out only where a contact needs it.
+    pub last_x: &'a [Lanes<L>],
+    /// y at the start of the previous substep.
+    pub last_y: &'a [Lanes<L>],
 }
 
 /// One lane's view of the positions and velocities.
@@ -487,13 +489,14 @@ impl<const L: usize> Lane<'_, L> {
     fn y(&self, p: usize) -> f64 {
         self.input.y[p][self.lane]
     }
+    /// `vel_true` x, as `update_true_vel` computes it.
     #[inline(always)]
     fn vx(&self, p: usize) -> f64 {
-        self.input.vx[p][self.lane]
+        (self.x(p) - self.input.last_x[p][self.lane]) / DT
     }
     #[inline(always)]
     fn vy(&self, p: usize) -> f64 {
-        self.input.vy[p][self.lane]
+        (self.y(p) - self.input.last_y[p][self.lane]) / DT
     }
 }
 

@@ -298,7 +298,10 @@ mod tests {
             .collect();
         let movable: Vec<usize> = edges.iter().cloned().flatten().collect();
         assert_eq!(chunked, movable);
-        assert!(incidence.chunks.iter().all(|(c, _)| c.len() * lanes <= CHUNK_VALUES));
+        assert!(incidence
+            .chunks
+            .iter()
+            .all(|(c, _)| c.len() * lanes <= CHUNK_VALUES));
         // Every movable point once, once all its edges are done.
         let mut seen = vec![0; model.point_count()];
         for (done, (_, ready)) in incidence.chunks.iter().enumerate() {
