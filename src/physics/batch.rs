@@ -247,12 +247,23 @@ impl<const L: usize> Batch<L> {
                 break;
             }
         }
+        // Only movable points change; the others keep the positions the snapshot has.
+        let plan = Arc::clone(&self.plan);
+        let moving = &plan.dynamic_points;
+        if !aborted.contains(&true) {
+            self.time.iter_mut().for_each(|t| *t += 1);
+            for range in moving {
+                self.snapshot_x[range.clone()].copy_from_slice(&self.state.x[range.clone()]);
+                self.snapshot_y[range.clone()].copy_from_slice(&self.state.y[range.clone()]);
+            }
+            return aborted;
+        }
         for lane in 0..L {
             if aborted[lane] {
                 self.release(lane);
             } else {
                 self.time[lane] += 1;
-                for p in 0..self.state.x.len() {
+                for p in moving.iter().cloned().flatten() {
                     self.snapshot_x[p][lane] = self.state.x[p][lane];
                     self.snapshot_y[p][lane] = self.state.y[p][lane];
                 }
