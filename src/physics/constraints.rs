@@ -23,18 +23,46 @@ const RIGID_GAIN: f64 = 0.5;
 /// Relative margin of the squared-length shortcut.
 const MARGIN: f64 = 1e-9;
 
-/// Squared lengths strictly between `low` and `high` are surely inside an edge's band.
+/// One edge's band in one pass: the squared lengths strictly between `low` and `high`
+/// are surely inside it; and EvoGym's exact test, `|q| / L0` against the band's ends, as
+/// two thresholds on `|q|` that give the same verdicts without the division.
 #[derive(Debug, Clone, Copy)]
 pub struct Band {
     low: f64,
     high: f64,
+    /// `|q| / L0` is beyond the upper end exactly when `|q| >= over_from`.
+    over_from: f64,
+    /// `|q| / L0` is beyond the lower end exactly when `|q| < under_below`.
+    under_below: f64,
 }
 
 impl Band {
-    fn new(init: f64, lower: f64, upper: f64) -> Self {
+    /// The band `(lower, upper)` of relative length around `init` (with `inclusive`,
+    /// a length at either end is outside).
+    fn new(init: f64, (lower, upper): (f64, f64), inclusive: bool) -> Self {
+        // A correctly rounded division only grows with its dividend, so each test flips
+        // once as the length grows, at the first double where it does.
+        let over = |d: f64| {
+            let stress = d / init;
+            if inclusive {
+                stress >= upper
+            } else {
+                stress > upper
+            }
+        };
+        let inside_lower = |d: f64| {
+            let stress = d / init;
+            if inclusive {
+                stress > lower
+            } else {
+                stress >= lower
+            }
+        };
         Band {
             low: (init * lower) * (init * lower) * (1.0 + MARGIN),
             high: (init * upper) * (init * upper) * (1.0 - MARGIN),
+            over_from: first_length_where(over),
+            under_below: first_length_where(inside_lower),
         }
     }
 
@@ -46,6 +74,26 @@ impl Band {
         }
         inside
     }
+}
+
+/// The least length (a double from +0 to +inf) where `test` holds, for a `test` that holds
+/// at +inf and, once it holds, holds for every greater length: a binary search over the
+/// doubles, whose bit patterns are ordered like their values when non-negative.
+fn first_length_where(test: impl Fn(f64) -> bool) -> f64 {
+    let (mut below, mut at) = (0u64, f64::INFINITY.to_bits());
+    if test(0.0) {
+        return 0.0;
+    }
+    // `test` fails at `below` and holds at `at`.
+    while at - below > 1 {
+        let middle = below + (at - below) / 2;
+        if test(f64::from_bits(middle)) {
+            at = middle;
+        } else {
+            below = middle;
+        }
+    }
+    f64::from_bits(at)
 }
 
 /// What the two passes need to know about the world, computed once.
@@ -65,7 +113,7 @@ impl ConstraintPlan {
         let soft = model
             .init_length
             .iter()
-            .map(|&init| Band::new(init, 1.0 - SOFT_LIMIT, 1.0 + SOFT_LIMIT))
+            .map(|&init| Band::new(init, (1.0 - SOFT_LIMIT, 1.0 + SOFT_LIMIT), false))
             .collect();
         let rigid_sides = model
             .objects
@@ -74,7 +122,8 @@ impl ConstraintPlan {
             .filter(|voxel| voxel.kind == VoxelType::Rigid)
             .flat_map(|voxel| voxel.edges)
             .map(|e| {
-                let band = Band::new(model.init_length[e], 1.0 - RIGID_LIMIT, 1.0 + RIGID_LIMIT);
+                let limits = (1.0 - RIGID_LIMIT, 1.0 + RIGID_LIMIT);
+                let band = Band::new(model.init_length[e], limits, true);
                 (e, band)
             })
             .collect();
@@ -109,8 +158,12 @@ pub fn constrain_edges<const L: usize>(
                 continue;
             }
             // Lanes inside the band take 0.
-            let (active, magnitude) =
-                exact_correction(&squared, model.init_length[e], (lower, upper), false);
+            let (active, magnitude) = exact_correction(
+                &squared,
+                model.init_length[e],
+                &plan.soft[e],
+                (lower, upper),
+            );
             let correction = |q: &Lanes<L>| -> Lanes<L> {
                 lanes(|l| {
                     if active[l] {
@@ -151,7 +204,7 @@ pub fn constrain_edges<const L: usize>(
         // Lanes inside the band keep their positions untouched (not `+ 0.0`, which would
         // turn -0.0 into 0.0).
         let (active, magnitude) =
-            exact_correction(&squared, model.init_length[e], (lower, upper), true);
+            exact_correction(&squared, model.init_length[e], &band, (lower, upper));
         let cx: Lanes<L> = lanes(|l| qx[l] * magnitude[l] * RIGID_GAIN);
         let cy: Lanes<L> = lanes(|l| qy[l] * magnitude[l] * RIGID_GAIN);
         x[a] = lanes(|l| if active[l] { xa[l] - cx[l] } else { xa[l] });
@@ -162,30 +215,93 @@ pub fn constrain_edges<const L: usize>(
 }
 
 /// EvoGym's exact test of one edge in every lane, from its squared length: whether its
-/// stress `|q| / L0` is outside the band `(lower, upper)` (with `inclusive`, at its ends
-/// too), and the magnitude of its correction, `(|q| − L0·bound) / (2|q|)` with the bound it
-/// crosses. Without branches, so it vectorizes; lanes inside the band compute a magnitude
-/// that is not used.
+/// stress `|q| / L0` is outside the band `(lower, upper)` (judged by the band's length
+/// thresholds, which give the division's verdicts), and the magnitude of its correction,
+/// `(|q| − L0·bound) / (2|q|)` with the bound it crosses. Without branches, so it
+/// vectorizes; lanes inside the band compute a magnitude that is not used.
 #[inline(always)]
 fn exact_correction<const L: usize>(
     squared: &Lanes<L>,
     init: f64,
+    band: &Band,
     (lower, upper): (f64, f64),
-    inclusive: bool,
 ) -> ([bool; L], Lanes<L>) {
     let mut active = [false; L];
     let mut magnitude = [0.0; L];
     for l in 0..L {
         let dist = squared[l].sqrt();
-        let stress = dist / init;
-        let (over, under) = if inclusive {
-            (stress >= upper, stress <= lower)
-        } else {
-            (stress > upper, stress < lower)
-        };
+        let (over, under) = (dist >= band.over_from, dist < band.under_below);
         let bound = if over { upper } else { lower };
         magnitude[l] = (dist - init * bound) / (dist * 2.0);
         active[l] = over | under;
     }
     (active, magnitude)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// EvoGym's verdicts for length `d`: beyond the upper end, beyond the lower end.
+    fn by_division(d: f64, init: f64, (lower, upper): (f64, f64), inclusive: bool) -> (bool, bool) {
+        let stress = d / init;
+        if inclusive {
+            (stress >= upper, stress <= lower)
+        } else {
+            (stress > upper, stress < lower)
+        }
+    }
+
+    #[test]
+    fn length_thresholds_give_the_divisions_verdicts_at_and_around_every_boundary() {
+        let next = |d: f64| f64::from_bits(d.to_bits() + 1);
+        let previous = |d: f64| f64::from_bits(d.to_bits().saturating_sub(1));
+        // The shipped voxel's side and diagonal, and scattered other lengths.
+        let mut inits = vec![0.1, 0.1 * 2f64.sqrt()];
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        inits.extend((0..200).map(|_| 0.001 + uniform()));
+        let mut flips = 0;
+        for &init in &inits {
+            for (limit, inclusive) in [(SOFT_LIMIT, false), (RIGID_LIMIT, true)] {
+                let limits = (1.0 - limit, 1.0 + limit);
+                let band = Band::new(init, limits, inclusive);
+                let mut lengths = vec![0.0, f64::INFINITY, f64::NAN, init];
+                for t in [band.over_from, band.under_below] {
+                    lengths.extend([
+                        previous(previous(t)),
+                        previous(t),
+                        t,
+                        next(t),
+                        next(next(t)),
+                    ]);
+                }
+                lengths.extend((0..50).map(|_| 2.0 * init * uniform()));
+                for d in lengths {
+                    let by_thresholds = (d >= band.over_from, d < band.under_below);
+                    assert_eq!(
+                        by_thresholds,
+                        by_division(d, init, limits, inclusive),
+                        "length {d:e} of an edge of {init:e}, inclusive {inclusive}"
+                    );
+                }
+                // The threshold is where a verdict flips.
+                let (over, under) = (band.over_from, band.under_below);
+                flips += usize::from(
+                    by_division(previous(over), init, limits, inclusive).0
+                        != by_division(over, init, limits, inclusive).0,
+                );
+                flips += usize::from(
+                    by_division(previous(under), init, limits, inclusive).1
+                        != by_division(under, init, limits, inclusive).1,
+                );
+            }
+        }
+        assert_eq!(flips, inits.len() * 4);
+    }
 }
