@@ -122,7 +122,6 @@ pub struct Batch<const L: usize> {
     rest: LaneVec<L>,
     goal: LaneVec<L>,
     stiffness: LaneVec<L>,
-    start_length: LaneVec<L>,
     contact_x: LaneVec<L>,
     contact_y: LaneVec<L>,
     correction_x: LaneVec<L>,
@@ -159,7 +158,6 @@ impl<const L: usize> Batch<L> {
             rest: lanes(&model.init_length),
             goal: lanes(&model.init_length),
             stiffness: lanes(&model.stiffness),
-            start_length: LaneVec::zeros(m),
             contact_x: LaneVec::zeros(n),
             contact_y: LaneVec::zeros(n),
             correction_x: LaneVec::zeros(m),
@@ -363,26 +361,17 @@ impl<const L: usize> Batch<L> {
             self.last_x[range.clone()].copy_from_slice(&self.state.x[range.clone()]);
             self.last_y[range.clone()].copy_from_slice(&self.state.y[range.clone()]);
         }
-        springs::update_rest_lengths(
-            model,
-            &plan.dynamic_edges,
-            (&self.state.x, &self.state.y),
-            &self.goal,
-            &mut self.rest,
-            &mut self.start_length,
-        );
         let frozen = Frozen {
             model,
             points: &plan.dynamic_points,
             incidence: &plan.incidence,
-            rest: &self.rest,
+            goal: &self.goal,
             stiffness: &self.stiffness,
             unfixed: &plan.unfixed_points,
-            start_length: &self.start_length,
             cx: &self.contact_x,
             cy: &self.contact_y,
         };
-        integrate::rk4(&frozen, &mut self.state, &mut self.scratch);
+        integrate::rk4(&frozen, &mut self.rest, &mut self.state, &mut self.scratch);
         constraints::constrain_edges(
             model,
             &plan.constraints,

@@ -4,7 +4,8 @@
 //! well inside it, and deciding that needs neither the square root nor the division: the
 //! squared length against the band's squared ends, with a margin of 1e-9 that dwarfs every
 //! rounding of the exact test, settles it. Edges near or outside the band take the exact
-//! test, with EvoGym's arithmetic, so the result is the same bit for bit.
+//! test: EvoGym's verdicts (from length thresholds that give its division's, see [`Band`])
+//! and its arithmetic for the correction, so the result is the same bit for bit.
 
 use std::ops::Range;
 

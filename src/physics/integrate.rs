@@ -88,27 +88,25 @@ pub struct Frozen<'a, const L: usize> {
     pub points: &'a [Range<usize>],
     /// The movable edges at each movable point, in chunks (see [`springs::spring_forces`]).
     pub incidence: &'a springs::Incidence,
-    /// Rest lengths of this substep.
-    pub rest: &'a [Lanes<L>],
+    /// Goal length of every edge (the rest lengths move toward them, §4.2).
+    pub goal: &'a [Lanes<L>],
     /// Spring constant of every edge, repeated per lane.
     pub stiffness: &'a [Lanes<L>],
     /// Movable points that are not fixed: the ones the step advances.
     pub unfixed: &'a [Range<usize>],
-    /// Each edge's length at the substep's start, which the first stage reuses.
-    pub start_length: &'a [Lanes<L>],
     /// Contact forces of this substep.
     pub cx: &'a [Lanes<L>],
     /// Contact forces of this substep.
     pub cy: &'a [Lanes<L>],
 }
 
-/// `get_pos_vel_slope(...) * dt`: writes the increment for state `s` into `k`.
-/// `lengths` are the edge lengths of `s` when the caller already has them.
+/// `get_pos_vel_slope(...) * dt`: writes the increment for state `s` into `k`, with the
+/// rest lengths `rest` says.
 #[inline(always)]
 fn slope_times_dt<const L: usize>(
     frozen: &Frozen<'_, L>,
     s: &Phase<L>,
-    lengths: Option<&[Lanes<L>]>,
+    rest: springs::RestLengths<'_, L>,
     k: &mut Phase<L>,
     scratch: &mut Forces<L>,
 ) {
@@ -123,8 +121,7 @@ fn slope_times_dt<const L: usize>(
         frozen.model,
         frozen.incidence,
         (&s.x, &s.y),
-        lengths,
-        frozen.rest,
+        rest,
         frozen.stiffness,
         (edge_fx, edge_fy),
         (fx, fy),
@@ -215,22 +212,27 @@ fn offset<const L: usize>(
     }
 }
 
-/// `step_rk4(dt)`: advances `state` by one substep; fixed points keep their state.
+/// `update_actuators` then `step_rk4(dt)`: moves the rest lengths `rest` toward their
+/// goals (in the first stage's pass over the springs, which measures the same lengths),
+/// then advances `state` by one substep; fixed points keep their state.
 #[inline(always)]
 pub fn rk4<const L: usize>(
     frozen: &Frozen<'_, L>,
+    rest: &mut [Lanes<L>],
     state: &mut Phase<L>,
     scratch: &mut Rk4Scratch<L>,
 ) {
+    use springs::RestLengths::{Fixed, Update};
     let Rk4Scratch { k, stage, forces } = scratch;
     let [k1, k2, k3, k4] = k;
-    slope_times_dt(frozen, state, Some(frozen.start_length), k1, forces);
+    let goal = frozen.goal;
+    slope_times_dt(frozen, state, Update { goal, rest }, k1, forces);
     offset(frozen.points, state, k1, Some(0.5), stage);
-    slope_times_dt(frozen, stage, None, k2, forces);
+    slope_times_dt(frozen, stage, Fixed(rest), k2, forces);
     offset(frozen.points, state, k2, Some(0.5), stage);
-    slope_times_dt(frozen, stage, None, k3, forces);
+    slope_times_dt(frozen, stage, Fixed(rest), k3, forces);
     offset(frozen.points, state, k3, None, stage);
-    slope_times_dt(frozen, stage, None, k4, forces);
+    slope_times_dt(frozen, stage, Fixed(rest), k4, forces);
     let coordinates = [
         (&mut state.x, [&k1.x, &k2.x, &k3.x, &k4.x]),
         (&mut state.y, [&k1.y, &k2.y, &k3.y, &k4.y]),

@@ -1,9 +1,10 @@
 //! EvoGym's mass-spring physics, reproduced to the bit (spec `physics.md`).
 //!
-//! A substep reads like the spec's §5 list: `collide`, `update_rest_lengths`, `rk4`,
-//! `constrain_edges`, then the self-collision test; `update_true_vel` is folded into the
-//! next substep's contacts, which take the velocity where they need it. A step is thirty
-//! of them. The engine, [`Batch`], steps `L` copies of a world in lockstep so that SIMD can
+//! A substep reads like the spec's §5 list: `collide`, `rk4` (whose first pass over the
+//! springs also moves the rest lengths, `update_actuators`, as it measures the same
+//! lengths), `constrain_edges`, then the self-collision test; `update_true_vel` is folded
+//! into the next substep's contacts, which take the velocity where they need it. A step
+//! is thirty of them. The engine, [`Batch`], steps `L` copies of a world in lockstep so that SIMD can
 //! work across them; [`Simulation`] is one world (a batch of one). State is
 //! structure-of-arrays, allocated once; a step allocates nothing.
 

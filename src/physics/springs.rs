@@ -8,30 +8,20 @@ use crate::world::Model;
 /// Fraction of the way from the current length to the goal that the rest length moves.
 const CONVERGENCE: f64 = 0.006;
 
-/// `update_actuators`: every edge's rest length becomes its current length moved 0.6 %
-/// toward its goal (for unactuated edges the goal is the initial length). The current
-/// lengths are kept in `length`: the first RK4 stage measures the same positions.
-#[inline(always)]
-pub fn update_rest_lengths<const L: usize>(
-    model: &Model,
-    edges: &[Range<usize>],
-    (x, y): (&[Lanes<L>], &[Lanes<L>]),
-    goal: &[Lanes<L>],
-    rest: &mut [Lanes<L>],
-    length: &mut [Lanes<L>],
-) {
-    for range in edges {
-        // `rest` holds the differences until the flat pass turns them into rest lengths.
-        gather_differences(model, range.clone(), (x, y), (rest, length));
-        let qx = rest[range.clone()].as_flattened_mut();
-        let qy = length[range.clone()].as_flattened_mut();
-        let goal = goal[range.clone()].as_flattened();
-        for ((qx, qy), &goal) in qx.iter_mut().zip(qy).zip(goal) {
-            let dist = (*qx * *qx + *qy * *qy).sqrt();
-            *qy = dist;
-            *qx = dist + (goal - dist) * CONVERGENCE;
-        }
-    }
+/// The rest lengths a spring-force pass uses.
+pub enum RestLengths<'a, const L: usize> {
+    /// These, as they are.
+    Fixed(&'a [Lanes<L>]),
+    /// `update_actuators` first, in the same pass: every edge's rest length becomes its
+    /// current length moved 0.6 % toward its goal (for unactuated edges the goal is the
+    /// initial length). EvoGym measures the lengths for that at the substep's start, and
+    /// its first RK4 stage measures the same positions again: one measure serves both.
+    Update {
+        /// Each edge's goal length.
+        goal: &'a [Lanes<L>],
+        /// The rest lengths, overwritten.
+        rest: &'a mut [Lanes<L>],
+    },
 }
 
 /// For every movable point, the movable edges that end at it in edge order: first those it
@@ -184,18 +174,15 @@ impl Incidence {
 }
 
 /// Sets `fx, fy` of every movable point to the sum of its springs' forces, as EvoGym's
-/// indexed Eigen updates sum them (see [`Incidence`]). `lengths`, when given, are the edge
-/// lengths of these positions, already measured. The edges go in chunks: a gather per
-/// edge, one flat pass over the chunk's edges × lanes, which vectorizes, then the sums of
-/// the points the chunk completes.
+/// indexed Eigen updates sum them (see [`Incidence`]), with the rest lengths `rest` says.
+/// The edges go in chunks: a gather per edge, one flat pass over the chunk's edges ×
+/// lanes, which vectorizes, then the sums of the points the chunk completes.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub fn spring_forces<const L: usize>(
     model: &Model,
     incidence: &Incidence,
     (x, y): (&[Lanes<L>], &[Lanes<L>]),
-    lengths: Option<&[Lanes<L>]>,
-    rest: &[Lanes<L>],
+    mut rest: RestLengths<'_, L>,
     stiffness: &[Lanes<L>],
     (edge_fx, edge_fy): (&mut [Lanes<L>], &mut [Lanes<L>]),
     (fx, fy): (&mut [Lanes<L>], &mut [Lanes<L>]),
@@ -204,22 +191,25 @@ pub fn spring_forces<const L: usize>(
         gather_differences(model, range.clone(), (x, y), (edge_fx, edge_fy));
         let qx = edge_fx[range.clone()].as_flattened_mut();
         let qy = edge_fy[range.clone()].as_flattened_mut();
-        let rest = rest[range.clone()].as_flattened();
         let k = stiffness[range.clone()].as_flattened();
-        let params = rest.iter().zip(k);
-        match lengths {
-            Some(lengths) => {
-                let dist = lengths[range.clone()].as_flattened();
-                for (((qx, qy), (&r, &k)), &dist) in qx.iter_mut().zip(qy).zip(params).zip(dist) {
+        match &mut rest {
+            RestLengths::Fixed(rest) => {
+                let rest = rest[range.clone()].as_flattened();
+                for ((qx, qy), (&r, &k)) in qx.iter_mut().zip(qy).zip(rest.iter().zip(k)) {
+                    let dist = (*qx * *qx + *qy * *qy).sqrt();
                     let magnitude = (dist - r) * k / dist;
                     *qx *= magnitude;
                     *qy *= magnitude;
                 }
             }
-            None => {
-                for ((qx, qy), (&r, &k)) in qx.iter_mut().zip(qy).zip(params) {
+            RestLengths::Update { goal, rest } => {
+                let goal = goal[range.clone()].as_flattened();
+                let rest = rest[range.clone()].as_flattened_mut();
+                let params = rest.iter_mut().zip(goal).zip(k);
+                for ((qx, qy), ((r, &goal), &k)) in qx.iter_mut().zip(qy).zip(params) {
                     let dist = (*qx * *qx + *qy * *qy).sqrt();
-                    let magnitude = (dist - r) * k / dist;
+                    *r = dist + (goal - dist) * CONVERGENCE;
+                    let magnitude = (dist - *r) * k / dist;
                     *qx *= magnitude;
                     *qy *= magnitude;
                 }
