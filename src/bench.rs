@@ -10,7 +10,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::evaluate::{lockstep_chunks, EvaluateError, Evaluator};
+use crate::evaluate::{lockstep_chunks, lockstep_width, EvaluateError, Evaluator};
 use crate::physics::{Batch, Simd, Simulation, SUBSTEPS_PER_STEP};
 use crate::world::Model;
 
@@ -171,18 +171,20 @@ pub fn episode_latency(evaluator: &Evaluator, runs: usize) -> Result<Figure, Eva
     Ok(Figure::new("episode latency, one thread", "ms", times))
 }
 
-/// Single-thread time per episode (ms) when 8 episodes run in lockstep, `runs` batches.
+/// Single-thread time per episode (ms) when episodes run in lockstep in the widest batch
+/// evolution uses ([`lockstep_width`]), `runs` batches.
 pub fn lockstep_episode_time(evaluator: &Evaluator, runs: usize) -> Result<Figure, EvaluateError> {
-    let genomes = sample_genomes(8, evaluator.genome_len(), 7);
+    let width = lockstep_width(usize::MAX);
+    let genomes = sample_genomes(width, evaluator.genome_len(), 7);
     let refs: Vec<&[f64]> = genomes.iter().map(Vec::as_slice).collect();
     let mut times = Vec::with_capacity(runs);
     for _ in 0..runs {
         let start = Instant::now();
         evaluator.evaluate_lockstep(&refs)?;
-        times.push(start.elapsed().as_secs_f64() * 1e3 / 8.0);
+        times.push(start.elapsed().as_secs_f64() * 1e3 / width as f64);
     }
     Ok(Figure::new(
-        "episode time, one thread, amortized over 8 in lockstep",
+        format!("episode time, one thread, amortized over {width} in lockstep"),
         "ms",
         times,
     ))

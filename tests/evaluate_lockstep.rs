@@ -36,8 +36,8 @@ fn lockstep_batches_of_every_width_score_each_genome_as_alone() {
     let mut config = Config::builtin("paper").unwrap();
     config.steps = 300;
     config.fall_penalty = FallPenalty::FeetUpUnlessAirborne;
-    // 15 = 8 + 4 + 2 + 1: every batch width runs.
-    assert_lockstep_matches_one_at_a_time(&config, 15);
+    // 31 = 16 + 8 + 4 + 2 + 1: every batch width runs.
+    assert_lockstep_matches_one_at_a_time(&config, 31);
 }
 
 #[test]
@@ -50,9 +50,9 @@ fn lockstep_batches_score_the_sine_controller_as_alone() {
 
 #[test]
 fn batch_widths_cover_any_count_greedily() {
-    let widths: Vec<usize> = [0, 1, 2, 3, 4, 7, 8, 9, 100]
+    let widths: Vec<usize> = [0, 1, 2, 3, 4, 7, 8, 9, 15, 16, 17, 100]
         .iter()
         .map(|&n| lockstep_width(n))
         .collect();
-    assert_eq!(widths, [1, 1, 2, 2, 4, 4, 8, 8, 8]);
+    assert_eq!(widths, [1, 1, 2, 2, 4, 4, 8, 8, 8, 16, 16, 16]);
 }

@@ -13,8 +13,8 @@ use spikewalk::physics::{Batch, Simd, Simulation};
 use spikewalk::world::json::parse_str;
 use spikewalk::world::{Model, Scene};
 
-/// Eight action schedules for the Ubot: EvoGym's three reference schedules and five random
-/// ones, some of them violent enough to squash the robot into the platform.
+/// Sixteen action schedules for the Ubot: EvoGym's three reference schedules and thirteen
+/// random ones, some of them violent enough to squash the robot into the platform.
 fn schedules(steps: usize) -> Vec<Vec<Vec<f64>>> {
     let mut all: Vec<Vec<Vec<f64>>> = ["constant", "square", "random"]
         .iter()
@@ -24,7 +24,7 @@ fn schedules(steps: usize) -> Vec<Vec<Vec<f64>>> {
         })
         .collect();
     let mut rng = Lcg(0x9e37_79b9_7f4a_7c15);
-    for hold in [1, 3, 7, 12, 25] {
+    for hold in [1, 3, 7, 12, 25, 2, 4, 5, 9, 15, 20, 30, 40] {
         let mut schedule = Vec::with_capacity(steps);
         let mut action = vec![1.0; 8];
         for t in 0..steps {
@@ -38,11 +38,17 @@ fn schedules(steps: usize) -> Vec<Vec<Vec<f64>>> {
     all
 }
 
-fn run_batch(model: &Arc<Model>, schedules: &[Vec<Vec<f64>>], simd: Simd) -> Vec<Vec<u64>> {
-    let mut batch: Batch<8> = Batch::new(Arc::clone(model));
+/// The robot's positions, step by step, in `L` lanes running the first `L` schedules.
+fn run_batch<const L: usize>(
+    model: &Arc<Model>,
+    schedules: &[Vec<Vec<f64>>],
+    simd: Simd,
+) -> Vec<Vec<u64>> {
+    let mut batch: Batch<L> = Batch::new(Arc::clone(model));
     batch.set_simd(simd);
+    let schedules = &schedules[..L];
     let steps = schedules[0].len();
-    let mut trace = vec![Vec::new(); 8];
+    let mut trace = vec![Vec::new(); L];
     let (mut xs, mut ys) = (vec![0.0; 32], vec![0.0; 32]);
     for t in 0..steps {
         for (lane, schedule) in schedules.iter().enumerate() {
@@ -85,13 +91,19 @@ fn every_lane_of_a_batch_matches_a_lone_simulation_bit_for_bit() {
             continue;
         }
         tried += 1;
-        let batched = run_batch(&model, &schedules, simd);
-        for lane in 0..8 {
-            let first = lone[lane]
-                .iter()
-                .zip(&batched[lane])
-                .position(|(a, b)| a != b);
-            assert_eq!(first, None, "{simd:?}, lane {lane}: first differing value");
+        let widths = [
+            run_batch::<8>(&model, &schedules, simd),
+            run_batch::<16>(&model, &schedules, simd),
+        ];
+        for batched in widths {
+            let width = batched.len();
+            for (lane, batched) in batched.iter().enumerate() {
+                let first = lone[lane].iter().zip(batched).position(|(a, b)| a != b);
+                assert_eq!(
+                    first, None,
+                    "{simd:?}, lane {lane} of {width}: first differing value"
+                );
+            }
         }
     }
     assert!(tried >= 1);

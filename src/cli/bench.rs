@@ -12,7 +12,7 @@ use crate::bench::{
     physics_rates, replay_wall_times, Figure,
 };
 use crate::config::Config;
-use crate::evaluate::Evaluator;
+use crate::evaluate::{lockstep_width, Evaluator};
 use crate::world::{Model, Scene};
 
 /// Arguments of `spikewalk bench`.
@@ -82,9 +82,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     progress("episodes");
     figures.push(episode_latency(&evaluator, args.runs)?);
     figures.push(lockstep_episode_time(&evaluator, args.runs)?);
-    // Whole lockstep batches of 8 per thread for every thread count measured, so that the
-    // speed-up compares like with like.
-    let batch = 16 * threads.max(2);
+    // Whole lockstep batches of the widest width per thread for every thread count
+    // measured, so that the speed-up compares like with like.
+    let batch = lockstep_width(usize::MAX) * threads.max(2);
     progress("evaluation throughput");
     figures.push(evaluation_throughput(&evaluator, 1, batch, args.runs)?);
     if threads > 1 {
@@ -137,12 +137,12 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         report
             .figures
             .iter()
-            .find(|f| f.name == name)
+            .find(|f| f.name.starts_with(name))
             .map(|f| f.median)
     };
     if let (Some(alone), Some(lockstep)) = (
         median("episode latency, one thread"),
-        median("episode time, one thread, amortized over 8 in lockstep"),
+        median("episode time, one thread, amortized over"),
     ) {
         println!(
             "{:<68} {:>12.2} x",
