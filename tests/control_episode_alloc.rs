@@ -134,12 +134,13 @@ fn physics_episode_allocates_nothing_per_step() {
     );
 }
 
-/// Allocations of eight real-physics episodes in lockstep (batch built inside).
+/// Allocations of 24 real-physics episodes in lockstep (batches of 16 and 8, built
+/// inside).
 fn allocations_of_lockstep_episodes(steps: usize) -> usize {
     let mut config = spikewalk::config::Config::builtin("paper").unwrap();
     config.steps = steps;
     let evaluator = spikewalk::evaluate::Evaluator::new(&config).unwrap();
-    let genomes: Vec<Vec<f64>> = (0..8)
+    let genomes: Vec<Vec<f64>> = (0..24)
         .map(|seed| seeded_genome(evaluator.genome_len(), seed))
         .collect();
     let refs: Vec<&[f64]> = genomes.iter().map(Vec::as_slice).collect();
