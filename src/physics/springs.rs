@@ -43,10 +43,12 @@ pub struct Incidence {
     ready: Vec<usize>,
 }
 
-/// Edge × lane values per chunk of [`spring_forces`] (8 edges of 8 lanes): few, so that
-/// the out-of-order core overlaps one chunk's square roots and divisions with the loads
-/// and sums around them, yet enough for the chunk's flat loop to run at full vector width.
-const CHUNK_VALUES: usize = 64;
+/// Edge × lane values per chunk of [`spring_forces`]: few, so that the out-of-order core
+/// overlaps one chunk's square roots and divisions with the loads and sums around them,
+/// yet enough for the chunk's flat loop to run at full vector width. Measured on the
+/// square schedule: 2 edges of 16 lanes ran 2.5 % faster than 4, 4 of 8 lanes and 32 of
+/// one as fast as 8 and 64.
+const CHUNK_VALUES: usize = 32;
 
 impl Incidence {
     /// The incidence of `edges` on `points` (both movable, as ranges), for forces of
