@@ -31,7 +31,7 @@ pub const LATEST_LINK: &str = "latest";
 pub struct EvolveArgs {
     /// Preset name (paper, exp-framework) or a config file. Without it: the paper preset
     /// scaled down to 2 populations x 20 generations (unless --populations and
-    /// --generations say otherwise), about half a minute on 2 cores.
+    /// --generations say otherwise), about 15-25 seconds on 2 cores.
     #[arg(long, value_name = "NAME|FILE")]
     pub preset: Option<String>,
     /// Robot file (EvoGym JSON) [default: the preset's, robots/ubot.json].
@@ -242,7 +242,7 @@ fn create(args: &EvolveArgs, threads: usize) -> anyhow::Result<Evolution> {
         let duration = if (optimizer.populations, optimizer.generations)
             == (QUICK_POPULATIONS, QUICK_GENERATIONS)
         {
-            ", about half a minute on 2 cores"
+            ", about 15-25 seconds on 2 cores"
         } else {
             ""
         };
