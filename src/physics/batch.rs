@@ -168,7 +168,7 @@ impl<const L: usize> Batch<L> {
             time: [0; L],
             snapshot_x: state.x.clone(),
             snapshot_y: state.y.clone(),
-            held: vec![Vec::with_capacity(8 * n + m); L],
+            held: vec![Vec::with_capacity(6 * n + m); L],
             state,
             plan,
             model,
