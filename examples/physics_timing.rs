@@ -1,5 +1,5 @@
 //! Quick timing of the physics alone (the square schedule on the Ubot), for profiling work:
-//! `cargo run --example physics_timing [STEPS] [RUNS] [LANES]`, LANES one of 1, 2, 4, 8
+//! `cargo run --example physics_timing [STEPS] [RUNS] [LANES]`, LANES one of 1, 2, 4, 8, 16
 //! (worlds stepped in lockstep). `spikewalk bench` is the full report.
 
 use std::path::Path;
@@ -24,9 +24,10 @@ fn main() -> anyhow::Result<()> {
         2 => time_square_schedule_batch::<2>(model, steps),
         4 => time_square_schedule_batch::<4>(model, steps),
         8 => time_square_schedule_batch::<8>(model, steps),
+        16 => time_square_schedule_batch::<16>(model, steps),
         _ => f64::NAN,
     };
-    anyhow::ensure!(time(&model).is_finite(), "LANES must be 1, 2, 4 or 8");
+    anyhow::ensure!(time(&model).is_finite(), "LANES must be 1, 2, 4, 8 or 16");
     let times: Vec<f64> = (0..runs).map(|_| time(&model) * 1e3).collect();
     let per_world = median(&times) / lanes as f64;
     println!(
