@@ -10,7 +10,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::evaluate::{lockstep_chunks, lockstep_width, EvaluateError, Evaluator};
+use crate::evaluate::{lockstep_chunks, EvaluateError, Evaluator, MAX_LOCKSTEP_WIDTH};
 use crate::physics::{Batch, Simd, Simulation, SUBSTEPS_PER_STEP};
 use crate::world::Model;
 
@@ -172,9 +172,9 @@ pub fn episode_latency(evaluator: &Evaluator, runs: usize) -> Result<Figure, Eva
 }
 
 /// Single-thread time per episode (ms) when episodes run in lockstep in the widest batch
-/// evolution uses ([`lockstep_width`]), `runs` batches.
+/// evolution uses ([`MAX_LOCKSTEP_WIDTH`]), `runs` batches.
 pub fn lockstep_episode_time(evaluator: &Evaluator, runs: usize) -> Result<Figure, EvaluateError> {
-    let width = lockstep_width(usize::MAX);
+    let width = MAX_LOCKSTEP_WIDTH;
     let genomes = sample_genomes(width, evaluator.genome_len(), 7);
     let refs: Vec<&[f64]> = genomes.iter().map(Vec::as_slice).collect();
     let mut times = Vec::with_capacity(runs);

@@ -217,7 +217,7 @@ impl Evaluator {
         while !rest.is_empty() {
             let (chunk, tail) = rest.split_at(lockstep_width(rest.len()));
             let done = match chunk.len() {
-                16 => self.run_lockstep::<16>(chunk, cancel)?,
+                MAX_LOCKSTEP_WIDTH => self.run_lockstep::<MAX_LOCKSTEP_WIDTH>(chunk, cancel)?,
                 8 => self.run_lockstep::<8>(chunk, cancel)?,
                 4 => self.run_lockstep::<4>(chunk, cancel)?,
                 2 => self.run_lockstep::<2>(chunk, cancel)?,
@@ -363,13 +363,17 @@ impl Evaluator {
 /// Lockstep episodes look at the cancel flag this often (steps).
 const CANCEL_CHECK_STEPS: usize = 50;
 
+/// The widest lockstep batch. Sixteen lanes are two AVX-512 registers per value: while one
+/// half waits on the divider the other has work, and an episode costs ~8 % less than in
+/// eight lanes.
+pub const MAX_LOCKSTEP_WIDTH: usize = 16;
+
 /// How many genomes to run in the next lockstep batch: the widest of 16, 8, 4, 2, 1 that
-/// fits. Sixteen lanes are two AVX-512 registers per value: while one half waits on the
-/// divider the other has work, and an episode costs ~8 % less than in eight lanes.
+/// fits.
 pub fn lockstep_width(remaining: usize) -> usize {
     match remaining {
-        16.. => 16,
-        8..=15 => 8,
+        MAX_LOCKSTEP_WIDTH.. => MAX_LOCKSTEP_WIDTH,
+        8..MAX_LOCKSTEP_WIDTH => 8,
         4..=7 => 4,
         2..=3 => 2,
         _ => 1,

@@ -12,7 +12,7 @@ use crate::bench::{
     physics_rates, replay_wall_times, Figure,
 };
 use crate::config::Config;
-use crate::evaluate::{lockstep_width, Evaluator};
+use crate::evaluate::{Evaluator, MAX_LOCKSTEP_WIDTH};
 use crate::world::{Model, Scene};
 
 /// Arguments of `spikewalk bench`.
@@ -84,7 +84,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     figures.push(lockstep_episode_time(&evaluator, args.runs)?);
     // Whole lockstep batches of the widest width per thread for every thread count
     // measured, so that the speed-up compares like with like.
-    let batch = lockstep_width(usize::MAX) * threads.max(2);
+    let batch = MAX_LOCKSTEP_WIDTH * threads.max(2);
     progress("evaluation throughput");
     figures.push(evaluation_throughput(&evaluator, 1, batch, args.runs)?);
     if threads > 1 {
