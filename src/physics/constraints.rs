@@ -41,29 +41,14 @@ impl Band {
     /// The band `(lower, upper)` of relative length around `init` (with `inclusive`,
     /// a length at either end is outside).
     fn new(init: f64, (lower, upper): (f64, f64), inclusive: bool) -> Self {
-        // A correctly rounded division only grows with its dividend, so each test flips
+        // A correctly rounded division only grows with its dividend, so each verdict flips
         // once as the length grows, at the first double where it does.
-        let over = |d: f64| {
-            let stress = d / init;
-            if inclusive {
-                stress >= upper
-            } else {
-                stress > upper
-            }
-        };
-        let inside_lower = |d: f64| {
-            let stress = d / init;
-            if inclusive {
-                stress > lower
-            } else {
-                stress >= lower
-            }
-        };
+        let verdicts = |d: f64| beyond_band(d, init, (lower, upper), inclusive);
         Band {
             low: (init * lower) * (init * lower) * (1.0 + MARGIN),
             high: (init * upper) * (init * upper) * (1.0 - MARGIN),
-            over_from: first_length_where(over),
-            under_below: first_length_where(inside_lower),
+            over_from: first_length_where(|d| verdicts(d).0),
+            under_below: first_length_where(|d| !verdicts(d).1),
         }
     }
 
@@ -74,6 +59,18 @@ impl Band {
             inside &= (q2 > self.low) & (q2 < self.high);
         }
         inside
+    }
+}
+
+/// EvoGym's verdicts for an edge of length `d` and initial length `init`: whether its
+/// stress `d / init` is beyond the upper end of the band, and whether beyond the lower end
+/// (with `inclusive`, an end counts as beyond).
+fn beyond_band(d: f64, init: f64, (lower, upper): (f64, f64), inclusive: bool) -> (bool, bool) {
+    let stress = d / init;
+    if inclusive {
+        (stress >= upper, stress <= lower)
+    } else {
+        (stress > upper, stress < lower)
     }
 }
 
@@ -243,16 +240,6 @@ fn exact_correction<const L: usize>(
 mod tests {
     use super::*;
 
-    /// EvoGym's verdicts for length `d`: beyond the upper end, beyond the lower end.
-    fn by_division(d: f64, init: f64, (lower, upper): (f64, f64), inclusive: bool) -> (bool, bool) {
-        let stress = d / init;
-        if inclusive {
-            (stress >= upper, stress <= lower)
-        } else {
-            (stress > upper, stress < lower)
-        }
-    }
-
     #[test]
     fn length_thresholds_give_the_divisions_verdicts_at_and_around_every_boundary() {
         let next = |d: f64| f64::from_bits(d.to_bits() + 1);
@@ -287,19 +274,19 @@ mod tests {
                     let by_thresholds = (d >= band.over_from, d < band.under_below);
                     assert_eq!(
                         by_thresholds,
-                        by_division(d, init, limits, inclusive),
+                        beyond_band(d, init, limits, inclusive),
                         "length {d:e} of an edge of {init:e}, inclusive {inclusive}"
                     );
                 }
                 // The threshold is where a verdict flips.
                 let (over, under) = (band.over_from, band.under_below);
                 flips += usize::from(
-                    by_division(previous(over), init, limits, inclusive).0
-                        != by_division(over, init, limits, inclusive).0,
+                    beyond_band(previous(over), init, limits, inclusive).0
+                        != beyond_band(over, init, limits, inclusive).0,
                 );
                 flips += usize::from(
-                    by_division(previous(under), init, limits, inclusive).1
-                        != by_division(under, init, limits, inclusive).1,
+                    beyond_band(previous(under), init, limits, inclusive).1
+                        != beyond_band(under, init, limits, inclusive).1,
                 );
             }
         }
