@@ -250,10 +250,11 @@ impl<const L: usize> Batch<L> {
         let moving = &plan.dynamic_points;
         if !aborted.contains(&true) {
             self.time.iter_mut().for_each(|t| *t += 1);
-            for range in moving {
-                self.snapshot_x[range.clone()].copy_from_slice(&self.state.x[range.clone()]);
-                self.snapshot_y[range.clone()].copy_from_slice(&self.state.y[range.clone()]);
-            }
+            copy_points(
+                moving,
+                (&self.state.x, &self.state.y),
+                (&mut self.snapshot_x, &mut self.snapshot_y),
+            );
             return aborted;
         }
         for lane in 0..L {
@@ -357,10 +358,11 @@ impl<const L: usize> Batch<L> {
             (&mut self.contact_x, &mut self.contact_y),
         );
         // The next substep's contacts take their velocities from these positions.
-        for range in &plan.dynamic_points {
-            self.last_x[range.clone()].copy_from_slice(&self.state.x[range.clone()]);
-            self.last_y[range.clone()].copy_from_slice(&self.state.y[range.clone()]);
-        }
+        copy_points(
+            &plan.dynamic_points,
+            (&self.state.x, &self.state.y),
+            (&mut self.last_x, &mut self.last_y),
+        );
         let frozen = Frozen {
             model,
             points: &plan.dynamic_points,
@@ -425,6 +427,19 @@ impl<const L: usize> Batch<L> {
             .iter()
             .map(|nodes| nodes.iter().map(|b| b.lane(lane)).collect())
             .collect()
+    }
+}
+
+/// Copies the positions of the points in `points` (all lanes) from `from` to `to`.
+#[inline(always)]
+fn copy_points<const L: usize>(
+    points: &[Range<usize>],
+    (from_x, from_y): (&[Lanes<L>], &[Lanes<L>]),
+    (to_x, to_y): (&mut [Lanes<L>], &mut [Lanes<L>]),
+) {
+    for range in points {
+        to_x[range.clone()].copy_from_slice(&from_x[range.clone()]);
+        to_y[range.clone()].copy_from_slice(&from_y[range.clone()]);
     }
 }
 

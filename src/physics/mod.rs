@@ -4,8 +4,8 @@
 //! springs also moves the rest lengths, `update_actuators`, as it measures the same
 //! lengths), `constrain_edges`, then the self-collision test; `update_true_vel` is folded
 //! into the next substep's contacts, which take the velocity where they need it. A step
-//! is thirty of them. The engine, [`Batch`], steps `L` copies of a world in lockstep so that SIMD can
-//! work across them; [`Simulation`] is one world (a batch of one). State is
+//! is thirty of them. The engine, [`Batch`], steps `L` copies of a world in lockstep so
+//! that SIMD can work across them; [`Simulation`] is one world (a batch of one). State is
 //! structure-of-arrays, allocated once; a step allocates nothing.
 
 // Lane loops (`for l in 0..L`) index several arrays by the same lane: that is their point.
