@@ -11,7 +11,7 @@ use spikewalk::physics::contact::{self, ContactInput, ContactPlan, ContactScratc
 use spikewalk::physics::integrate::DT;
 use spikewalk::physics::{Batch, Simd, Simulation};
 use spikewalk::world::json::parse_str;
-use spikewalk::world::{Model, Scene};
+use spikewalk::world::{Model, ObjectShape, Scene};
 
 /// Sixteen action schedules for the Ubot: EvoGym's three reference schedules and thirteen
 /// random ones, some of them violent enough to squash the robot into the platform.
@@ -350,6 +350,20 @@ fn check_crumpled_lanes(scene: &Scene, seed: u64) {
 }
 
 /// A long, thin, floppy L of actuators, which random full-range actions throw about.
+/// An L: a column of 6 vertical actuators with an arm of 6 horizontal ones on top.
+fn floppy_robot() -> Vec<ObjectShape> {
+    parse_str(
+        r#"{"grid_width": 7, "grid_height": 6, "objects": {"floppy": {
+            "indices": [0, 7, 14, 21, 28, 35, 36, 37, 38, 39, 40, 41],
+            "types": [4, 4, 4, 4, 4, 3, 3, 3, 3, 3, 3, 3],
+            "neighbors": {"0":[7],"7":[0,14],"14":[7,21],"21":[14,28],"28":[21,35],
+              "35":[28,36],"36":[35,37],"37":[36,38],"38":[37,39],"39":[38,40],"40":[39,41],
+              "41":[40]}}}}"#,
+        Path::new("floppy.json"),
+    )
+    .unwrap()
+}
+
 fn floppy_scene() -> Scene {
     let floor = parse_str(
         r#"{"grid_width": 30, "grid_height": 1, "objects": {"floor": {
@@ -363,17 +377,7 @@ fn floppy_scene() -> Scene {
         Path::new("floor.json"),
     )
     .unwrap();
-    // An L: a column of 6 vertical actuators with an arm of 6 horizontal ones on top.
-    let robot = parse_str(
-        r#"{"grid_width": 7, "grid_height": 6, "objects": {"floppy": {
-            "indices": [0, 7, 14, 21, 28, 35, 36, 37, 38, 39, 40, 41],
-            "types": [4, 4, 4, 4, 4, 3, 3, 3, 3, 3, 3, 3],
-            "neighbors": {"0":[7],"7":[0,14],"14":[7,21],"21":[14,28],"28":[21,35],
-              "35":[28,36],"36":[35,37],"37":[36,38],"38":[37,39],"39":[38,40],"40":[39,41],
-              "41":[40]}}}}"#,
-        Path::new("floppy.json"),
-    )
-    .unwrap();
+    let robot = floppy_robot();
     Scene::assemble(
         Path::new("floor.json"),
         floor,
@@ -387,34 +391,129 @@ fn floppy_scene() -> Scene {
 #[test]
 fn lanes_of_a_floppy_robot_under_violent_actions_match_a_lone_simulation() {
     let model = Arc::new(Model::build(&floppy_scene()));
-    let mut batch: Batch<8> = Batch::new(Arc::clone(&model));
-    let mut lone: Vec<Simulation> = (0..8)
-        .map(|_| Simulation::new(Arc::clone(&model)))
-        .collect();
-    let actuators = batch.actuators().len();
+    let actions = violent_actions::<8>(&model, 1500, 0x5eed);
+    let lanes = run_lanes::<8>(&model, Simd::detect(), &actions);
+    assert_eq!(first_difference(&lanes, &run_lone(&model, &actions)), None);
+}
+
+/// The floppy robot dropped on the bare ground (the floor is one block far behind it).
+fn grounded_scene() -> Scene {
+    let post = parse_str(
+        r#"{"grid_width": 30, "grid_height": 1, "objects": {"post": {
+            "indices": [0], "types": [5], "neighbors": {"0": []}}}}"#,
+        Path::new("post.json"),
+    )
+    .unwrap();
+    Scene::assemble(
+        Path::new("post.json"),
+        post,
+        Path::new("floppy.json"),
+        floppy_robot(),
+        (12, 0),
+    )
+    .unwrap()
+}
+
+/// Sixteen lanes take each point's increments inside the springs' pass (the widest
+/// batches), fewer after it; the ground's normal force and friction (`tanh`) act only
+/// below the ground, which the robot on the platform never reaches.
+#[test]
+fn sixteen_lanes_sliding_on_the_ground_match_lone_simulations_under_every_instruction_set() {
+    let model = Arc::new(Model::build(&grounded_scene()));
+    let actions = violent_actions::<16>(&model, 800, 0x9a0d);
+    let lone = run_lone(&model, &actions);
+    let lowest = lone
+        .iter()
+        .flatten()
+        .flat_map(|(_, ys, _, _)| ys.iter().map(|&y| f64::from_bits(y)))
+        .fold(f64::INFINITY, f64::min);
+    assert!(lowest < 0.0, "the robot sinks into the ground ({lowest})");
+    let mut tried = 0;
+    for simd in [Simd::Portable, Simd::Avx2, Simd::Avx512] {
+        if simd.is_available() {
+            tried += 1;
+            let lanes = run_lanes::<16>(&model, simd, &actions);
+            assert_eq!(first_difference(&lanes, &lone), None, "{simd:?}");
+        }
+    }
+    assert!(tried >= 1);
+}
+
+/// Per step, per lane: the new action, if the lane changes it (lane `l` every `3 + l`
+/// steps, random, some violent).
+type Actions = Vec<Vec<Option<Vec<f64>>>>;
+
+/// `steps` steps of [`Actions`] for `L` lanes of the robot in `model`.
+fn violent_actions<const L: usize>(model: &Arc<Model>, steps: usize, seed: u64) -> Actions {
+    let actuators = Batch::<L>::new(Arc::clone(model)).actuators().len();
+    let mut rng = Lcg(seed);
+    (0..steps)
+        .map(|t| {
+            (0..L)
+                .map(|lane| {
+                    (t % (3 + lane) == 0)
+                        .then(|| (0..actuators).map(|_| 0.6 + rng.uniform()).collect())
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Per lane, per step: the robot's positions (x and y bits), the self-collision verdict
+/// and the time.
+type Runs = Vec<Vec<(Vec<u64>, Vec<u64>, bool, u64)>>;
+
+/// `actions` run by `L` lanes of one batch under `simd`.
+fn run_lanes<const L: usize>(model: &Arc<Model>, simd: Simd, actions: &Actions) -> Runs {
+    let mut batch: Batch<L> = Batch::new(Arc::clone(model));
+    batch.set_simd(simd);
     let points = model.objects[batch.robot_index().unwrap()].points.len();
-    let mut rng = Lcg(0x5eed);
     let (mut xs, mut ys) = (vec![0.0; points], vec![0.0; points]);
-    let (mut lx, mut ly) = (vec![0.0; points], vec![0.0; points]);
-    for t in 0..1500 {
-        for (lane, sim) in lone.iter_mut().enumerate() {
-            if t % (3 + lane) == 0 {
-                let action: Vec<f64> = (0..actuators).map(|_| 0.6 + rng.uniform()).collect();
-                batch.set_lane_action(lane, &action);
-                sim.set_action(&action).unwrap();
+    let mut runs = vec![Vec::new(); L];
+    for step in actions {
+        for (lane, action) in step.iter().enumerate() {
+            if let Some(action) = action {
+                batch.set_lane_action(lane, action);
             }
         }
         let cut = batch.step();
-        for (lane, sim) in lone.iter_mut().enumerate() {
-            assert_eq!(cut[lane], sim.step().self_collision, "t {t}, lane {lane}");
+        for (lane, run) in runs.iter_mut().enumerate() {
             batch.robot_positions(lane, &mut xs, &mut ys);
-            sim.robot_positions(&mut lx, &mut ly);
-            assert_eq!(
-                (bits(&xs), bits(&ys)),
-                (bits(&lx), bits(&ly)),
-                "t {t}, lane {lane}"
-            );
-            assert_eq!(batch.time(lane), sim.time(), "t {t}, lane {lane}");
+            run.push((bits(&xs), bits(&ys), cut[lane], batch.time(lane)));
         }
     }
+    runs
+}
+
+/// The first (lane, step) where two [`Runs`] differ.
+fn first_difference(a: &Runs, b: &Runs) -> Option<(usize, usize)> {
+    assert_eq!(a.len(), b.len(), "lanes");
+    a.iter().zip(b).enumerate().find_map(|(lane, (a, b))| {
+        assert_eq!(a.len(), b.len(), "steps");
+        let step = a.iter().zip(b).position(|(a, b)| a != b)?;
+        Some((lane, step))
+    })
+}
+
+/// `actions` run lane by lane, each by a lone simulation.
+fn run_lone(model: &Arc<Model>, actions: &Actions) -> Runs {
+    let lanes = actions[0].len();
+    (0..lanes)
+        .map(|lane| {
+            let mut sim = Simulation::new(Arc::clone(model));
+            let points = sim.robot_point_count();
+            let (mut xs, mut ys) = (vec![0.0; points], vec![0.0; points]);
+            actions
+                .iter()
+                .map(|step| {
+                    if let Some(action) = &step[lane] {
+                        sim.set_action(action).unwrap();
+                    }
+                    let cut = sim.step().self_collision;
+                    sim.robot_positions(&mut xs, &mut ys);
+                    (bits(&xs), bits(&ys), cut, sim.time())
+                })
+                .collect()
+        })
+        .collect()
 }
