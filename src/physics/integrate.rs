@@ -6,7 +6,7 @@ use std::ops::Range;
 
 use super::aligned::LaneVec;
 use super::springs;
-use super::Lanes;
+use super::{lanes, Lanes};
 use crate::world::Model;
 
 /// Substep length (s).
@@ -45,36 +45,53 @@ impl<const L: usize> Phase<L> {
     }
 }
 
+/// Lanes from which a stage finishes each point as soon as its spring force is summed,
+/// inside the pass over the springs, so that the per-point work overlaps the springs'
+/// square roots and divisions. With fewer lanes a point's values fill less than a vector:
+/// the points are finished after the pass, in flat loops over points × lanes, which
+/// vectorize across points. Measured on the square schedule: per point, 16 lanes ran
+/// 2 % faster than the flat loops (paper episodes in lockstep 3 %), 8 lanes 3 % slower
+/// and one lane 25 % slower.
+const PER_POINT_LANES: usize = 16;
+
 /// Scratch space for one RK4 step, allocated once per simulation.
 #[derive(Debug, Clone)]
 pub struct Rk4Scratch<const L: usize> {
-    k: [Phase<L>; 4],
-    stage: Phase<L>,
+    /// The increments of the first three stages.
+    k: [Phase<L>; 3],
+    /// The stages' states, alternately: a stage reads one while the next is written.
+    stages: [Phase<L>; 2],
     forces: Forces<L>,
 }
 
-/// Buffers of one derivative evaluation.
+/// Buffers of one pass over the springs.
 #[derive(Debug, Clone)]
 struct Forces<const L: usize> {
-    fx: LaneVec<L>,
-    fy: LaneVec<L>,
     edge_fx: LaneVec<L>,
     edge_fy: LaneVec<L>,
+    /// What only the flat loops use: the points' spring forces and ground friction, and
+    /// the last stage's increments.
+    fx: LaneVec<L>,
+    fy: LaneVec<L>,
     slip: LaneVec<L>,
+    k4: Phase<L>,
 }
 
 impl<const L: usize> Rk4Scratch<L> {
     /// Scratch for `points` points and `edges` edges.
     pub fn new(points: usize, edges: usize) -> Self {
+        // Empty where stages finish each point inside the spring pass.
+        let flat = if L >= PER_POINT_LANES { 0 } else { points };
         Rk4Scratch {
             k: std::array::from_fn(|_| Phase::zeros(points)),
-            stage: Phase::zeros(points),
+            stages: std::array::from_fn(|_| Phase::zeros(points)),
             forces: Forces {
-                fx: LaneVec::zeros(points),
-                fy: LaneVec::zeros(points),
                 edge_fx: LaneVec::zeros(edges),
                 edge_fy: LaneVec::zeros(edges),
-                slip: LaneVec::zeros(points),
+                fx: LaneVec::zeros(flat),
+                fy: LaneVec::zeros(flat),
+                slip: LaneVec::zeros(flat),
+                k4: Phase::zeros(flat),
             },
         }
     }
@@ -100,44 +117,289 @@ pub struct Frozen<'a, const L: usize> {
     pub cy: &'a [Lanes<L>],
 }
 
-/// `get_pos_vel_slope(...) * dt`: writes the increment for state `s` into `k`, with the
-/// rest lengths `rest` says.
+/// `update_actuators` then `step_rk4(dt)`: moves the rest lengths `rest` toward their
+/// goals (in the first stage's pass over the springs, which measures the same lengths),
+/// then advances `state` by one substep; fixed points keep their state.
 #[inline(always)]
-fn slope_times_dt<const L: usize>(
+pub fn rk4<const L: usize>(
+    frozen: &Frozen<'_, L>,
+    rest: &mut [Lanes<L>],
+    state: &mut Phase<L>,
+    scratch: &mut Rk4Scratch<L>,
+) {
+    use springs::RestLengths::{Fixed, Update};
+    let Rk4Scratch {
+        k: [k1, k2, k3],
+        stages: [a, b],
+        forces,
+    } = scratch;
+    let update = Update {
+        goal: frozen.goal,
+        rest: &mut *rest,
+    };
+    let (half, whole) = (Some(0.5), None);
+    let then = Then::Offset {
+        base: state,
+        factor: half,
+        k: k1,
+        next: a,
+    };
+    stage(frozen, state, update, then, forces);
+    let then = Then::Offset {
+        base: state,
+        factor: half,
+        k: k2,
+        next: b,
+    };
+    stage(frozen, a, Fixed(rest), then, forces);
+    let then = Then::Offset {
+        base: state,
+        factor: whole,
+        k: k3,
+        next: a,
+    };
+    stage(frozen, b, Fixed(rest), then, forces);
+    let then = Then::Combine {
+        k: [k1, k2, k3],
+        state,
+    };
+    stage(frozen, a, Fixed(rest), then, forces);
+}
+
+/// What a stage does with the increments `k = get_pos_vel_slope(s) * dt` it makes.
+enum Then<'a, const L: usize> {
+    /// Keeps them in `k` and sets the next stage's state, `next = base + k * factor`
+    /// (`None`: `+ k`), coordinate by coordinate.
+    Offset {
+        base: &'a Phase<L>,
+        factor: Option<f64>,
+        k: &'a mut Phase<L>,
+        next: &'a mut Phase<L>,
+    },
+    /// The last stage: `state += (k1 + 2 k2 + 2 k3 + k4) / 6` where the point is not
+    /// fixed (fixed points keep their state).
+    Combine {
+        k: [&'a Phase<L>; 3],
+        state: &'a mut Phase<L>,
+    },
+}
+
+/// One RK4 stage at state `s`: the pass over the springs with the rest lengths `rest`,
+/// then each point's increments, used as `then` says: per point inside the pass, or in
+/// flat loops after it (see [`PER_POINT_LANES`]).
+#[inline(always)]
+fn stage<const L: usize>(
     frozen: &Frozen<'_, L>,
     s: &Phase<L>,
     rest: springs::RestLengths<'_, L>,
-    k: &mut Phase<L>,
-    scratch: &mut Forces<L>,
+    then: Then<'_, L>,
+    forces: &mut Forces<L>,
 ) {
     let Forces {
-        fx,
-        fy,
         edge_fx,
         edge_fy,
+        fx,
+        fy,
         slip,
-    } = scratch;
-    springs::spring_forces(
-        frozen.model,
-        frozen.incidence,
-        (&s.x, &s.y),
-        rest,
-        frozen.stiffness,
-        (edge_fx, edge_fy),
-        (fx, fy),
-    );
+        k4,
+    } = forces;
+    if L >= PER_POINT_LANES {
+        let mut sink = PerPoint { frozen, s, then };
+        springs::spring_forces(
+            frozen.model,
+            frozen.incidence,
+            (&s.x, &s.y),
+            rest,
+            frozen.stiffness,
+            (edge_fx, edge_fy),
+            &mut sink,
+        );
+    } else {
+        let mut sink = Keep { fx, fy };
+        springs::spring_forces(
+            frozen.model,
+            frozen.incidence,
+            (&s.x, &s.y),
+            rest,
+            frozen.stiffness,
+            (edge_fx, edge_fy),
+            &mut sink,
+        );
+        finish_flat(frozen, s, (fx, fy), (slip, k4), then);
+    }
+}
+
+/// A [`springs::ForceSink`] that keeps the forces for the flat loops.
+struct Keep<'a, const L: usize> {
+    fx: &'a mut [Lanes<L>],
+    fy: &'a mut [Lanes<L>],
+}
+
+impl<const L: usize> springs::ForceSink<L> for Keep<'_, L> {
+    #[inline(always)]
+    fn take(&mut self, p: usize, (fx, fy): (Lanes<L>, Lanes<L>)) {
+        (self.fx[p], self.fy[p]) = (fx, fy);
+    }
+}
+
+/// A [`springs::ForceSink`] that finishes each point at once: its increments at state
+/// `s`, used as `then` says.
+struct PerPoint<'a, const L: usize> {
+    frozen: &'a Frozen<'a, L>,
+    s: &'a Phase<L>,
+    then: Then<'a, L>,
+}
+
+impl<const L: usize> springs::ForceSink<L> for PerPoint<'_, L> {
+    #[inline(always)]
+    fn take(&mut self, p: usize, (fx, fy): (Lanes<L>, Lanes<L>)) {
+        let frozen = self.frozen;
+        let k = increment(frozen, self.s, p, (fx, fy));
+        match &mut self.then {
+            Then::Offset {
+                base,
+                factor,
+                k: kept,
+                next,
+            } => {
+                let factor = *factor;
+                let coordinates = [
+                    (&base.x, &mut kept.x, &mut next.x),
+                    (&base.y, &mut kept.y, &mut next.y),
+                    (&base.vx, &mut kept.vx, &mut next.vx),
+                    (&base.vy, &mut kept.vy, &mut next.vy),
+                ];
+                for ((base, kept, next), k) in coordinates.into_iter().zip(k) {
+                    let base = base[p];
+                    kept[p] = k;
+                    next[p] = match factor {
+                        Some(f) => lanes(|l| base[l] + k[l] * f),
+                        None => lanes(|l| base[l] + k[l]),
+                    };
+                }
+            }
+            Then::Combine {
+                k: [k1, k2, k3],
+                state,
+            } => {
+                if frozen.model.fixed[p] {
+                    return;
+                }
+                let coordinates = [
+                    (&mut state.x, [&k1.x, &k2.x, &k3.x]),
+                    (&mut state.y, [&k1.y, &k2.y, &k3.y]),
+                    (&mut state.vx, [&k1.vx, &k2.vx, &k3.vx]),
+                    (&mut state.vy, [&k1.vy, &k2.vy, &k3.vy]),
+                ];
+                for ((value, [k1, k2, k3]), k4) in coordinates.into_iter().zip(k) {
+                    let (v, a, b, c) = (value[p], k1[p], k2[p], k3[p]);
+                    value[p] = lanes(|l| combine(v[l], [a[l], b[l], c[l], k4[l]]));
+                }
+            }
+        }
+    }
+}
+
+/// `get_pos_vel_slope(...) * dt` of point `p` at state `s` whose spring force is
+/// `(fx, fy)`: the increments of x, y, vx and vy.
+#[inline(always)]
+fn increment<const L: usize>(
+    frozen: &Frozen<'_, L>,
+    s: &Phase<L>,
+    p: usize,
+    (fx, fy): (Lanes<L>, Lanes<L>),
+) -> [Lanes<L>; 4] {
+    let (y, vx, vy) = (s.y[p], s.vx[p], s.vy[p]);
+    let mut slip = [0.0; L];
+    if y.iter().any(|&y| y < 0.0) {
+        for ((slip, &y), &vx) in slip.iter_mut().zip(&y).zip(&vx) {
+            *slip = ground_slip(y, vx);
+        }
+    }
+    let (cx, cy) = (frozen.cx[p], frozen.cy[p]);
+    [
+        lanes(|l| vx[l] * DT),
+        lanes(|l| vy[l] * DT),
+        lanes(|l| vx_increment(fx[l], vx[l], cx[l], y[l], slip[l])),
+        lanes(|l| vy_increment(fy[l], vy[l], cy[l], y[l])),
+    ]
+}
+
+/// Every movable point's increments at state `s` with spring forces `(fx, fy)`, in flat
+/// loops over points × lanes, used as `then` says.
+#[inline(always)]
+fn finish_flat<const L: usize>(
+    frozen: &Frozen<'_, L>,
+    s: &Phase<L>,
+    (fx, fy): (&[Lanes<L>], &[Lanes<L>]),
+    (slip, k4): (&mut [Lanes<L>], &mut Phase<L>),
+    then: Then<'_, L>,
+) {
+    match then {
+        Then::Offset {
+            base,
+            factor,
+            k,
+            next,
+        } => {
+            increments(frozen, s, (fx, fy), slip, k);
+            offsets(frozen.points, base, k, factor, next);
+        }
+        Then::Combine {
+            k: [k1, k2, k3],
+            state,
+        } => {
+            increments(frozen, s, (fx, fy), slip, k4);
+            combine_all(frozen.unfixed, [k1, k2, k3, k4], state);
+        }
+    }
+}
+
+/// `state += (k1 + 2 k2 + 2 k3 + k4) / 6` at the points `unfixed`, in flat loops.
+#[inline(always)]
+fn combine_all<const L: usize>(
+    unfixed: &[Range<usize>],
+    [k1, k2, k3, k4]: [&Phase<L>; 4],
+    state: &mut Phase<L>,
+) {
+    let coordinates = [
+        (&mut state.x, [&k1.x, &k2.x, &k3.x, &k4.x]),
+        (&mut state.y, [&k1.y, &k2.y, &k3.y, &k4.y]),
+        (&mut state.vx, [&k1.vx, &k2.vx, &k3.vx, &k4.vx]),
+        (&mut state.vy, [&k1.vy, &k2.vy, &k3.vy, &k4.vy]),
+    ];
+    for (value, [k1, k2, k3, k4]) in coordinates {
+        for range in unfixed {
+            let flat = |v| flat(v, range);
+            let (a, b, c, d) = (flat(k1), flat(k2), flat(k3), flat(k4));
+            let value = value[range.clone()].as_flattened_mut();
+            for ((value, (&a, &b)), (&c, &d)) in
+                value.iter_mut().zip(a.iter().zip(b)).zip(c.iter().zip(d))
+            {
+                *value = combine(*value, [a, b, c, d]);
+            }
+        }
+    }
+}
+
+/// `get_pos_vel_slope(...) * dt`: writes the increments at state `s`, with spring forces
+/// `(fx, fy)`, into `k`, in flat loops.
+#[inline(always)]
+fn increments<const L: usize>(
+    frozen: &Frozen<'_, L>,
+    s: &Phase<L>,
+    (fx, fy): (&[Lanes<L>], &[Lanes<L>]),
+    slip: &mut [Lanes<L>],
+    k: &mut Phase<L>,
+) {
     for range in frozen.points {
         let flat = |v| flat(v, range);
         let (y, vx, vy) = (flat(&s.y), flat(&s.vx), flat(&s.vy));
         let slip = slip[range.clone()].as_flattened_mut();
-        // tanh has no vector form: it is evaluated only where a point is below the ground.
         slip.fill(0.0);
         if y.iter().any(|&y| y < 0.0) {
             for ((slip, &y), &vx) in slip.iter_mut().zip(y).zip(vx) {
-                if y < 0.0 {
-                    let normal = y * -GROUND_K;
-                    *slip = (vx * normal * DYNAMIC_FRICTION).tanh();
-                }
+                *slip = ground_slip(y, vx);
             }
         }
         let (fx, fy) = (flat(fx), flat(fy));
@@ -158,53 +420,44 @@ fn slope_times_dt<const L: usize>(
             .zip(cx)
             .zip(y.iter().zip(slip.iter()))
         {
-            let normal = if y < 0.0 { y } else { 0.0 } * -GROUND_K;
-            let mut force_x = fx + vx * -DRAG;
-            force_x += cx;
-            force_x += (-10.0 * DYNAMIC_FRICTION) * (normal * slip);
-            *kvx = force_x / super::POINT_MASS * DT;
+            *kvx = vx_increment(fx, vx, cx, y, slip);
         }
         let kvy = k.vy[range.clone()].as_flattened_mut();
         for (((kvy, &fy), &vy), (&cy, &y)) in kvy.iter_mut().zip(fy).zip(vy).zip(cy.iter().zip(y)) {
-            let normal = if y < 0.0 { y } else { 0.0 } * -GROUND_K;
-            let mut force_y = fy + vy * -DRAG;
-            force_y += super::POINT_MASS * -GRAVITY;
-            force_y += cy;
-            force_y += normal;
-            *kvy = force_y / super::POINT_MASS * DT;
+            *kvy = vy_increment(fy, vy, cy, y);
         }
     }
 }
 
-/// `stage = base + k * factor`, coordinate by coordinate.
+/// `next = base + k * factor`, coordinate by coordinate, in flat loops.
 #[inline(always)]
-fn offset<const L: usize>(
+fn offsets<const L: usize>(
     points: &[Range<usize>],
     base: &Phase<L>,
     k: &Phase<L>,
     factor: Option<f64>,
-    stage: &mut Phase<L>,
+    next: &mut Phase<L>,
 ) {
-    let pairs = [
-        (&base.x, &k.x, &mut stage.x),
-        (&base.y, &k.y, &mut stage.y),
-        (&base.vx, &k.vx, &mut stage.vx),
-        (&base.vy, &k.vy, &mut stage.vy),
+    let coordinates = [
+        (&base.x, &k.x, &mut next.x),
+        (&base.y, &k.y, &mut next.y),
+        (&base.vx, &k.vx, &mut next.vx),
+        (&base.vy, &k.vy, &mut next.vy),
     ];
-    for (base, k, out) in pairs {
+    for (base, k, next) in coordinates {
         for range in points {
-            let base = base[range.clone()].as_flattened();
-            let k = k[range.clone()].as_flattened();
-            let out = out[range.clone()].as_flattened_mut();
+            let base = flat(base, range);
+            let k = flat(k, range);
+            let next = next[range.clone()].as_flattened_mut();
             match factor {
                 Some(f) => {
-                    for ((out, &base), &k) in out.iter_mut().zip(base).zip(k) {
-                        *out = base + k * f;
+                    for ((next, &base), &k) in next.iter_mut().zip(base).zip(k) {
+                        *next = base + k * f;
                     }
                 }
                 None => {
-                    for ((out, &base), &k) in out.iter_mut().zip(base).zip(k) {
-                        *out = base + k;
+                    for ((next, &base), &k) in next.iter_mut().zip(base).zip(k) {
+                        *next = base + k;
                     }
                 }
             }
@@ -212,46 +465,45 @@ fn offset<const L: usize>(
     }
 }
 
-/// `update_actuators` then `step_rk4(dt)`: moves the rest lengths `rest` toward their
-/// goals (in the first stage's pass over the springs, which measures the same lengths),
-/// then advances `state` by one substep; fixed points keep their state.
+/// The ground's friction factor `tanh(vx · normal · μ)` of a point at height `y`, 0 above
+/// the ground (tanh has no vector form: it is evaluated only where a point is below).
 #[inline(always)]
-pub fn rk4<const L: usize>(
-    frozen: &Frozen<'_, L>,
-    rest: &mut [Lanes<L>],
-    state: &mut Phase<L>,
-    scratch: &mut Rk4Scratch<L>,
-) {
-    use springs::RestLengths::{Fixed, Update};
-    let Rk4Scratch { k, stage, forces } = scratch;
-    let [k1, k2, k3, k4] = k;
-    let goal = frozen.goal;
-    slope_times_dt(frozen, state, Update { goal, rest }, k1, forces);
-    offset(frozen.points, state, k1, Some(0.5), stage);
-    slope_times_dt(frozen, stage, Fixed(rest), k2, forces);
-    offset(frozen.points, state, k2, Some(0.5), stage);
-    slope_times_dt(frozen, stage, Fixed(rest), k3, forces);
-    offset(frozen.points, state, k3, None, stage);
-    slope_times_dt(frozen, stage, Fixed(rest), k4, forces);
-    let coordinates = [
-        (&mut state.x, [&k1.x, &k2.x, &k3.x, &k4.x]),
-        (&mut state.y, [&k1.y, &k2.y, &k3.y, &k4.y]),
-        (&mut state.vx, [&k1.vx, &k2.vx, &k3.vx, &k4.vx]),
-        (&mut state.vy, [&k1.vy, &k2.vy, &k3.vy, &k4.vy]),
-    ];
-    for (value, [k1, k2, k3, k4]) in coordinates {
-        for range in frozen.unfixed {
-            let flat = |v| flat(v, range);
-            let (a, b, c, d) = (flat(k1), flat(k2), flat(k3), flat(k4));
-            let value = value[range.clone()].as_flattened_mut();
-            for ((value, (&a, &b)), (&c, &d)) in
-                value.iter_mut().zip(a.iter().zip(b)).zip(c.iter().zip(d))
-            {
-                // Summed left to right, then divided, as Eigen evaluates it.
-                *value += (a + 2.0 * b + 2.0 * c + d) / 6.0;
-            }
-        }
+fn ground_slip(y: f64, vx: f64) -> f64 {
+    if y < 0.0 {
+        let normal = y * -GROUND_K;
+        (vx * normal * DYNAMIC_FRICTION).tanh()
+    } else {
+        0.0
     }
+}
+
+/// The increment of velocity x: spring force `fx`, drag, contact force `cx` and the
+/// ground's friction, over the mass, times dt.
+#[inline(always)]
+fn vx_increment(fx: f64, vx: f64, cx: f64, y: f64, slip: f64) -> f64 {
+    let normal = if y < 0.0 { y } else { 0.0 } * -GROUND_K;
+    let mut force_x = fx + vx * -DRAG;
+    force_x += cx;
+    force_x += (-10.0 * DYNAMIC_FRICTION) * (normal * slip);
+    force_x / super::POINT_MASS * DT
+}
+
+/// The increment of velocity y: spring force `fy`, drag, gravity, contact force `cy` and
+/// the ground's normal force, over the mass, times dt.
+#[inline(always)]
+fn vy_increment(fy: f64, vy: f64, cy: f64, y: f64) -> f64 {
+    let normal = if y < 0.0 { y } else { 0.0 } * -GROUND_K;
+    let mut force_y = fy + vy * -DRAG;
+    force_y += super::POINT_MASS * -GRAVITY;
+    force_y += cy;
+    force_y += normal;
+    force_y / super::POINT_MASS * DT
+}
+
+/// RK4's step of one value: summed left to right, then divided, as Eigen evaluates it.
+#[inline(always)]
+fn combine(value: f64, [a, b, c, d]: [f64; 4]) -> f64 {
+    value + (a + 2.0 * b + 2.0 * c + d) / 6.0
 }
 
 /// The values of points `range`, all lanes, as one flat slice.

@@ -175,10 +175,18 @@ impl Incidence {
     }
 }
 
-/// Sets `fx, fy` of every movable point to the sum of its springs' forces, as EvoGym's
-/// indexed Eigen updates sum them (see [`Incidence`]), with the rest lengths `rest` says.
-/// The edges go in chunks: a gather per edge, one flat pass over the chunk's edges ×
-/// lanes, which vectorizes, then the sums of the points the chunk completes.
+/// Takes each movable point's spring force as soon as it is summed.
+pub trait ForceSink<const L: usize> {
+    /// The sum of point `p`'s spring forces, x and y, every lane. Called once per movable
+    /// point, after the last chunk that reads its position.
+    fn take(&mut self, p: usize, force: (Lanes<L>, Lanes<L>));
+}
+
+/// Hands `sink` the sum of every movable point's spring forces, as EvoGym's indexed Eigen
+/// updates sum them (see [`Incidence`]), with the rest lengths `rest` says. The edges go
+/// in chunks: a gather per edge, one flat pass over the chunk's edges × lanes, which
+/// vectorizes, then the sums of the points the chunk completes, each handed on at once:
+/// the sink's work on them can overlap the next chunk's square roots and divisions.
 #[inline(always)]
 pub fn spring_forces<const L: usize>(
     model: &Model,
@@ -187,7 +195,7 @@ pub fn spring_forces<const L: usize>(
     mut rest: RestLengths<'_, L>,
     stiffness: &[Lanes<L>],
     (edge_fx, edge_fy): (&mut [Lanes<L>], &mut [Lanes<L>]),
-    (fx, fy): (&mut [Lanes<L>], &mut [Lanes<L>]),
+    sink: &mut impl ForceSink<L>,
 ) {
     for (range, ready) in &incidence.chunks {
         gather_differences(model, range.clone(), (x, y), (edge_fx, edge_fy));
@@ -218,9 +226,9 @@ pub fn spring_forces<const L: usize>(
             }
         }
         for &i in &incidence.ready[ready.clone()] {
-            let p = incidence.points[i];
             let zero = ([0.0; L], [0.0; L]);
-            (fx[p], fy[p]) = incidence.sum_at(i, (edge_fx, edge_fy), zero);
+            let force = incidence.sum_at(i, (edge_fx, edge_fy), zero);
+            sink.take(incidence.points[i], force);
         }
     }
 }
