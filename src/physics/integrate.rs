@@ -137,27 +137,12 @@ pub fn rk4<const L: usize>(
         goal: frozen.goal,
         rest: &mut *rest,
     };
-    let (half, whole) = (Some(0.5), None);
-    let then = Then::Offset {
-        base: state,
-        factor: half,
-        k: k1,
-        next: a,
-    };
+    let half = Some(0.5);
+    let then = Then::offset(state, half, k1, a);
     stage(frozen, state, update, then, forces);
-    let then = Then::Offset {
-        base: state,
-        factor: half,
-        k: k2,
-        next: b,
-    };
+    let then = Then::offset(state, half, k2, b);
     stage(frozen, a, Fixed(rest), then, forces);
-    let then = Then::Offset {
-        base: state,
-        factor: whole,
-        k: k3,
-        next: a,
-    };
+    let then = Then::offset(state, None, k3, a);
     stage(frozen, b, Fixed(rest), then, forces);
     let then = Then::Combine {
         k: [k1, k2, k3],
@@ -182,6 +167,23 @@ enum Then<'a, const L: usize> {
         k: [&'a Phase<L>; 3],
         state: &'a mut Phase<L>,
     },
+}
+
+impl<'a, const L: usize> Then<'a, L> {
+    /// [`Then::Offset`]: keep the increments in `k`, `next = base + k * factor`.
+    fn offset(
+        base: &'a Phase<L>,
+        factor: Option<f64>,
+        k: &'a mut Phase<L>,
+        next: &'a mut Phase<L>,
+    ) -> Self {
+        Then::Offset {
+            base,
+            factor,
+            k,
+            next,
+        }
+    }
 }
 
 /// One RK4 stage at state `s`: the pass over the springs with the rest lengths `rest`,
