@@ -97,7 +97,7 @@ pub struct RecordedEpisode {
 }
 
 /// Sends a stored episode record as a replay under `prefix`: its start (with the world of
-/// `evaluator`), one frame per position row and its end (see [`FrameStream`] for how rows
+/// `evaluator`), one frame per position row and its end (see `FrameStream` for how rows
 /// become frames). Returns the first step not sent when `cancel` was raised (the replay is
 /// left open).
 #[allow(clippy::too_many_arguments)]

@@ -68,6 +68,8 @@ pub struct EvolveArgs {
     pub threads: Option<usize>,
     /// Run directory [default: runs/<UTC date-time>, with runs/latest pointing at it; with
     /// --resume: runs/latest].
+    // The text is `--help`'s, where `<UTC date-time>` is a placeholder, not HTML.
+    #[allow(rustdoc::invalid_html_tags)]
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Run only population I of the N (same seed as in the full run), for one task of a job

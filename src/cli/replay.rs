@@ -28,6 +28,8 @@ pub struct ReplayArgs {
     pub run: Option<PathBuf>,
     /// With --run: comma-separated generations (0-based, as in run_<i>.csv) and/or `best`
     /// (the run's best.json), e.g. `0,10,50,best`.
+    // The text is `--help`'s, where `run_<i>.csv` names files, not HTML.
+    #[allow(rustdoc::invalid_html_tags)]
     #[arg(
         long,
         value_name = "LIST|best",

@@ -7,7 +7,7 @@
 //!   never prints.
 //! - [`outputs`]: the run directory's files and how they are written.
 //! - [`checkpoint`]: the state a resumed run continues from.
-//! - [`merge`]: the run-level files rebuilt from one-population tasks.
+//! - [`merge`](mod@merge): the run-level files rebuilt from one-population tasks.
 //!
 //! ```no_run
 //! use std::sync::atomic::AtomicBool;

@@ -7,7 +7,7 @@
 //! rounding of the sums. This pass therefore *finds* contacts the cheap way — every leaf
 //! pair of moving objects checked in lockstep across lanes, static terrain queried through
 //! its tree — and then applies them in the order EvoGym's descent would have met them
-//! ([`visit_order`]). [`reference`] keeps the descent itself, to test against.
+//! (`visit_order`). [`reference`](mod@reference) keeps the descent itself, to test against.
 
 use std::cmp::Ordering;
 
