@@ -176,12 +176,7 @@ pub fn constrain_edges<const L: usize>(
         }
     }
     // Fixed points keep their place.
-    incidence.sum_onto(
-        (correction_x, correction_y),
-        (x, y),
-        false,
-        Some(&model.fixed),
-    );
+    incidence.sum_onto((correction_x, correction_y), (x, y), &model.fixed);
 
     let upper = 1.0 + RIGID_LIMIT;
     let lower = 1.0 - RIGID_LIMIT;

@@ -206,29 +206,25 @@ fn stage<const L: usize>(
         k4,
     } = forces;
     if L >= PER_POINT_LANES {
-        let mut sink = PerPoint { frozen, s, then };
-        springs::spring_forces(
-            frozen.model,
-            frozen.incidence,
-            (&s.x, &s.y),
-            rest,
-            frozen.stiffness,
-            (edge_fx, edge_fy),
-            &mut sink,
-        );
+        let sink = &mut PerPoint { frozen, s, then };
+        spring_pass(frozen, s, rest, (edge_fx, edge_fy), sink);
     } else {
-        let mut sink = Keep { fx, fy };
-        springs::spring_forces(
-            frozen.model,
-            frozen.incidence,
-            (&s.x, &s.y),
-            rest,
-            frozen.stiffness,
-            (edge_fx, edge_fy),
-            &mut sink,
-        );
+        spring_pass(frozen, s, rest, (edge_fx, edge_fy), &mut Keep { fx, fy });
         finish_flat(frozen, s, (fx, fy), (slip, k4), then);
     }
+}
+
+/// The pass over the springs at state `s`, each point's force handed to `sink`.
+#[inline(always)]
+fn spring_pass<const L: usize>(
+    frozen: &Frozen<'_, L>,
+    s: &Phase<L>,
+    rest: springs::RestLengths<'_, L>,
+    edges: (&mut [Lanes<L>], &mut [Lanes<L>]),
+    sink: &mut impl springs::ForceSink<L>,
+) {
+    let (model, incidence, stiffness) = (frozen.model, frozen.incidence, frozen.stiffness);
+    springs::spring_forces(model, incidence, (&s.x, &s.y), rest, stiffness, edges, sink);
 }
 
 /// A [`springs::ForceSink`] that keeps the forces for the flat loops.

@@ -125,28 +125,20 @@ impl Incidence {
         }
     }
 
-    /// For every listed point `p` (except where `skip[p]`): `out[p] = start − values of
-    /// its a-edges in order + values of its b-edges in order`, where `start` is 0 when
-    /// `from_zero`, else `out[p]`: EvoGym's two indexed passes over the edges (`out_a -=
-    /// v` for all edges, then `out_b += v`), summed in a register.
+    /// For every listed point `p` not `fixed`: `out[p] −= values of its a-edges in order,
+    /// then += values of its b-edges in order`: EvoGym's two indexed passes over the edges
+    /// (`out_a -= v` for all edges, then `out_b += v`), summed in a register.
     #[inline(always)]
     pub fn sum_onto<const L: usize>(
         &self,
         values: (&[Lanes<L>], &[Lanes<L>]),
         (out_x, out_y): (&mut [Lanes<L>], &mut [Lanes<L>]),
-        from_zero: bool,
-        skip: Option<&[bool]>,
+        fixed: &[bool],
     ) {
         for (i, &p) in self.points.iter().enumerate() {
-            if skip.is_some_and(|skip| skip[p]) {
-                continue;
+            if !fixed[p] {
+                (out_x[p], out_y[p]) = self.sum_at(i, values, (out_x[p], out_y[p]));
             }
-            let start = if from_zero {
-                ([0.0; L], [0.0; L])
-            } else {
-                (out_x[p], out_y[p])
-            };
-            (out_x[p], out_y[p]) = self.sum_at(i, values, start);
         }
     }
 
