@@ -228,6 +228,7 @@ pub fn evaluation_throughput(
 /// The two kinds of run alternate, so that a slower stretch of the machine hits both, and
 /// the overhead is the median of each pair's `recorded / plain - 1` (%). Returns the plain
 /// times, the recorded times and the overhead.
+#[cfg(feature = "viz")]
 pub fn replay_wall_times(
     evaluator: &Evaluator,
     recording: &std::path::Path,

@@ -333,10 +333,23 @@ impl Config {
         for (path, value) in &leaves {
             set_path(&mut merged, path, value.clone());
         }
-        let config: Config = match serde_json::from_value(merged) {
-            Ok(config) => config,
-            Err(source) => return Err(blame_key(&base, &leaves, origin, source)),
-        };
+        // The path of the value that fails names the user's key (a base preset parses).
+        let config: Config = serde_path_to_error::deserialize(merged).map_err(|error| {
+            let key = error.path().to_string();
+            let source = error.into_inner();
+            if key == "." {
+                ConfigError::Parse {
+                    origin: origin.into(),
+                    source,
+                }
+            } else {
+                ConfigError::Value {
+                    origin: origin.into(),
+                    key,
+                    source,
+                }
+            }
+        })?;
         config.validate(origin)?;
         Ok(config)
     }
@@ -630,28 +643,4 @@ fn set_path(target: &mut Value, path: &[String], value: Value) {
         slot = &mut slot[key.as_str()];
     }
     *slot = value;
-}
-
-/// Finds the user key whose value alone makes the base fail to parse, to name it in the error.
-fn blame_key(
-    base: &Value,
-    leaves: &[(Vec<String>, Value)],
-    origin: &str,
-    source: serde_json::Error,
-) -> ConfigError {
-    for (path, value) in leaves {
-        let mut probe = base.clone();
-        set_path(&mut probe, path, value.clone());
-        if let Err(source) = serde_json::from_value::<Config>(probe) {
-            return ConfigError::Value {
-                origin: origin.into(),
-                key: path.join("."),
-                source,
-            };
-        }
-    }
-    ConfigError::Parse {
-        origin: origin.into(),
-        source,
-    }
 }

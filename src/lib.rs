@@ -1,10 +1,15 @@
 //! spikewalk: evolutionary soft robotics on an EvoGym-identical voxel physics engine.
 //!
-//! The library does the work; the binary (`main.rs`) only parses arguments and calls
-//! [`cli::run()`]. The core modules never print, read the environment or exit.
+//! The library is the engine: worlds, physics, controllers, episodes, optimizers,
+//! evolution runs and the lesion study; it never prints, reads the environment or exits.
+//! The `spikewalk` binary (`src/main.rs`, `src/cli/`) parses arguments and calls it.
+//!
+//! Cargo features: `viz` adds the Rerun recordings ([`viz`], [`replay`] and the recording
+//! observers), `plot` the figures of run and lesion directories, `cli` the command line
+//! (which needs both).
+//! All are on by default; `--no-default-features` builds the engine alone.
 
 pub mod bench;
-pub mod cli;
 pub mod config;
 pub mod control;
 pub mod episode;
@@ -15,8 +20,10 @@ pub mod lesion;
 pub mod numeric;
 pub mod optim;
 pub mod physics;
+#[cfg(feature = "viz")]
 pub mod replay;
 pub mod trace;
+#[cfg(feature = "viz")]
 pub mod viz;
 pub mod world;
 

@@ -1,12 +1,17 @@
+//! The `spikewalk` command: parses the command line and calls the library (`cli/`, one
+//! file per subcommand). Only this binary prints, handles signals and sets the exit status.
+
+mod cli;
+
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
-    let cli = spikewalk::cli::Cli::parse();
-    match spikewalk::cli::run(cli) {
+    let parsed = cli::Cli::parse();
+    match cli::run(parsed) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {}", spikewalk::cli::error_line(&err));
-            std::process::ExitCode::from(spikewalk::cli::exit_code(&err))
+            eprintln!("error: {}", cli::error_line(&err));
+            std::process::ExitCode::from(cli::exit_code(&err))
         }
     }
 }

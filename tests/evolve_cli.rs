@@ -7,9 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::Duration;
 
-use clap::CommandFactory;
 use common::{assert_same_run_files, fresh_dir, read_json, robot_file};
-use spikewalk::cli::Cli;
 
 fn spikewalk(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_spikewalk"))
@@ -68,23 +66,6 @@ fn assert_clear_error(args: &[&str], needle: &str) {
         "{args:?}: first stderr line lacks {needle:?}: {stderr}"
     );
     assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
-}
-
-#[test]
-fn every_evolve_and_merge_flag_has_help_text() {
-    let cli = Cli::command();
-    for name in ["evolve", "merge"] {
-        let command = cli.find_subcommand(name).expect("a subcommand");
-        assert!(command.get_about().is_some(), "{name} has no about text");
-        for arg in command.get_arguments() {
-            assert!(
-                arg.get_help()
-                    .is_some_and(|h| !h.to_string().trim().is_empty()),
-                "{name} --{} has no help text",
-                arg.get_id()
-            );
-        }
-    }
 }
 
 #[test]

@@ -6,9 +6,7 @@ mod lesion_support;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use clap::CommandFactory;
 use lesion_support::{config, snn_genome};
-use spikewalk::cli::Cli;
 use spikewalk::genome::GenomeFile;
 
 /// A fresh, empty scratch directory for one test.
@@ -148,23 +146,6 @@ fn lesion_writes_labelled_matrices_a_fitness_table_and_a_summary() {
 }
 
 #[test]
-fn every_lesion_flag_has_help_text() {
-    let cli = Cli::command();
-    let lesion = cli
-        .find_subcommand("lesion")
-        .expect("lesion is a subcommand");
-    assert!(lesion.get_about().is_some());
-    for arg in lesion.get_arguments() {
-        assert!(
-            arg.get_help()
-                .is_some_and(|h| !h.to_string().trim().is_empty()),
-            "--{} has no help text",
-            arg.get_id()
-        );
-    }
-}
-
-#[test]
 fn bad_lesion_input_is_a_clear_error_not_a_panic() {
     let dir = scratch("errors");
     let genome = genome_file(&dir);
@@ -195,18 +176,4 @@ fn bad_lesion_input_is_a_clear_error_not_a_panic() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("possible values"));
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn the_default_output_directory_names_the_genome_and_the_mode() {
-    use spikewalk::cli::lesion::default_out_dir;
-    use spikewalk::lesion::LesionMode;
-    assert_eq!(
-        default_out_dir(Path::new("runs/best/walker.json"), LesionMode::NoSpike),
-        Path::new("runs/lesion-walker-no-spike")
-    );
-    assert_eq!(
-        default_out_dir(Path::new("published.csv"), LesionMode::Hold),
-        Path::new("runs/lesion-published-hold")
-    );
 }

@@ -16,7 +16,7 @@ fn train(pattern: &str) -> Vec<bool> {
 
 fn random_train(len: usize, seed: u64) -> Vec<bool> {
     let mut rng = StdRng::seed_from_u64(seed);
-    (0..len).map(|_| rng.gen_bool(0.5)).collect()
+    (0..len).map(|_| rng.random_bool(0.5)).collect()
 }
 
 #[test]

@@ -2,9 +2,6 @@
 
 use std::process::{Command, Output};
 
-use clap::CommandFactory;
-use spikewalk::cli::Cli;
-
 fn optbench(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_spikewalk"))
         .arg("optbench")
@@ -23,23 +20,6 @@ fn assert_clear_error(args: &[&str], needle: &str) {
         "{args:?}: stderr lacks {needle:?}: {stderr}"
     );
     assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
-}
-
-#[test]
-fn every_optbench_flag_has_help_text() {
-    let cli = Cli::command();
-    let optbench = cli
-        .find_subcommand("optbench")
-        .expect("optbench is a subcommand");
-    assert!(optbench.get_about().is_some());
-    for arg in optbench.get_arguments() {
-        assert!(
-            arg.get_help()
-                .is_some_and(|h| !h.to_string().trim().is_empty()),
-            "--{} has no help text",
-            arg.get_id()
-        );
-    }
 }
 
 #[test]

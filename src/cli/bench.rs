@@ -7,13 +7,13 @@ use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 
-use crate::bench::{
+use spikewalk::bench::{
     episode_latency, evaluation_throughput, lockstep_episode_time, lockstep_physics_rates,
     physics_rates, replay_wall_times, Figure,
 };
-use crate::config::Config;
-use crate::evaluate::{Evaluator, MAX_LOCKSTEP_WIDTH};
-use crate::world::{Model, Scene};
+use spikewalk::config::Config;
+use spikewalk::evaluate::{Evaluator, MAX_LOCKSTEP_WIDTH};
+use spikewalk::world::{Model, Scene};
 
 /// Arguments of `spikewalk bench`.
 #[derive(Debug, Args)]

@@ -9,13 +9,13 @@ use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 
 use super::progress::stderr_observer;
+use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
-use super::Interrupted;
-use crate::config::{Config, OptimizerKind};
-use crate::evolve::outputs::{utc_dir_name, BEST_FILE};
-use crate::evolve::recording::RecordingObserver;
-use crate::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
-use crate::viz::{Recorder, RecorderOptions, Sink};
+use spikewalk::config::{Config, OptimizerKind};
+use spikewalk::evolve::outputs::{utc_dir_name, BEST_FILE};
+use spikewalk::evolve::recording::RecordingObserver;
+use spikewalk::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
+use spikewalk::viz::{Recorder, RecorderOptions, Sink};
 
 /// Populations of the bare `spikewalk evolve` (the paper: 30).
 pub const QUICK_POPULATIONS: usize = 2;
@@ -156,6 +156,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
     if args.replay_every == Some(0) {
         bail!("--replay-every must be at least 1");
     }
+    let stop = StopRequests::install("dropping the generation in flight")?;
     // A viewer that cannot be reached is an error before any work; a file needs the run
     // directory, so it is opened once the run exists.
     let wants_viewer = args.viz.connect.is_some() || args.viz.spawn;
@@ -176,7 +177,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
         Some(recorder) => recorder,
         None => start_recorder(sink.clone())?,
     };
-    let cancel = super::install_interrupt_handler("dropping the generation in flight")?;
+    let cancel = stop.flag();
     let mut progress = stderr_observer();
     let mut observer = RecordingObserver::new(
         progress.as_mut(),
@@ -203,7 +204,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
     if !matches!(sink, Sink::None) {
         println!("{}", describe_sink(&sink));
     }
-    report(&outcome)
+    report(&outcome, &stop)
 }
 
 /// Starts the recorder of an evolution run.
@@ -339,7 +340,7 @@ fn link_latest(runs: &Path, dir: &Path) {
 }
 
 /// Prints the result, or turns an interrupt into an error that names the resume command.
-fn report(outcome: &RunOutcome) -> anyhow::Result<()> {
+fn report(outcome: &RunOutcome, stop: &StopRequests) -> anyhow::Result<()> {
     let dir = outcome.out_dir.display().to_string();
     let task = outcome
         .population_index
@@ -349,17 +350,14 @@ fn report(outcome: &RunOutcome) -> anyhow::Result<()> {
         let program = std::env::args()
             .next()
             .unwrap_or_else(|| "spikewalk".into());
-        return Err(Interrupted {
-            message: format!(
-                "interrupted: {} of {} generations are complete in {dir}; resume with: {} \
-                 evolve --resume --out {}{task}",
-                outcome.completed_generations,
-                outcome.generations,
-                shell_quote(&program),
-                shell_quote(&dir)
-            ),
-        }
-        .into());
+        return Err(stop.interrupted(format!(
+            "interrupted: {} of {} generations are complete in {dir}; resume with: {} \
+             evolve --resume --out {}{task}",
+            outcome.completed_generations,
+            outcome.generations,
+            shell_quote(&program),
+            shell_quote(&dir)
+        )));
     }
     let seconds = outcome.session_elapsed.as_secs_f64();
     println!(
@@ -381,7 +379,7 @@ fn report(outcome: &RunOutcome) -> anyhow::Result<()> {
     let best_file = match outcome.population_index {
         Some(index) => outcome
             .out_dir
-            .join(crate::evolve::outputs::task_dir_name(index))
+            .join(spikewalk::evolve::outputs::task_dir_name(index))
             .join(BEST_FILE),
         None => outcome.out_dir.join(BEST_FILE),
     };

@@ -2,23 +2,21 @@
 //! matrices, the transfer entropy between the intact networks and a summary.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 
 use super::run::{load_genome, LoadedGenome};
-use super::Interrupted;
-use crate::evaluate::Evaluator;
-use crate::lesion::output::write_outputs;
-use crate::lesion::record::{record_study, replay_prefixes, Recorded};
-use crate::lesion::study::actuator_label;
-use crate::lesion::{
+use super::signals::StopRequests;
+use spikewalk::evaluate::Evaluator;
+use spikewalk::lesion::output::write_outputs;
+use spikewalk::lesion::record::{record_study, replay_prefixes, Recorded};
+use spikewalk::lesion::study::actuator_label;
+use spikewalk::lesion::{
     run_lesion_study, LabelledMatrix, LesionMode, LesionSettings, LesionStudy,
     DEFAULT_VAN_ROSSUM_TAU,
 };
-use crate::viz::{Recorder, RecorderOptions, Sink};
+use spikewalk::viz::{Recorder, RecorderOptions, Sink};
 
 /// Arguments of `spikewalk lesion`.
 #[derive(Debug, Args)]
@@ -124,12 +122,12 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
     } else {
         Recorder::disabled()
     };
-    // Without a recording nothing needs closing: Ctrl-C keeps its default effect.
-    let cancel = if recording {
-        super::install_interrupt_handler("closing the recording")?
+    let stop = StopRequests::install(if recording {
+        "closing the recording"
     } else {
-        Arc::new(AtomicBool::new(false))
-    };
+        "stopping the study"
+    })?;
+    let cancel = stop.flag();
 
     let settings = LesionSettings {
         mode,
@@ -174,14 +172,11 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
             replays,
             prefix,
             step,
-        } => Err(Interrupted {
-            message: format!(
-                "interrupted: the study's files are complete in {}; {target} with the \
-                 matrices, {replays} complete replays and {prefix} up to step {step}",
-                out.display()
-            ),
-        }
-        .into()),
+        } => Err(stop.interrupted(format!(
+            "interrupted: the study's files are complete in {}; {target} with the \
+             matrices, {replays} complete replays and {prefix} up to step {step}",
+            out.display()
+        ))),
     }
 }
 
@@ -333,5 +328,24 @@ fn print_summary(study: &LesionStudy) {
         } else {
             println!("most transfer entropy (intact, bits): {}", pairs.join(", "));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+
+    #[test]
+    fn the_default_output_directory_names_the_genome_and_the_mode() {
+        assert_eq!(
+            default_out_dir(Path::new("runs/best/walker.json"), LesionMode::NoSpike),
+            Path::new("runs/lesion-walker-no-spike")
+        );
+        assert_eq!(
+            default_out_dir(Path::new("published.csv"), LesionMode::Hold),
+            Path::new("runs/lesion-published-hold")
+        );
     }
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::evolve::merge;
+use spikewalk::evolve::merge;
 
 /// Arguments of `spikewalk merge`.
 #[derive(Debug, Args)]

@@ -11,6 +11,7 @@ pub mod optbench;
 mod progress;
 pub mod replay;
 pub mod run;
+pub mod signals;
 pub mod trace;
 pub mod viz_args;
 
@@ -59,21 +60,22 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// A run stopped by Ctrl-C; the message says how to resume it.
+/// A command stopped by SIGINT (Ctrl-C) or SIGTERM; the message says what is complete and
+/// how to continue.
 #[derive(Debug, thiserror::Error)]
 #[error("{message}")]
 pub struct Interrupted {
     /// What is complete and the command that continues it.
     pub message: String,
+    /// The exit status: 128 + the signal's number (130 for SIGINT, 143 for SIGTERM).
+    pub status: u8,
 }
 
-/// The exit status for a failed command: 130 (as for SIGINT) after an interrupt, else 1.
+/// The exit status for a failed command: 128 + the signal after an interrupt, else 1.
 pub fn exit_code(error: &anyhow::Error) -> u8 {
-    if error.is::<Interrupted>() {
-        130
-    } else {
-        1
-    }
+    error
+        .downcast_ref::<Interrupted>()
+        .map_or(1, |interrupted| interrupted.status)
 }
 
 /// The one line printed for a failed command: the error and those of its causes that its
@@ -90,22 +92,31 @@ pub fn error_line(error: &anyhow::Error) -> String {
     line
 }
 
-/// Installs the two-stage Ctrl-C handler of the long-running commands: the first Ctrl-C
-/// raises the returned flag (the command stops at its next safe point, saying `first`),
-/// a second one quits at once with status 130.
-pub fn install_interrupt_handler(
-    first: &'static str,
-) -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
-    use std::sync::atomic::{AtomicBool, Ordering};
-    let cancel = std::sync::Arc::new(AtomicBool::new(false));
-    let flag = std::sync::Arc::clone(&cancel);
-    ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            eprintln!("\nsecond Ctrl-C: quitting at once");
-            std::process::exit(130);
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    use super::Cli;
+
+    #[test]
+    fn the_command_line_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn every_subcommand_and_flag_has_help_text() {
+        let cli = Cli::command();
+        for command in cli.get_subcommands() {
+            let name = command.get_name();
+            assert!(command.get_about().is_some(), "{name} has no about text");
+            for arg in command.get_arguments() {
+                assert!(
+                    arg.get_help()
+                        .is_some_and(|h| !h.to_string().trim().is_empty()),
+                    "{name} --{} has no help text",
+                    arg.get_id()
+                );
+            }
         }
-        eprintln!("\nCtrl-C: {first} (Ctrl-C again to quit at once)");
-    })
-    .map_err(|e| anyhow::anyhow!("cannot install the Ctrl-C handler: {e}"))?;
-    Ok(cancel)
+    }
 }

@@ -4,9 +4,9 @@
 use anyhow::Context;
 use clap::ValueEnum;
 
-use crate::optim::bench::{self, BenchConfig, BenchReport, RunEnd};
-use crate::optim::functions::TestFunction;
-use crate::optim::EsKind;
+use spikewalk::optim::bench::{self, BenchConfig, BenchReport, RunEnd};
+use spikewalk::optim::functions::TestFunction;
+use spikewalk::optim::EsKind;
 
 /// Arguments of `optbench`.
 #[derive(Debug, clap::Args)]

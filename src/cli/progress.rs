@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressState, ProgressStyle};
 
-use crate::evolve::{
+use spikewalk::evolve::{
     EvaluationProgress, EvolutionObserver, GenerationReport, RunEvent, RunOutcome, RunStart,
 };
 

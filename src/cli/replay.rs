@@ -7,13 +7,13 @@ use anyhow::{bail, Context};
 use clap::Args;
 
 use super::run::load_genome;
+use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
-use super::Interrupted;
-use crate::evaluate::Evaluator;
-use crate::evolve::outputs::{run_csv_name, Manifest, BEST_FILE, MANIFEST_FILE};
-use crate::genome::{read_published_csv, CsvRow, GenomeFile};
-use crate::replay::{record_replay, ReplayRequest};
-use crate::viz::{paths, Recorder, RecorderOptions, VizMsg};
+use spikewalk::evaluate::Evaluator;
+use spikewalk::evolve::outputs::{run_csv_name, Manifest, BEST_FILE, MANIFEST_FILE};
+use spikewalk::genome::{read_published_csv, CsvRow, GenomeFile};
+use spikewalk::replay::{record_replay, ReplayRequest};
+use spikewalk::viz::{paths, Recorder, RecorderOptions, VizMsg};
 
 /// Arguments of `spikewalk replay`.
 #[derive(Debug, Args)]
@@ -83,7 +83,8 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     let mut options = RecorderOptions::new(format!("spikewalk replay {}", selected.len()), false);
     options.replays = selected.iter().map(|s| s.prefix.clone()).collect();
     let recorder = Recorder::start(sink.clone(), options)?;
-    let cancel = super::install_interrupt_handler("closing the recording")?;
+    let stop = StopRequests::install("closing the recording")?;
+    let cancel = stop.flag();
 
     let sender = recorder.sender();
     let mut interrupted = None;
@@ -130,10 +131,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     result?;
     finished?;
     if interrupted.is_some() {
-        return Err(Interrupted {
-            message: format!("interrupted; {}", describe_sink(&sink)),
-        }
-        .into());
+        return Err(stop.interrupted(format!("interrupted; {}", describe_sink(&sink))));
     }
     println!("{}", describe_sink(&sink));
     Ok(())
@@ -143,7 +141,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
 fn select_genome(
     path: &Path,
     preset: Option<&str>,
-) -> anyhow::Result<(crate::config::Config, Vec<Selected>)> {
+) -> anyhow::Result<(spikewalk::config::Config, Vec<Selected>)> {
     let loaded = load_genome(path, preset, None)?;
     let (generation, fitness) = if path.extension().is_some_and(|e| e == "json") {
         let file = GenomeFile::read(path)?;
@@ -169,11 +167,11 @@ fn select_from_run(
     dir: &Path,
     list: &str,
     preset: Option<&str>,
-) -> anyhow::Result<(crate::config::Config, Vec<Selected>)> {
+) -> anyhow::Result<(spikewalk::config::Config, Vec<Selected>)> {
     let manifest = Manifest::read(&dir.join(MANIFEST_FILE))
         .with_context(|| format!("{} is not a spikewalk evolve run", dir.display()))?;
     let config = match preset {
-        Some(preset) => crate::config::Config::from_preset_arg(preset)?,
+        Some(preset) => spikewalk::config::Config::from_preset_arg(preset)?,
         None => manifest.config.clone(),
     };
     let mut selected: Vec<Selected> = Vec::new();

@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::Args;
 
-use crate::config::Config;
-use crate::episode::Termination;
-use crate::evaluate::Evaluator;
-use crate::genome::{read_published_csv, CsvRow, GenomeFile};
+use spikewalk::config::Config;
+use spikewalk::episode::Termination;
+use spikewalk::evaluate::Evaluator;
+use spikewalk::genome::{read_published_csv, CsvRow, GenomeFile};
 
 /// Arguments of `spikewalk run`.
 #[derive(Debug, Args)]

@@ -7,9 +7,9 @@ use std::path::PathBuf;
 use anyhow::{bail, Context};
 use clap::Args;
 
-use crate::physics::Simulation;
-use crate::trace;
-use crate::world::Scene;
+use spikewalk::physics::Simulation;
+use spikewalk::trace;
+use spikewalk::world::Scene;
 
 /// Arguments of `spikewalk trace`.
 #[derive(Debug, Args)]

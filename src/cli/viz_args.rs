@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use crate::viz::Sink;
+use spikewalk::viz::Sink;
 
 /// `--save`, `--connect`, `--spawn`, `--no-viz`.
 #[derive(Debug, Args, Clone)]

@@ -28,6 +28,7 @@ mod error;
 pub mod merge;
 pub mod observer;
 pub mod outputs;
+#[cfg(feature = "viz")]
 pub mod recording;
 
 pub use driver::{population_seed, Evolution, EvolutionSettings};

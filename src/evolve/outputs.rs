@@ -21,7 +21,7 @@
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
-use std::time::{SystemTime, UNIX_EPOCH};
+use std::time::SystemTime;
 
 use serde::{Deserialize, Serialize};
 
@@ -112,28 +112,32 @@ pub(crate) fn io_error(path: &Path) -> impl FnOnce(io::Error) -> EvolveError + '
 /// Replaces `path` by `contents` atomically: a temporary file in the same directory is
 /// written and synced, then renamed over `path`, and the directory entry is synced.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), EvolveError> {
-    let name = path
-        .file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let temporary = path.with_file_name(format!(".{name}.tmp"));
-    let mut file = File::create(&temporary).map_err(io_error(&temporary))?;
-    file.write_all(contents).map_err(io_error(&temporary))?;
-    file.sync_all().map_err(io_error(&temporary))?;
-    drop(file);
-    fs::rename(&temporary, path).map_err(io_error(path))?;
+    let dir = parent_dir(path);
+    let mut file = tempfile::Builder::new()
+        .prefix(".spikewalk-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(io_error(dir))?;
+    file.write_all(contents).map_err(io_error(file.path()))?;
+    file.as_file().sync_all().map_err(io_error(file.path()))?;
+    file.persist(path)
+        .map_err(|error| io_error(path)(error.error))?;
     sync_parent(path)
+}
+
+/// The directory holding `path` (`.` for a bare file name).
+fn parent_dir(path: &Path) -> &Path {
+    match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent,
+        _ => Path::new("."),
+    }
 }
 
 /// Syncs the directory holding `path`, so a rename or a new file survives a power loss.
 fn sync_parent(path: &Path) -> Result<(), EvolveError> {
     #[cfg(unix)]
-    if let Some(parent) = path.parent() {
-        let parent = if parent.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            parent
-        };
+    {
+        let parent = parent_dir(path);
         File::open(parent)
             .and_then(|dir| dir.sync_all())
             .map_err(io_error(parent))?;
@@ -225,41 +229,51 @@ pub fn format_float(value: f64) -> String {
 
 /// The header of a published-layout CSV for genomes of `genome_len` genes.
 pub fn run_csv_header(genome_len: usize) -> String {
-    let mut header = String::from("generation,best_fitness,best_so_far");
-    for gene in 0..genome_len {
-        header.push_str(&format!(",weight{gene}"));
-    }
-    header
+    let mut fields = vec![
+        "generation".to_owned(),
+        "best_fitness".to_owned(),
+        "best_so_far".to_owned(),
+    ];
+    fields.extend((0..genome_len).map(|gene| format!("weight{gene}")));
+    csv_line(&fields).trim_end().to_owned()
 }
 
 /// One row of a published-layout CSV.
 pub(crate) fn run_csv_row(generation: usize, report: &PopulationReport) -> String {
-    let mut row = format!(
-        "{generation},{},{}",
+    let mut fields = vec![
+        generation.to_string(),
         format_float(report.fitness.best),
-        format_float(report.best_so_far)
-    );
-    for gene in &report.best_genome {
-        row.push(',');
-        row.push_str(&format_float(*gene));
-    }
-    row.push('\n');
-    row
+        format_float(report.best_so_far),
+    ];
+    fields.extend(report.best_genome.iter().copied().map(format_float));
+    csv_line(&fields)
 }
 
 /// One row of `summary.csv` (sigma is empty for the hill climber).
 pub(crate) fn summary_row(generation: usize, report: &PopulationReport) -> String {
     let stats = &report.fitness;
-    format!(
-        "{generation},{},{},{},{},{},{},{}\n",
-        report.population,
+    csv_line(&[
+        generation.to_string(),
+        report.population.to_string(),
         format_float(stats.best),
         format_float(stats.mean),
         format_float(stats.median),
         format_float(stats.worst),
         format_float(report.best_so_far),
-        report.sigma.map(format_float).unwrap_or_default()
-    )
+        report.sigma.map(format_float).unwrap_or_default(),
+    ])
+}
+
+/// `fields` as one CSV record ending in `\n`, written by the csv crate.
+fn csv_line(fields: &[String]) -> String {
+    let mut writer = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    writer
+        .write_record(fields)
+        .expect("writing to memory cannot fail");
+    let bytes = writer.into_inner().expect("writing to memory cannot fail");
+    String::from_utf8(bytes).expect("the fields are UTF-8")
 }
 
 /// One process's work on a run directory.
@@ -358,53 +372,30 @@ impl Manifest {
 
 /// `time` as UTC in RFC 3339 with whole seconds, e.g. `2025-06-01T12:34:56Z`.
 pub fn utc_timestamp(time: SystemTime) -> String {
-    let (date, [hour, minute, second]) = utc_parts(time);
-    format!("{date}T{hour:02}:{minute:02}:{second:02}Z")
+    utc_format(time, "%Y-%m-%dT%H:%M:%SZ")
 }
 
 /// `time` as a directory name, UTC, e.g. `2025-06-01_12-34-56`.
 pub fn utc_dir_name(time: SystemTime) -> String {
-    let (date, [hour, minute, second]) = utc_parts(time);
-    format!("{date}_{hour:02}-{minute:02}-{second:02}")
+    utc_format(time, "%Y-%m-%d_%H-%M-%S")
 }
 
-/// The date (`YYYY-MM-DD`) and time of day of `time` in UTC.
-fn utc_parts(time: SystemTime) -> (String, [u64; 3]) {
+/// `time` in UTC, truncated to whole seconds, formatted by `strftime`-style `format`.
+/// Times before 1970 or beyond jiff's range (which no clock reports) print as 1970.
+fn utc_format(time: SystemTime, format: &str) -> String {
     let seconds = time
-        .duration_since(UNIX_EPOCH)
-        .map(|d| d.as_secs())
-        .unwrap_or(0);
-    let days = (seconds / 86_400) as i64;
-    let of_day = seconds % 86_400;
-    let (year, month, day) = civil_from_days(days);
-    (
-        format!("{year:04}-{month:02}-{day:02}"),
-        [of_day / 3600, of_day / 60 % 60, of_day % 60],
-    )
-}
-
-/// The proleptic Gregorian date of `days` since 1970-01-01 (Howard Hinnant's algorithm).
-fn civil_from_days(days: i64) -> (i64, u32, u32) {
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let day_of_era = z.rem_euclid(146_097);
-    let year_of_era =
-        (day_of_era - day_of_era / 1460 + day_of_era / 36_524 - day_of_era / 146_096) / 365;
-    let day_of_year = day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
-    let shifted_month = (5 * day_of_year + 2) / 153;
-    let day = (day_of_year - (153 * shifted_month + 2) / 5 + 1) as u32;
-    let month = if shifted_month < 10 {
-        shifted_month + 3
-    } else {
-        shifted_month - 9
-    } as u32;
-    let year = year_of_era + era * 400 + i64::from(month <= 2);
-    (year, month, day)
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |since| since.as_secs());
+    let timestamp = i64::try_from(seconds)
+        .ok()
+        .and_then(|seconds| jiff::Timestamp::from_second(seconds).ok())
+        .unwrap_or(jiff::Timestamp::UNIX_EPOCH);
+    timestamp.strftime(format).to_string()
 }
 
 #[cfg(test)]
 mod tests {
-    use std::time::Duration;
+    use std::time::{Duration, UNIX_EPOCH};
 
     use super::*;
 

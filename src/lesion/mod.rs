@@ -17,6 +17,7 @@
 pub mod matrix;
 pub mod measures;
 pub mod output;
+#[cfg(feature = "viz")]
 pub mod record;
 pub mod silence;
 pub mod study;
@@ -33,6 +34,7 @@ pub use study::{
 
 use crate::control::ControlError;
 use crate::evaluate::EvaluateError;
+#[cfg(feature = "viz")]
 use crate::viz::VizError;
 
 /// Why a lesion study could not be run or written.
@@ -69,9 +71,11 @@ pub enum LesionError {
     #[error(transparent)]
     Control(#[from] ControlError),
     /// The recording failed.
+    #[cfg(feature = "viz")]
     #[error(transparent)]
     Viz(#[from] VizError),
     /// A replay could not be recorded (for example a robot larger than a frame holds).
+    #[cfg(feature = "viz")]
     #[error(transparent)]
     Replay(#[from] crate::replay::ReplayError),
     /// A file or directory could not be written.

@@ -1,13 +1,14 @@
 //! Per-instance random number generators whose full state serializes (spec §5).
 //!
-//! rand's own generators do not expose their state without features this crate does
-//! not enable, so the two generators live here: xoshiro256++ (the default, fed to
-//! rand_distr's ziggurat normal) and MT19937 with NumPy's legacy polar normals (the
-//! optional `numpy` mode, which reproduces `np.random.RandomState(seed).randn` so that
-//! trace tests against the Python `cmaes` library are possible).
+//! Two generators: xoshiro256++ (the default, rand_xoshiro's, seeded through SplitMix64
+//! and fed to rand_distr's ziggurat normal) and MT19937 with NumPy's legacy polar normals
+//! (the optional `numpy` mode, which reproduces `np.random.RandomState(seed).randn` so
+//! that trace tests against the Python `cmaes` library are possible). NumPy's generator
+//! is written here because no kept crate reproduces its legacy normals.
 
-use rand::RngCore;
+use rand::{Rng, RngCore, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
+use rand_xoshiro::{SplitMix64, Xoshiro256PlusPlus};
 use serde::{Deserialize, Serialize};
 
 use super::OptimError;
@@ -28,78 +29,13 @@ impl RngMode {
     /// A seed for stream `index` of a run seeded with `base` (populations, restarts,
     /// initialisers), reduced to 32 bits in `numpy` mode so it stays a valid seed there.
     pub fn derive_seed(self, base: u64, index: u64) -> u64 {
-        let mut mixer = SplitMix64 {
-            state: base ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03),
-        };
-        mixer.next();
-        let seed = mixer.next();
+        let mut mixer = SplitMix64::seed_from_u64(base ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03));
+        mixer.next_u64();
+        let seed = mixer.next_u64();
         match self {
             RngMode::Xoshiro256 => seed,
             RngMode::Numpy => seed & 0xFFFF_FFFF,
         }
-    }
-}
-
-/// SplitMix64: expands a 64-bit seed into well-mixed words (the seeding xoshiro's authors
-/// recommend).
-struct SplitMix64 {
-    state: u64,
-}
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-}
-
-/// xoshiro256++ (Blackman and Vigna), a small fast generator with a 256-bit state.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Xoshiro256PlusPlus {
-    s: [u64; 4],
-}
-
-impl Xoshiro256PlusPlus {
-    /// Seeds the state from SplitMix64(seed), which never yields the all-zero state.
-    pub fn seed_from_u64(seed: u64) -> Self {
-        let mut mixer = SplitMix64 { state: seed };
-        Self {
-            s: [mixer.next(), mixer.next(), mixer.next(), mixer.next()],
-        }
-    }
-}
-
-impl RngCore for Xoshiro256PlusPlus {
-    fn next_u32(&mut self) -> u32 {
-        (self.next_u64() >> 32) as u32
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        let s = &mut self.s;
-        let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
-        let t = s[1] << 17;
-        s[2] ^= s[0];
-        s[3] ^= s[1];
-        s[1] ^= s[2];
-        s[0] ^= s[3];
-        s[2] ^= t;
-        s[3] = s[3].rotate_left(45);
-        result
-    }
-
-    fn fill_bytes(&mut self, dest: &mut [u8]) {
-        for chunk in dest.chunks_mut(8) {
-            let bytes = self.next_u64().to_le_bytes();
-            chunk.copy_from_slice(&bytes[..chunk.len()]);
-        }
-    }
-
-    fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), rand::Error> {
-        self.fill_bytes(dest);
-        Ok(())
     }
 }
 
@@ -231,7 +167,7 @@ impl OptimRng {
     /// A double in [0, 1).
     pub fn uniform01(&mut self) -> f64 {
         match self {
-            OptimRng::Xoshiro256(rng) => rand::Rng::gen::<f64>(rng),
+            OptimRng::Xoshiro256(rng) => rng.random::<f64>(),
             OptimRng::Numpy(rng) => rng.next_f64(),
         }
     }
@@ -245,7 +181,7 @@ impl OptimRng {
     pub fn index_below(&mut self, len: usize) -> usize {
         debug_assert!(len > 0);
         match self {
-            OptimRng::Xoshiro256(rng) => rand::Rng::gen_range(rng, 0..len),
+            OptimRng::Xoshiro256(rng) => rng.random_range(0..len),
             OptimRng::Numpy(rng) => {
                 let max = u32::try_from(len - 1).unwrap_or(u32::MAX);
                 rng.next_at_most(max) as usize
@@ -256,7 +192,7 @@ impl OptimRng {
     /// Checks a deserialized state (the MT state must have 624 words).
     pub(crate) fn validate(&self) -> Result<(), OptimError> {
         match self {
-            OptimRng::Xoshiro256(rng) if rng.s == [0; 4] => Err(OptimError::InvalidState {
+            OptimRng::Xoshiro256(rng) if is_all_zero(rng) => Err(OptimError::InvalidState {
                 what: "xoshiro256++ state is all zero".into(),
             }),
             OptimRng::Numpy(rng) if rng.mt.len() != MT_N || rng.index > MT_N => {
@@ -271,6 +207,13 @@ impl OptimRng {
             _ => Ok(()),
         }
     }
+}
+
+/// Whether a (deserialized) xoshiro256++ state is the all-zero one, from which the
+/// generator yields zeros forever. The state is private to rand_xoshiro; its serialized
+/// form is `{"s": [s0, s1, s2, s3]}`.
+fn is_all_zero(rng: &Xoshiro256PlusPlus) -> bool {
+    serde_json::to_value(rng).ok() == Some(serde_json::json!({ "s": [0, 0, 0, 0] }))
 }
 
 #[cfg(test)]

@@ -119,7 +119,7 @@ pub fn snn_settings(input: SnnInput, scale_inputs: bool) -> SnnSettings {
 /// A genome of `len` genes uniform in [−1, 1), reproducible from `seed`.
 pub fn seeded_genome(len: usize, seed: u64) -> Vec<f64> {
     let mut rng = StdRng::seed_from_u64(seed);
-    (0..len).map(|_| rng.gen_range(-1.0..1.0)).collect()
+    (0..len).map(|_| rng.random_range(-1.0..1.0)).collect()
 }
 
 /// A mock robot: one row of horizontal actuator voxels, an "inchworm". Each step every voxel

@@ -47,9 +47,9 @@ pub fn snn_genome(seed: u64) -> Vec<f64> {
     let mut rng = StdRng::seed_from_u64(seed);
     (0..UBOT_ACTUATORS * 3)
         .flat_map(|_| {
-            let w0 = rng.gen_range(-1.5..1.5);
-            let w1 = rng.gen_range(-1.5..1.5);
-            let theta = rng.gen_range(0.5..3.0);
+            let w0 = rng.random_range(-1.5..1.5);
+            let w1 = rng.random_range(-1.5..1.5);
+            let theta = rng.random_range(0.5..3.0);
             [w0, w1, theta]
         })
         .collect()
@@ -62,9 +62,9 @@ pub fn sine_genome(seed: u64) -> Vec<f64> {
     (0..UBOT_ACTUATORS)
         .flat_map(|_| {
             [
-                rng.gen_range(0.5..3.0),
-                rng.gen_range(0.3..0.5),
-                rng.gen_range(0.0..std::f64::consts::TAU),
+                rng.random_range(0.5..3.0),
+                rng.random_range(0.3..0.5),
+                rng.random_range(0.0..std::f64::consts::TAU),
             ]
         })
         .collect()
