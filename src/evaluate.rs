@@ -16,7 +16,8 @@ use crate::episode::{
 };
 use crate::genome::{check_genome_length, GenomeError};
 use crate::physics::{Batch, Simulation};
-use crate::world::{Model, Scene, VoxelType, WorldError};
+use crate::world::stored::StoredScene;
+use crate::world::{Model, VoxelType, WorldError};
 
 /// Why a genome could not be evaluated.
 #[derive(Debug, thiserror::Error)]
@@ -51,6 +52,7 @@ pub enum EvaluateError {
 #[derive(Debug, Clone)]
 pub struct Evaluator {
     config: Config,
+    files: Arc<StoredScene>,
     model: Arc<Model>,
     corners: Vec<[usize; 4]>,
     point_count: usize,
@@ -60,14 +62,16 @@ pub struct Evaluator {
 impl Evaluator {
     /// Loads the configuration's world and robot and checks that a controller can be built.
     pub fn new(config: &Config) -> Result<Self, EvaluateError> {
-        let at = (config.at[0] as i64, config.at[1] as i64);
-        let scene = Scene::load(&config.world, &config.robot, at)?;
-        Self::from_scene(config, &scene)
+        let files = StoredScene::read(&config.world, &config.robot)?;
+        Self::from_files(config, files)
     }
 
-    /// As [`Evaluator::new`], with the scene already loaded.
-    pub fn from_scene(config: &Config, scene: &Scene) -> Result<Self, EvaluateError> {
-        let sim = Simulation::from_scene(scene);
+    /// As [`Evaluator::new`], over world and robot files already read (a run's or a genome
+    /// file's stored copies).
+    pub fn from_files(config: &Config, files: StoredScene) -> Result<Self, EvaluateError> {
+        let at = (config.at[0] as i64, config.at[1] as i64);
+        let scene = files.scene(at)?;
+        let sim = Simulation::from_scene(&scene);
         if sim.actuators().is_empty() {
             return Err(EvaluateError::NoActuators {
                 path: config.robot.clone(),
@@ -76,6 +80,7 @@ impl Evaluator {
         let corners = sim.actuators().iter().map(|a| a.corners).collect();
         let evaluator = Evaluator {
             config: config.clone(),
+            files: Arc::new(files),
             model: sim.shared_model(),
             corners,
             point_count: sim.robot_point_count(),
@@ -83,6 +88,11 @@ impl Evaluator {
         };
         evaluator.controller()?;
         Ok(evaluator)
+    }
+
+    /// The world and robot files, as read when the evaluator was built.
+    pub fn files(&self) -> &StoredScene {
+        &self.files
     }
 
     /// The configuration.

@@ -9,9 +9,11 @@ use serde_json::Value;
 
 use crate::config::{Config, ConfigError};
 use crate::control::{ControlError, GenomeLengthMismatch};
+use crate::world::stored::StoredScene;
 
-/// Version written into every genome file; files of other versions are refused.
-pub const GENOME_FORMAT_VERSION: u32 = 1;
+/// Version written into every genome file. Version 2 added the stored robot and world
+/// files (`scene`); version 1 files, which only name them, are still read.
+pub const GENOME_FORMAT_VERSION: u32 = 2;
 
 /// A genome with everything needed to replay it.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,6 +31,9 @@ pub struct GenomeFile {
     pub population: Option<usize>,
     /// The run's base seed, if known.
     pub seed: Option<u64>,
+    /// The world and robot files the genome was evolved with, with their content (absent
+    /// in files of format version 1).
+    pub scene: Option<StoredScene>,
 }
 
 /// The on-disk layout of a genome file, as read.
@@ -43,6 +48,8 @@ struct StoredGenome {
     generation: Option<usize>,
     population: Option<usize>,
     seed: Option<u64>,
+    #[serde(default)]
+    scene: Option<StoredScene>,
 }
 
 /// The on-disk layout of a genome file, as written (the config in its own field order).
@@ -55,6 +62,7 @@ struct StoredGenomeRef<'a> {
     generation: Option<usize>,
     population: Option<usize>,
     seed: Option<u64>,
+    scene: Option<&'a StoredScene>,
 }
 
 /// Which row of a published CSV to take.
@@ -99,7 +107,7 @@ pub enum GenomeError {
         source: serde_json::Error,
     },
     /// The file was written by an incompatible version.
-    #[error("{path}: genome file format version {found} is not supported (expected {GENOME_FORMAT_VERSION})")]
+    #[error("{path}: genome file format version {found} is not supported (this spikewalk reads versions 1 to {GENOME_FORMAT_VERSION})")]
     FormatVersion {
         /// The file.
         path: PathBuf,
@@ -156,6 +164,7 @@ impl GenomeFile {
             generation: None,
             population: None,
             seed: None,
+            scene: None,
         }
     }
 
@@ -175,7 +184,7 @@ impl GenomeFile {
                 path: path.to_path_buf(),
                 source,
             })?;
-        if stored.format_version != GENOME_FORMAT_VERSION {
+        if !(1..=GENOME_FORMAT_VERSION).contains(&stored.format_version) {
             return Err(GenomeError::FormatVersion {
                 path: path.to_path_buf(),
                 found: stored.format_version,
@@ -195,6 +204,7 @@ impl GenomeFile {
             generation: stored.generation,
             population: stored.population,
             seed: stored.seed,
+            scene: stored.scene,
         })
     }
 
@@ -208,6 +218,7 @@ impl GenomeFile {
             generation: self.generation,
             population: self.population,
             seed: self.seed,
+            scene: self.scene.as_ref(),
         };
         serde_json::to_string_pretty(&stored).expect("a genome file always serialises")
     }

@@ -12,7 +12,7 @@ use super::progress::stderr_observer;
 use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
 use spikewalk::config::{Config, OptimizerKind};
-use spikewalk::evolve::outputs::{utc_dir_name, BEST_FILE};
+use spikewalk::evolve::outputs::{utc_dir_name, BEST_FILE, MANIFEST_FILE, RECORDING_FILE};
 use spikewalk::evolve::recording::RecordingObserver;
 use spikewalk::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
 use spikewalk::viz::{Recorder, RecorderOptions, Sink};
@@ -170,15 +170,26 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
     } else {
         create(&args, threads)?
     };
+    for change in evolution.scene_changes() {
+        eprintln!(
+            "note: {change} since the run started; it continues with the copy kept in its \
+             checkpoint"
+        );
+    }
     let sink = args
         .viz
-        .sink(&recording_path(evolution.out_dir(), args.resume));
+        .sink(&recording_path(&evolution.state_dir(), args.resume));
+    let cancel = stop.flag();
+    let mut progress = stderr_observer();
+    if matches!(sink, Sink::None) {
+        // Nothing is recorded: no replays to compute, nothing to warn about.
+        let outcome = evolution.run(progress.as_mut(), &cancel)?;
+        return report(&outcome, &stop);
+    }
     let recorder = match recorder {
         Some(recorder) => recorder,
         None => start_recorder(sink.clone())?,
     };
-    let cancel = stop.flag();
-    let mut progress = stderr_observer();
     let mut observer = RecordingObserver::new(
         progress.as_mut(),
         recorder.sender(),
@@ -201,9 +212,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
         Ok(_) => {}
         Err(error) => eprintln!("warning: the recording could not be finished: {error}"),
     }
-    if !matches!(sink, Sink::None) {
-        println!("{}", describe_sink(&sink));
-    }
+    println!("{}", describe_sink(&sink));
     report(&outcome, &stop)
 }
 
@@ -215,10 +224,10 @@ fn start_recorder(sink: Sink) -> anyhow::Result<Recorder> {
     )?)
 }
 
-/// `DIR/recording.rrd`, or for a resumed run a new `DIR/recording-resumed-N.rrd` so the
-/// earlier session's recording is kept.
+/// `DIR/recording.rrd` (a task's in its `population_<i>/`), or for a resumed run a new
+/// `DIR/recording-resumed-N.rrd` so the earlier session's recording is kept.
 fn recording_path(dir: &Path, resumed: bool) -> PathBuf {
-    let first = dir.join("recording.rrd");
+    let first = dir.join(RECORDING_FILE);
     if !resumed || !first.exists() {
         return first;
     }
@@ -264,16 +273,41 @@ fn create(args: &EvolveArgs, threads: usize) -> anyhow::Result<Evolution> {
         ),
         None => new_run_dir(Path::new(RUNS_DIR)),
     };
-    let evolution = Evolution::create(EvolutionSettings {
+    let settings = EvolutionSettings {
         config,
         out_dir: out_dir.clone(),
         population_index: args.population_index,
         threads,
-    })?;
+    };
+    refuse_to_overwrite_a_recording(args, &settings)?;
+    let evolution = Evolution::create(settings)?;
     if default_out {
         link_latest(Path::new(RUNS_DIR), &out_dir);
     }
     Ok(evolution)
+}
+
+/// A new run must not overwrite a recording that a directory without a run holds (a
+/// directory with a run is refused by `Evolution::create`, naming the run).
+fn refuse_to_overwrite_a_recording(
+    args: &EvolveArgs,
+    settings: &EvolutionSettings,
+) -> anyhow::Result<()> {
+    let state_dir = settings.layout().state_dir();
+    let recording = recording_path(&state_dir, false);
+    let writes_file = matches!(
+        args.viz.sink(&recording),
+        Sink::File(_) | Sink::LiveAndFile(..)
+    );
+    if writes_file && recording.exists() && !state_dir.join(MANIFEST_FILE).exists() {
+        bail!(
+            "{} already exists and {} holds no run that it records; a new run would overwrite \
+             it: move it away or choose another --out",
+            recording.display(),
+            state_dir.display()
+        );
+    }
+    Ok(())
 }
 
 /// A resumed run: the checkpoint's config (or `--preset`'s) with the flags laid over it.

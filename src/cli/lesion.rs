@@ -6,9 +6,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 
-use super::run::{load_genome, LoadedGenome};
+use super::run::load_genome;
 use super::signals::StopRequests;
-use spikewalk::evaluate::Evaluator;
 use spikewalk::lesion::output::write_outputs;
 use spikewalk::lesion::record::{record_study, replay_prefixes, Recorded};
 use spikewalk::lesion::study::actuator_label;
@@ -92,10 +91,9 @@ pub fn default_out_dir(genome: &Path, mode: LesionMode) -> PathBuf {
 
 /// Runs the command.
 pub fn run(args: LesionArgs) -> anyhow::Result<()> {
-    let LoadedGenome { mut config, genome } =
-        load_genome(&args.genome, args.preset.as_deref(), args.generation)?;
+    let mut loaded = load_genome(&args.genome, args.preset.as_deref(), args.generation)?;
     if let Some(steps) = args.steps {
-        config.steps = steps;
+        loaded.config.steps = steps;
     }
     let mode = LesionMode::from(args.mode);
     let out = args
@@ -104,7 +102,8 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
         .unwrap_or_else(|| default_out_dir(&args.genome, mode));
     // Fail before the episodes run if the directory cannot be made.
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let evaluator = Evaluator::new(&config)?;
+    let evaluator = loaded.evaluator()?;
+    let genome = loaded.genome;
     // Recording is opt-in. The recorder starts before the episodes run, so that an
     // unreachable viewer or an unwritable file is reported before any work.
     let sink = Sink::from_options(args.save.clone(), args.connect.clone(), args.spawn);
@@ -135,6 +134,12 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
         keep_records: recording,
     };
     let study = run_lesion_study(&evaluator, &genome, &settings)?;
+    if cancel.load(std::sync::atomic::Ordering::SeqCst) {
+        return Err(stop.interrupted(format!(
+            "interrupted before the study's files were written to {}",
+            out.display()
+        )));
+    }
     let written = write_outputs(&study, &out, &args.genome.display().to_string())?;
     print_summary(&study);
     println!("wrote {} files to {}", written.len(), out.display());

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use anyhow::bail;
 use clap::Args;
 
 use spikewalk::evolve::merge;
@@ -10,6 +11,7 @@ use spikewalk::evolve::merge;
 #[derive(Debug, Args)]
 pub struct MergeArgs {
     /// Run directory that the tasks (`evolve --population-index I --out DIR`) wrote into.
+    /// Exits with status 1, listing what is missing, unless every population is complete.
     #[arg(value_name = "DIR")]
     pub dir: PathBuf,
 }
@@ -20,7 +22,8 @@ pub fn run(args: MergeArgs) -> anyhow::Result<()> {
     let manifest = &report.manifest;
     let dir = args.dir.display();
     println!(
-        "merged {} of {} populations into {dir}: summary.csv ({} rows), manifest.json ({}, {} of {} generations)",
+        "merged {} of {} populations into {dir}: summary.csv ({} rows), manifest.json ({}, \
+         {} of {} generations complete in every population)",
         manifest.populations.len(),
         manifest.population_count,
         report.summary_rows,
@@ -38,12 +41,32 @@ pub fn run(args: MergeArgs) -> anyhow::Result<()> {
         ),
         None => println!("best.json not written: no task has completed a generation yet"),
     }
+    if report.is_complete() {
+        return Ok(());
+    }
+    let mut problems = Vec::new();
     if !report.missing.is_empty() {
         let missing: Vec<String> = report.missing.iter().map(usize::to_string).collect();
-        println!(
-            "missing populations (no population_<i>/ directory): {}",
+        problems.push(format!(
+            "population(s) {} have no task files (not started, or failed before their first \
+             generation)",
             missing.join(", ")
-        );
+        ));
     }
-    Ok(())
+    for task in &report.unfinished {
+        let error = task
+            .error
+            .as_ref()
+            .map(|e| format!(": {e}"))
+            .unwrap_or_default();
+        problems.push(format!(
+            "population {} is {} at {} of {} generations{error}",
+            task.population, task.status, task.completed_generations, task.generations
+        ));
+    }
+    bail!(
+        "the run in {dir} is incomplete: {}; run those tasks (with --resume where they \
+         started) and merge again",
+        problems.join("; ")
+    )
 }

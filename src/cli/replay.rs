@@ -6,14 +6,15 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::Args;
 
-use super::run::load_genome;
+use super::run::{evaluator_for, load_genome};
 use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
-use spikewalk::evaluate::Evaluator;
+use spikewalk::config::Config;
 use spikewalk::evolve::outputs::{run_csv_name, Manifest, BEST_FILE, MANIFEST_FILE};
 use spikewalk::genome::{read_published_csv, CsvRow, GenomeFile};
 use spikewalk::replay::{record_replay, ReplayRequest};
 use spikewalk::viz::{paths, Recorder, RecorderOptions, VizMsg};
+use spikewalk::world::stored::StoredScene;
 
 /// Arguments of `spikewalk replay`.
 #[derive(Debug, Args)]
@@ -64,15 +65,15 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     if args.every == 0 {
         bail!("--every must be at least 1");
     }
-    let (mut config, selected) = match (&args.genome, &args.run) {
+    let (mut source, selected) = match (&args.genome, &args.run) {
         (Some(genome), None) => select_genome(genome, args.preset.as_deref())?,
         (None, Some(run)) => select_from_run(run, &args.generations, args.preset.as_deref())?,
         _ => bail!("give either --genome FILE or --run DIR"),
     };
     if let Some(steps) = args.steps {
-        config.steps = steps;
+        source.config.steps = steps;
     }
-    let evaluator = Evaluator::new(&config)?;
+    let evaluator = evaluator_for(&source.config, source.scene.as_ref(), &source.origin)?;
     for replay in &selected {
         evaluator.check_genome(&replay.genome)?;
     }
@@ -137,11 +138,15 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The configuration of the replays and the robot and world stored with it.
+struct Source {
+    config: Config,
+    scene: Option<StoredScene>,
+    origin: PathBuf,
+}
+
 /// One genome file: its label is its generation if known, else `genome`.
-fn select_genome(
-    path: &Path,
-    preset: Option<&str>,
-) -> anyhow::Result<(spikewalk::config::Config, Vec<Selected>)> {
+fn select_genome(path: &Path, preset: Option<&str>) -> anyhow::Result<(Source, Vec<Selected>)> {
     let loaded = load_genome(path, preset, None)?;
     let (generation, fitness) = if path.extension().is_some_and(|e| e == "json") {
         let file = GenomeFile::read(path)?;
@@ -151,7 +156,11 @@ fn select_genome(
     };
     let label = generation.map_or("genome".to_owned(), |g| format!("gen{g:03}"));
     Ok((
-        loaded.config,
+        Source {
+            config: loaded.config,
+            scene: loaded.scene,
+            origin: loaded.origin,
+        },
         vec![Selected {
             generation: generation.unwrap_or(0) as u64,
             prefix: paths::replay_of_file(&label),
@@ -167,12 +176,17 @@ fn select_from_run(
     dir: &Path,
     list: &str,
     preset: Option<&str>,
-) -> anyhow::Result<(spikewalk::config::Config, Vec<Selected>)> {
-    let manifest = Manifest::read(&dir.join(MANIFEST_FILE))
+) -> anyhow::Result<(Source, Vec<Selected>)> {
+    let manifest_path = dir.join(MANIFEST_FILE);
+    let manifest = Manifest::read(&manifest_path)
         .with_context(|| format!("{} is not a spikewalk evolve run", dir.display()))?;
-    let config = match preset {
-        Some(preset) => spikewalk::config::Config::from_preset_arg(preset)?,
-        None => manifest.config.clone(),
+    let source = Source {
+        config: match preset {
+            Some(preset) => Config::from_preset_arg(preset)?,
+            None => manifest.config.clone(),
+        },
+        scene: Some(manifest.scene.clone()),
+        origin: manifest_path,
     };
     let mut selected: Vec<Selected> = Vec::new();
     for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
@@ -198,7 +212,7 @@ fn select_from_run(
     if selected.is_empty() {
         bail!("--generations lists nothing to replay");
     }
-    Ok((config, selected))
+    Ok((source, selected))
 }
 
 /// The lowest best_fitness row of `generation` over every population's run_<i>.csv.

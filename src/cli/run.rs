@@ -9,6 +9,7 @@ use spikewalk::config::Config;
 use spikewalk::episode::Termination;
 use spikewalk::evaluate::Evaluator;
 use spikewalk::genome::{read_published_csv, CsvRow, GenomeFile};
+use spikewalk::world::stored::StoredScene;
 
 /// Arguments of `spikewalk run`.
 #[derive(Debug, Args)]
@@ -39,6 +40,47 @@ pub struct LoadedGenome {
     pub config: Config,
     /// The genes.
     pub genome: Vec<f64>,
+    /// The world and robot files stored with the genome (genome files of format 2).
+    pub scene: Option<StoredScene>,
+    /// Where the genome (and its config) came from, for messages.
+    pub origin: PathBuf,
+}
+
+impl LoadedGenome {
+    /// The evaluator of the genome: over the robot and world stored with it when its config
+    /// names them (with a note for each file that has changed on disk since), else over
+    /// the files the config names.
+    pub fn evaluator(&self) -> anyhow::Result<Evaluator> {
+        evaluator_for(&self.config, self.scene.as_ref(), &self.origin)
+    }
+}
+
+/// The evaluator of `config`: over `stored` (the robot and world files a genome file or
+/// run directory keeps) when the config names those files, else over the files on disk.
+/// `origin` is where the config came from, named in notes and errors.
+pub fn evaluator_for(
+    config: &Config,
+    stored: Option<&StoredScene>,
+    origin: &Path,
+) -> anyhow::Result<Evaluator> {
+    if let Some(scene) = stored.filter(|s| s.names(&config.world, &config.robot)) {
+        for change in scene.changes_on_disk() {
+            eprintln!(
+                "note: {change} since {} was written; using the copy stored in it",
+                origin.display()
+            );
+        }
+        return Ok(Evaluator::from_files(config, scene.clone())?);
+    }
+    Evaluator::new(config).with_context(|| {
+        format!(
+            "the world {} and robot {} named by the config of {} (paths relative to the \
+             working directory)",
+            config.world.display(),
+            config.robot.display(),
+            origin.display()
+        )
+    })
 }
 
 /// Reads a genome (JSON genome file or published CSV) and resolves its configuration:
@@ -62,6 +104,11 @@ pub fn load_genome(
         return Ok(LoadedGenome {
             config,
             genome: csv.genome,
+            scene: None,
+            origin: match preset {
+                Some(preset) => PathBuf::from(preset),
+                None => PathBuf::from("preset paper"),
+            },
         });
     }
     if generation.is_some() {
@@ -72,19 +119,24 @@ pub fn load_genome(
     }
     let file = GenomeFile::read(path)?;
     Ok(LoadedGenome {
+        origin: match preset {
+            Some(preset) => PathBuf::from(preset),
+            None => path.to_path_buf(),
+        },
         config: preset_config.unwrap_or(file.config),
         genome: file.genome,
+        scene: file.scene,
     })
 }
 
 /// Runs the command.
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
-    let LoadedGenome { mut config, genome } =
-        load_genome(&args.genome, args.preset.as_deref(), args.generation)?;
+    let mut loaded = load_genome(&args.genome, args.preset.as_deref(), args.generation)?;
     if let Some(steps) = args.steps {
-        config.steps = steps;
+        loaded.config.steps = steps;
     }
-    let evaluator = Evaluator::new(&config)?;
+    let evaluator = loaded.evaluator()?;
+    let genome = loaded.genome;
     evaluator.check_genome(&genome)?;
     let outcome = match &args.log_csv {
         Some(path) => {

@@ -2,7 +2,7 @@
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use clap::Args;
@@ -51,8 +51,46 @@ pub fn parse_at(text: &str) -> Result<(i64, i64), String> {
     Ok((number(x)?, number(y)?))
 }
 
+/// Refuses outputs that would overwrite an input or each other.
+fn check_outputs(args: &TraceArgs) -> anyhow::Result<()> {
+    let mut outputs = vec![("--out", &args.out)];
+    if let Some(edges) = &args.edges {
+        outputs.push(("--edges", edges));
+    }
+    let mut inputs = vec![("--world", &args.world), ("--robot", &args.robot)];
+    if let Some(actions) = &args.actions {
+        inputs.push(("--actions", actions));
+    }
+    for (i, (flag, path)) in outputs.iter().enumerate() {
+        let others = outputs[..i].iter().chain(&inputs);
+        if let Some((other, _)) = others.into_iter().find(|(_, p)| same_file(path, p)) {
+            bail!(
+                "{flag} {} is also {other}: the file would be overwritten; choose another name",
+                path.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Whether `a` and `b` name one file: the same file on disk, or the same path.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => {
+            let normal = |p: &Path| -> PathBuf {
+                p.components()
+                    .filter(|c| !matches!(c, std::path::Component::CurDir))
+                    .collect()
+            };
+            normal(a) == normal(b)
+        }
+    }
+}
+
 /// Runs the command.
 pub fn run(args: TraceArgs) -> anyhow::Result<()> {
+    check_outputs(&args)?;
     let scene = Scene::load(&args.world, &args.robot, args.at)?;
     let mut sim = Simulation::from_scene(&scene);
     let actuators = sim.actuators().len();

@@ -11,9 +11,10 @@ use serde_json::Value;
 
 use super::error::EvolveError;
 use super::observer::BestRecord;
-use super::outputs::{io_error, write_atomic, RUN_FORMAT_VERSION};
+use super::outputs::{check_format_version, io_error, write_atomic};
 use crate::config::Config;
 use crate::optim::{OptimizerState, StopReason};
+use crate::world::stored::StoredScene;
 
 /// One population's state after its last complete generation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,8 +42,13 @@ pub struct PopulationState {
 pub struct Checkpoint {
     /// The run file format version.
     pub format_version: u32,
+    /// The run's identity, as in its manifest.
+    pub run_id: String,
     /// The resolved configuration the run was started with.
     pub config: Config,
+    /// The world and robot files the run simulates, with their content: a resumed run
+    /// uses these copies, whatever happened to the files since.
+    pub scene: StoredScene,
     /// Generations complete over the populations here.
     pub completed_generations: usize,
     /// The populations this checkpoint covers, by ascending index.
@@ -53,21 +59,11 @@ impl Checkpoint {
     /// Reads a checkpoint.
     pub fn read(path: &Path) -> Result<Self, EvolveError> {
         let text = fs::read_to_string(path).map_err(io_error(path))?;
-        let checkpoint: Checkpoint =
-            serde_json::from_str(&text).map_err(|source| EvolveError::Corrupt {
-                path: path.to_path_buf(),
-                what: format!("not a valid checkpoint: {source}"),
-            })?;
-        if checkpoint.format_version != RUN_FORMAT_VERSION {
-            return Err(EvolveError::Corrupt {
-                path: path.to_path_buf(),
-                what: format!(
-                    "checkpoint format version {} is not supported (expected {RUN_FORMAT_VERSION})",
-                    checkpoint.format_version
-                ),
-            });
-        }
-        Ok(checkpoint)
+        check_format_version(path, &text, "checkpoint")?;
+        serde_json::from_str(&text).map_err(|source| EvolveError::Corrupt {
+            path: path.to_path_buf(),
+            what: format!("not a valid checkpoint: {source}"),
+        })
     }
 
     /// Writes the checkpoint atomically.

@@ -12,14 +12,17 @@ use rayon::prelude::*;
 
 use super::checkpoint::{resume_differences, Checkpoint, PopulationState};
 use super::error::EvolveError;
+use super::identity::{run_identity, short};
+use super::lock::RunLock;
 use super::observer::{
     BestRecord, EvaluationProgress, EvolutionObserver, FitnessStats, GenerationReport,
     PopulationReport, RunEvent, RunOutcome, RunStart, RunStatus,
 };
 use super::outputs::{
-    io_error, run_csv_header, run_csv_row, summary_row, truncate_csv, utc_timestamp, write_atomic,
-    CsvAppender, Manifest, OutputLayout, PopulationProgress, Session, BEST_SO_FAR_START,
-    RUN_FORMAT_VERSION, SUMMARY_HEADER,
+    check_committed_rows, format_float, io_error, run_csv_header, run_csv_row, summary_row,
+    truncate_csv, utc_timestamp, write_atomic, CsvAppender, Manifest, OutputLayout,
+    PopulationProgress, RowKey, RunFailure, Session, BEST_SO_FAR_START, RUN_FORMAT_VERSION,
+    SUMMARY_HEADER,
 };
 use crate::config::{Config, OptimizerKind};
 use crate::evaluate::{lockstep_chunks, EvaluateError, Evaluator};
@@ -28,6 +31,7 @@ use crate::optim::{
     Bounds, Cma, CmaOptions, Initializer, OptimError, Optimizer, OptimizerState, Rmhc, RmhcOptions,
     RngMode, SepCma, StopReason,
 };
+use crate::world::stored::StoredScene;
 
 /// What to run and where.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,7 +48,8 @@ pub struct EvolutionSettings {
 }
 
 impl EvolutionSettings {
-    fn layout(&self) -> OutputLayout {
+    /// Where the run's files go.
+    pub fn layout(&self) -> OutputLayout {
         OutputLayout {
             dir: self.out_dir.clone(),
             task: self.population_index,
@@ -242,6 +247,11 @@ impl Population {
 /// A run in progress: its populations, files and evaluation threads. Build it with
 /// [`Evolution::create`] or [`Evolution::resume`], then [`run`](Evolution::run) it.
 pub struct Evolution {
+    /// Held for the life of the run: no other process writes its files meanwhile.
+    _lock: RunLock,
+    run_id: String,
+    scene: StoredScene,
+    scene_changes: Vec<String>,
     config: Config,
     layout: OutputLayout,
     threads: usize,
@@ -275,8 +285,9 @@ impl Evolution {
     pub fn create(settings: EvolutionSettings) -> Result<Self, EvolveError> {
         settings.check()?;
         let layout = settings.layout();
-        check_fresh(&layout, settings.config.optimizer.populations)?;
-        let evaluator = Evaluator::new(&settings.config)?;
+        let scene = StoredScene::read(&settings.config.world, &settings.config.robot)
+            .map_err(EvaluateError::from)?;
+        let evaluator = Evaluator::from_files(&settings.config, scene.clone())?;
         let config = settings.config.clone();
         let actuators = evaluator.actuator_count();
         let mean = config.initial_mean(actuators)?;
@@ -308,6 +319,10 @@ impl Evolution {
         let pool = thread_pool(settings.threads)?;
         let state_dir = layout.state_dir();
         std::fs::create_dir_all(&state_dir).map_err(io_error(&state_dir))?;
+        // Checked under the lock, so that two processes started at once cannot both pass.
+        let lock = RunLock::acquire(&layout.dir, layout.lock_scope())?;
+        check_fresh(&layout, config.optimizer.populations)?;
+        let run_id = run_identity(&config, &scene);
         let header = run_csv_header(evaluator.genome_len());
         let run_csvs = populations
             .iter()
@@ -324,13 +339,20 @@ impl Evolution {
             generations: config.optimizer.generations,
             evaluations_per_population,
             genome_len: evaluator.genome_len(),
+            run_id: run_id.clone(),
+            scene: scene.clone(),
             status: RunStatus::Running,
+            error: None,
             completed_generations: 0,
             populations: populations.iter().map(Population::progress).collect(),
             config: config.clone(),
             sessions: vec![new_session(&settings, 0)],
         };
         let evolution = Evolution {
+            _lock: lock,
+            run_id,
+            scene,
+            scene_changes: Vec::new(),
             pool,
             threads: settings.threads,
             config,
@@ -372,6 +394,13 @@ impl Evolution {
     pub fn resume(settings: EvolutionSettings) -> Result<Self, EvolveError> {
         settings.check()?;
         let layout = settings.layout();
+        if !layout.checkpoint().exists() {
+            return Err(EvolveError::NoCheckpoint {
+                dir: layout.dir.clone(),
+                checkpoint: layout.checkpoint(),
+            });
+        }
+        let lock = RunLock::acquire(&layout.dir, layout.lock_scope())?;
         let checkpoint = read_checkpoint(&layout)?;
         let differences = resume_differences(&checkpoint.config, &settings.config);
         if !differences.is_empty() {
@@ -397,7 +426,36 @@ impl Evolution {
             )));
         }
         let config = settings.config.clone();
-        let evaluator = Evaluator::new(&config)?;
+        let scene = checkpoint.scene.clone();
+        let run_id = run_identity(&config, &scene);
+        if checkpoint.run_id != run_id {
+            return Err(corrupt(format!(
+                "its run identity {} does not match its own config and files ({}): it was \
+                 edited or damaged; resume refused",
+                short(&checkpoint.run_id),
+                short(&run_id)
+            )));
+        }
+        let mut manifest = Manifest::read(&layout.manifest())?;
+        if manifest.run_id != run_id {
+            return Err(EvolveError::Corrupt {
+                path: layout.manifest(),
+                what: format!(
+                    "belongs to another run (identity {}: seed {}, popsize {}, {} steps) than \
+                     the checkpoint (identity {}: seed {}, popsize {}, {} steps), which was \
+                     probably copied from another run directory; resume refused",
+                    short(&manifest.run_id),
+                    manifest.config.optimizer.seed,
+                    manifest.config.optimizer.popsize,
+                    manifest.config.steps,
+                    short(&run_id),
+                    config.optimizer.seed,
+                    config.optimizer.popsize,
+                    config.steps,
+                ),
+            });
+        }
+        let evaluator = Evaluator::from_files(&config, scene.clone())?;
         let actuators = evaluator.actuator_count();
         let clip = match config.optimizer.kind {
             OptimizerKind::Rmhc => bounds_of(&config, actuators)?,
@@ -428,25 +486,65 @@ impl Evolution {
         }
         let pool = thread_pool(settings.threads)?;
         let completed = checkpoint.completed_generations;
+        // Rows beyond the checkpoint (from a killed process) are dropped; every committed
+        // row must then be there, in order, and agree with the checkpoint.
         let header = run_csv_header(evaluator.genome_len());
         let mut run_csvs = Vec::new();
         for population in &populations {
             let path = layout.run_csv(population.index);
             truncate_csv(&path, &header, completed)?;
+            let keys: Vec<RowKey> = (0..population.completed_generations)
+                .map(|generation| RowKey {
+                    generation,
+                    population: None,
+                })
+                .collect();
+            let rows = check_committed_rows(&path, &keys, false)?;
+            if let Some(last) = rows.last() {
+                let best_so_far = format_float(population.best_so_far());
+                if last.get(2) != Some(&best_so_far) {
+                    return Err(EvolveError::Corrupt {
+                        path: path.clone(),
+                        what: format!(
+                            "its last committed row says best_so_far {}, the checkpoint {}: \
+                             the file belongs to another run; resume refused",
+                            last.get(2).map_or("nothing", String::as_str),
+                            best_so_far
+                        ),
+                    });
+                }
+            }
             run_csvs.push(CsvAppender::open(&path)?);
         }
         truncate_csv(&layout.summary(), SUMMARY_HEADER, completed)?;
+        let summary_keys: Vec<RowKey> = (0..completed)
+            .flat_map(|generation| {
+                populations
+                    .iter()
+                    .filter(move |p| p.completed_generations > generation)
+                    .map(move |p| RowKey {
+                        generation,
+                        population: Some(p.index),
+                    })
+            })
+            .collect();
+        check_committed_rows(&layout.summary(), &summary_keys, true)?;
         let summary = CsvAppender::open(&layout.summary())?;
-        let mut manifest = Manifest::read(&layout.manifest())?;
         manifest.generations = config.optimizer.generations;
         manifest.config = config.clone();
         manifest.status = RunStatus::Running;
+        manifest.error = None;
         manifest.completed_generations = completed;
         manifest.populations = populations.iter().map(Population::progress).collect();
         manifest.sessions.push(new_session(&settings, completed));
         let evaluations_per_population = populations[0].optimizer.get().population_size();
         let best = overall_best(&populations);
+        let scene_changes = scene.changes_on_disk();
         let evolution = Evolution {
+            _lock: lock,
+            run_id,
+            scene,
+            scene_changes,
             pool,
             threads: settings.threads,
             config,
@@ -464,6 +562,23 @@ impl Evolution {
         evolution.manifest.write(&evolution.layout.manifest())?;
         evolution.write_best()?;
         Ok(evolution)
+    }
+
+    /// The run's identity (see `identity`).
+    pub fn run_id(&self) -> &str {
+        &self.run_id
+    }
+
+    /// For a resumed run, each robot or world file that differs now from the copy the run
+    /// keeps (and continues with).
+    pub fn scene_changes(&self) -> &[String] {
+        &self.scene_changes
+    }
+
+    /// Where this process keeps the run's state: the run directory, or a task's
+    /// `population_<i>/`.
+    pub fn state_dir(&self) -> PathBuf {
+        self.layout.state_dir()
     }
 
     /// The run's resolved configuration.
@@ -526,7 +641,11 @@ impl Evolution {
                 break RunStatus::Interrupted;
             }
             let generation_start = Instant::now();
-            let Some(mut report) = self.generation(observer, cancel)? else {
+            let report = match self.generation(observer, cancel) {
+                Ok(report) => report,
+                Err(error) => return Err(self.fail(error)),
+            };
+            let Some(mut report) = report else {
                 break RunStatus::Interrupted;
             };
             session_evaluations += report.evaluations as u64;
@@ -552,6 +671,7 @@ impl Evolution {
             }
         };
         self.manifest.status = status;
+        self.manifest.error = None;
         let session = self
             .manifest
             .sessions
@@ -577,6 +697,25 @@ impl Evolution {
         };
         observer.on_finish(&outcome);
         Ok(outcome)
+    }
+
+    /// Marks the run failed in its manifest (with the error and the time), then hands the
+    /// error back. The checkpoint still holds the last complete generation, so the run can
+    /// be resumed once the cause is fixed. If the manifest cannot be written either (a full
+    /// disk), the original error is still the one reported.
+    fn fail(&mut self, error: EvolveError) -> EvolveError {
+        let now = utc_timestamp(SystemTime::now());
+        self.manifest.status = RunStatus::Failed;
+        self.manifest.error = Some(RunFailure {
+            message: error.to_string(),
+            time: now.clone(),
+        });
+        if let Some(session) = self.manifest.sessions.last_mut() {
+            session.status = RunStatus::Failed;
+            session.finished = Some(now);
+        }
+        let _ = self.manifest.write(&self.layout.manifest());
+        error
     }
 
     /// Asks, evaluates, tells and writes one generation; `None` if it was cancelled before
@@ -776,27 +915,34 @@ impl Evolution {
         let Some(best) = &self.best else {
             return Ok(());
         };
-        let text = best_genome_file(&self.config, best).to_json_string();
+        let text = best_genome_file(&self.config, &self.scene, best).to_json_string();
         write_atomic(&self.layout.best(), format!("{text}\n").as_bytes())
     }
 
     fn checkpoint(&self) -> Checkpoint {
         Checkpoint {
             format_version: RUN_FORMAT_VERSION,
+            run_id: self.run_id.clone(),
             config: self.config.clone(),
+            scene: self.scene.clone(),
             completed_generations: self.completed_generations,
             populations: self.populations.iter().map(Population::state).collect(),
         }
     }
 }
 
-/// The genome file `best.json` holds for `best`.
-pub(crate) fn best_genome_file(config: &Config, best: &BestRecord) -> GenomeFile {
+/// The genome file `best.json` holds for `best`, with the run's robot and world files.
+pub(crate) fn best_genome_file(
+    config: &Config,
+    scene: &StoredScene,
+    best: &BestRecord,
+) -> GenomeFile {
     GenomeFile {
         fitness: Some(best.fitness),
         generation: Some(best.generation),
         population: Some(best.population),
         seed: Some(config.optimizer.seed),
+        scene: Some(scene.clone()),
         ..GenomeFile::new(config.clone(), best.genome.clone())
     }
 }

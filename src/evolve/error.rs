@@ -87,6 +87,14 @@ pub enum EvolveError {
         /// What is wrong with it.
         what: String,
     },
+    /// Another process holds the run directory's lock.
+    #[error("{}: {message}", dir.display())]
+    Locked {
+        /// The run directory.
+        dir: PathBuf,
+        /// What this process wanted and who holds the lock.
+        message: String,
+    },
     /// The evaluation thread pool could not be built.
     #[error("cannot start {threads} evaluation threads: {reason}")]
     ThreadPool {

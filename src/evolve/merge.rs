@@ -8,9 +8,10 @@ use std::path::{Path, PathBuf};
 
 use super::driver::{best_genome_file, best_of};
 use super::error::EvolveError;
+use super::lock::{LockScope, RunLock};
 use super::observer::{BestRecord, RunStatus};
 use super::outputs::{
-    io_error, task_dir_name, write_atomic, Manifest, OutputLayout, SUMMARY_HEADER,
+    io_error, task_dir_name, write_atomic, Manifest, OutputLayout, MANIFEST_FILE, SUMMARY_HEADER,
 };
 use crate::genome::{read_published_csv, CsvRow};
 
@@ -19,8 +20,11 @@ use crate::genome::{read_published_csv, CsvRow};
 pub struct MergeReport {
     /// The merged manifest, as written to `DIR/manifest.json`.
     pub manifest: Manifest,
-    /// Populations of the run without a task directory (not started, or elsewhere).
+    /// Populations of the run without a task directory or manifest (not started, failed
+    /// before their first write, or run elsewhere).
     pub missing: Vec<usize>,
+    /// Tasks that exist but have not completed the run: how far each got.
+    pub unfinished: Vec<UnfinishedTask>,
     /// The best genome over the tasks, as written to `DIR/best.json` (none before any task
     /// completed a generation).
     pub best: Option<BestRecord>,
@@ -28,9 +32,40 @@ pub struct MergeReport {
     pub summary_rows: usize,
 }
 
+/// A task that has not completed its population.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnfinishedTask {
+    /// The population.
+    pub population: usize,
+    /// Its manifest's status (running while it runs, or if it was killed).
+    pub status: RunStatus,
+    /// Generations it has completed.
+    pub completed_generations: usize,
+    /// Generations the run asks for.
+    pub generations: usize,
+    /// The error that stopped it, for a failed task.
+    pub error: Option<String>,
+}
+
+impl MergeReport {
+    /// True when every population of the run is present and complete.
+    pub fn is_complete(&self) -> bool {
+        self.manifest.status == RunStatus::Complete
+    }
+}
+
 /// Rebuilds `dir`'s `summary.csv`, `best.json` and `manifest.json` from its
-/// `population_<i>/` task directories and `run_<i>.csv` files.
+/// `population_<i>/` task directories and `run_<i>.csv` files. The merged manifest says
+/// what is complete: its status is `complete` only when every population is, and its
+/// `completed_generations` is that of the least advanced population (0 for a missing one).
+/// Takes the run directory's lock, so it never merges files a task is writing.
 pub fn merge(dir: &Path) -> Result<MergeReport, EvolveError> {
+    if !dir.is_dir() {
+        return Err(EvolveError::Invalid {
+            what: format!("{} is not a directory", dir.display()),
+        });
+    }
+    let _lock = RunLock::acquire(dir, LockScope::Merge)?;
     let tasks = find_tasks(dir)?;
     if tasks.is_empty() {
         return Err(EvolveError::Invalid {
@@ -59,7 +94,7 @@ pub fn merge(dir: &Path) -> Result<MergeReport, EvolveError> {
             path: path.clone(),
             what,
         };
-        if manifest.config != first.config {
+        if manifest.run_id != first.run_id || manifest.config != first.config {
             return Err(inconsistent(format!(
                 "its config differs from {}'s; tasks of one run must share it",
                 layouts[0].manifest().display()
@@ -95,31 +130,45 @@ pub fn merge(dir: &Path) -> Result<MergeReport, EvolveError> {
         task: None,
     };
     if let Some(best) = &best {
-        let text = best_genome_file(&first.config, best).to_json_string();
+        let text = best_genome_file(&first.config, &first.scene, best).to_json_string();
         write_atomic(&top.best(), format!("{text}\n").as_bytes())?;
     }
 
-    let all_complete = missing.is_empty()
-        && manifests
-            .iter()
-            .all(|manifest| manifest.status == RunStatus::Complete);
-    let status = if all_complete {
-        RunStatus::Complete
-    } else if manifests
+    let unfinished: Vec<UnfinishedTask> = layouts
         .iter()
-        .any(|manifest| manifest.status == RunStatus::Interrupted)
-    {
+        .zip(&manifests)
+        .filter(|(_, manifest)| manifest.status != RunStatus::Complete)
+        .map(|(layout, manifest)| UnfinishedTask {
+            population: layout.task.expect("task layouts"),
+            status: manifest.status,
+            completed_generations: manifest.completed_generations,
+            generations: manifest.generations,
+            error: manifest.error.as_ref().map(|e| e.message.clone()),
+        })
+        .collect();
+    let any = |status: RunStatus| manifests.iter().any(|m| m.status == status);
+    let status = if missing.is_empty() && unfinished.is_empty() {
+        RunStatus::Complete
+    } else if any(RunStatus::Failed) {
+        RunStatus::Failed
+    } else if any(RunStatus::Interrupted) {
         RunStatus::Interrupted
     } else {
         RunStatus::Running
     };
-    let manifest = Manifest {
-        status,
-        completed_generations: manifests
+    let least_advanced = if missing.is_empty() {
+        manifests
             .iter()
             .map(|manifest| manifest.completed_generations)
-            .max()
-            .unwrap_or(0),
+            .min()
+            .unwrap_or(0)
+    } else {
+        0
+    };
+    let manifest = Manifest {
+        status,
+        error: None,
+        completed_generations: least_advanced,
         populations: manifests
             .iter()
             .flat_map(|manifest| manifest.populations.iter().cloned())
@@ -134,6 +183,7 @@ pub fn merge(dir: &Path) -> Result<MergeReport, EvolveError> {
     Ok(MergeReport {
         manifest,
         missing,
+        unfinished,
         best,
         summary_rows,
     })
@@ -153,8 +203,11 @@ fn find_tasks(dir: &Path) -> Result<Vec<usize>, EvolveError> {
         else {
             continue;
         };
-        // Only the canonical spelling (population_3, not population_03) is a task.
-        if entry.path().is_dir() && name.to_str() == Some(task_dir_name(index).as_str()) {
+        // Only the canonical spelling (population_3, not population_03) is a task, and only
+        // once it has written its manifest (a task that failed at once left none).
+        if entry.path().join(MANIFEST_FILE).is_file()
+            && name.to_str() == Some(task_dir_name(index).as_str())
+        {
             tasks.push(index);
         }
     }

@@ -7,6 +7,8 @@
 //!   never prints.
 //! - [`outputs`]: the run directory's files and how they are written.
 //! - [`checkpoint`]: the state a resumed run continues from.
+//! - [`identity`]: the digest that tells one run's files from another's.
+//! - [`lock`]: the file locks that keep two processes from writing one run.
 //! - [`merge`](mod@merge): the run-level files rebuilt from one-population tasks.
 //!
 //! ```no_run
@@ -25,6 +27,8 @@
 pub mod checkpoint;
 pub mod driver;
 mod error;
+pub mod identity;
+pub mod lock;
 pub mod merge;
 pub mod observer;
 pub mod outputs;

@@ -327,6 +327,9 @@ pub enum RunStatus {
     Interrupted,
     /// Every generation ran, or every population's optimizer stopped.
     Complete,
+    /// Stopped by an error (in the manifest's `error`); resumable from the checkpoint once
+    /// the cause is fixed.
+    Failed,
 }
 
 impl fmt::Display for RunStatus {
@@ -335,6 +338,7 @@ impl fmt::Display for RunStatus {
             RunStatus::Running => "running",
             RunStatus::Interrupted => "interrupted",
             RunStatus::Complete => "complete",
+            RunStatus::Failed => "failed",
         })
     }
 }

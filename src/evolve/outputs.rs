@@ -26,12 +26,15 @@ use std::time::SystemTime;
 use serde::{Deserialize, Serialize};
 
 use super::error::EvolveError;
+use super::lock::LockScope;
 use super::observer::{PopulationReport, RunStatus};
 use crate::config::Config;
 use crate::optim::StopReason;
+use crate::world::stored::StoredScene;
 
-/// Version written into manifests and checkpoints; other versions are refused.
-pub const RUN_FORMAT_VERSION: u32 = 1;
+/// Version written into manifests and checkpoints; other versions are refused. Version 2
+/// added the run identity and the stored robot and world files.
+pub const RUN_FORMAT_VERSION: u32 = 2;
 /// The manifest file name.
 pub const MANIFEST_FILE: &str = "manifest.json";
 /// The per-generation statistics file name.
@@ -40,6 +43,8 @@ pub const SUMMARY_FILE: &str = "summary.csv";
 pub const BEST_FILE: &str = "best.json";
 /// The checkpoint file name.
 pub const CHECKPOINT_FILE: &str = "checkpoint";
+/// The Rerun recording of a run (of a task: in its `population_<i>/`).
+pub const RECORDING_FILE: &str = "recording.rrd";
 /// The published study's best-so-far starts at the fitness of a robot that does not move.
 pub const BEST_SO_FAR_START: f64 = 100.0;
 
@@ -95,6 +100,14 @@ impl OutputLayout {
         self.state_dir().join(CHECKPOINT_FILE)
     }
 
+    /// The locks a process writing these files takes.
+    pub fn lock_scope(&self) -> LockScope {
+        match self.task {
+            None => LockScope::WholeRun,
+            Some(index) => LockScope::Task(index),
+        }
+    }
+
     /// Population `population`'s published-layout CSV (always in the run directory).
     pub fn run_csv(&self, population: usize) -> PathBuf {
         self.dir.join(run_csv_name(population))
@@ -113,11 +126,12 @@ pub(crate) fn io_error(path: &Path) -> impl FnOnce(io::Error) -> EvolveError + '
 /// written and synced, then renamed over `path`, and the directory entry is synced.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), EvolveError> {
     let dir = parent_dir(path);
-    let mut file = tempfile::Builder::new()
-        .prefix(".spikewalk-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(io_error(dir))?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".spikewalk-").suffix(".tmp");
+    // Run files are as readable as any file the user creates (tempfile's default is 0600).
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let mut file = builder.tempfile_in(dir).map_err(io_error(dir))?;
     file.write_all(contents).map_err(io_error(file.path()))?;
     file.as_file().sync_all().map_err(io_error(file.path()))?;
     file.persist(path)
@@ -330,9 +344,18 @@ pub struct Manifest {
     pub evaluations_per_population: usize,
     /// Genes per genome.
     pub genome_len: usize,
+    /// The run's identity (see `identity`): equal in the manifest and the checkpoint of
+    /// one run, and in every task of one job array.
+    pub run_id: String,
+    /// The world and robot files the run simulates, with their content.
+    pub scene: StoredScene,
     /// `complete` once every generation ran (or every optimizer stopped).
     pub status: RunStatus,
-    /// Generations complete (the most any population has done).
+    /// Why the run stopped, when its status is `failed`.
+    pub error: Option<RunFailure>,
+    /// Generations complete: of a run of all populations, the generations it has done (a
+    /// population whose optimizer stopped early has done fewer); of a merged run, those of
+    /// its least advanced population.
     pub completed_generations: usize,
     /// The populations this manifest covers (all of them, or one task's).
     pub populations: Vec<PopulationProgress>,
@@ -342,25 +365,25 @@ pub struct Manifest {
     pub sessions: Vec<Session>,
 }
 
+/// The error that stopped a failed run, and when.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunFailure {
+    /// The error, as the command printed it.
+    pub message: String,
+    /// When it happened (UTC, RFC 3339).
+    pub time: String,
+}
+
 impl Manifest {
     /// Reads a manifest.
     pub fn read(path: &Path) -> Result<Self, EvolveError> {
         let text = fs::read_to_string(path).map_err(io_error(path))?;
-        let manifest: Manifest =
-            serde_json::from_str(&text).map_err(|source| EvolveError::Corrupt {
-                path: path.to_path_buf(),
-                what: format!("not a valid manifest: {source}"),
-            })?;
-        if manifest.format_version != RUN_FORMAT_VERSION {
-            return Err(EvolveError::Corrupt {
-                path: path.to_path_buf(),
-                what: format!(
-                    "manifest format version {} is not supported (expected {RUN_FORMAT_VERSION})",
-                    manifest.format_version
-                ),
-            });
-        }
-        Ok(manifest)
+        check_format_version(path, &text, "manifest")?;
+        serde_json::from_str(&text).map_err(|source| EvolveError::Corrupt {
+            path: path.to_path_buf(),
+            what: format!("not a valid manifest: {source}"),
+        })
     }
 
     /// Writes the manifest atomically.
@@ -368,6 +391,142 @@ impl Manifest {
         let text = serde_json::to_string_pretty(self).expect("a manifest always serialises");
         write_atomic(path, format!("{text}\n").as_bytes())
     }
+}
+
+/// Refuses a manifest or checkpoint of another format version with a message that says
+/// why, before its fields are read (so an old file is never misread as a damaged one).
+pub(crate) fn check_format_version(path: &Path, text: &str, what: &str) -> Result<(), EvolveError> {
+    #[derive(Deserialize)]
+    struct Versioned {
+        format_version: u32,
+    }
+    let version = serde_json::from_str::<Versioned>(text).map(|v| v.format_version);
+    match version {
+        Ok(RUN_FORMAT_VERSION) | Err(_) => Ok(()),
+        Ok(1) => Err(EvolveError::Corrupt {
+            path: path.to_path_buf(),
+            what: format!(
+                "this {what} is of run format 1, written by spikewalk 0.1 before runs had an \
+                 identity and kept their robot and world files; this version (run format \
+                 {RUN_FORMAT_VERSION}) cannot continue or merge it: finish it with the \
+                 spikewalk that started it, or start the run again"
+            ),
+        }),
+        Ok(found) => Err(EvolveError::Corrupt {
+            path: path.to_path_buf(),
+            what: format!(
+                "{what} format version {found} is not supported (this spikewalk reads \
+                 version {RUN_FORMAT_VERSION})"
+            ),
+        }),
+    }
+}
+
+/// The key of a row of a run CSV: its generation, and for `summary.csv` its population.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) struct RowKey {
+    /// The row's generation.
+    pub generation: usize,
+    /// Its population (`summary.csv` only).
+    pub population: Option<usize>,
+}
+
+impl std::fmt::Display for RowKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.population {
+            Some(population) => write!(
+                f,
+                "generation {} of population {population}",
+                self.generation
+            ),
+            None => write!(f, "generation {}", self.generation),
+        }
+    }
+}
+
+/// Checks that the rows of the CSV at `path` (after [`truncate_csv`]) are exactly the
+/// committed ones, `expected`, in order; returns the rows' fields. A missing, repeated,
+/// foreign or out-of-order row is an error that names it.
+pub(crate) fn check_committed_rows(
+    path: &Path,
+    expected: &[RowKey],
+    with_population: bool,
+) -> Result<Vec<Vec<String>>, EvolveError> {
+    let text = fs::read_to_string(path).map_err(io_error(path))?;
+    let mut rows = Vec::new();
+    let mut keys = Vec::new();
+    for line in text.lines().skip(1) {
+        let fields: Vec<String> = line.split(',').map(str::to_owned).collect();
+        let number = |i: usize| fields.get(i).and_then(|f| f.parse::<usize>().ok());
+        let key = RowKey {
+            generation: number(0).unwrap_or(usize::MAX),
+            population: if with_population { number(1) } else { None },
+        };
+        keys.push(key);
+        rows.push(fields);
+    }
+    if keys == expected {
+        return Ok(rows);
+    }
+    let missing: Vec<&RowKey> = expected.iter().filter(|k| !keys.contains(k)).collect();
+    let what = if !missing.is_empty() {
+        format!(
+            "lacks {} of the {} rows the checkpoint commits: {}",
+            missing.len(),
+            expected.len(),
+            list_keys(&missing)
+        )
+    } else if let Some(extra) = keys.iter().find(|k| !expected.contains(k)) {
+        format!("holds a row that this run never committed ({extra})")
+    } else if let Some(twice) = keys
+        .iter()
+        .enumerate()
+        .find(|(i, k)| keys[..*i].contains(k))
+        .map(|(_, k)| k)
+    {
+        format!("holds {twice} twice")
+    } else {
+        "holds its rows out of order".to_owned()
+    };
+    Err(EvolveError::Corrupt {
+        path: path.to_path_buf(),
+        what: format!("{what}; resume refused (restore the file, or start the run again)"),
+    })
+}
+
+/// Row keys as a short list: consecutive generations of one population as ranges.
+fn list_keys(keys: &[&RowKey]) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < keys.len() {
+        let mut j = i;
+        while j + 1 < keys.len()
+            && keys[j + 1].population == keys[i].population
+            && keys[j + 1].generation == keys[j].generation + 1
+        {
+            j += 1;
+        }
+        let of = keys[i]
+            .population
+            .map(|p| format!(" of population {p}"))
+            .unwrap_or_default();
+        parts.push(if i == j {
+            format!("generation {}{of}", keys[i].generation)
+        } else {
+            format!(
+                "generations {}-{}{of}",
+                keys[i].generation, keys[j].generation
+            )
+        });
+        i = j + 1;
+    }
+    const SHOWN: usize = 6;
+    if parts.len() > SHOWN {
+        let more = parts.len() - SHOWN;
+        parts.truncate(SHOWN);
+        parts.push(format!("and {more} more"));
+    }
+    parts.join(", ")
 }
 
 /// `time` as UTC in RFC 3339 with whole seconds, e.g. `2025-06-01T12:34:56Z`.

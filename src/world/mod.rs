@@ -5,6 +5,7 @@
 pub mod bbtree;
 pub mod build;
 pub mod json;
+pub mod stored;
 pub mod uset;
 
 use std::collections::HashMap;
@@ -115,9 +116,9 @@ pub struct Scene {
     pub objects: Vec<PlacedObject>,
 }
 
-/// The robots and worlds shipped in `robots/`, built into the binary so that presets that
-/// name them work from any directory.
-const SHIPPED: [(&str, &str); 3] = [
+/// The robots and worlds shipped in `robots/` (and the bench's large robot), built into
+/// the binary so that presets that name them work from any directory.
+const SHIPPED: [(&str, &str); 4] = [
     ("robots/ubot.json", include_str!("../../robots/ubot.json")),
     (
         "robots/platform.json",
@@ -127,17 +128,41 @@ const SHIPPED: [(&str, &str); 3] = [
         "robots/small_bot.json",
         include_str!("../../robots/small_bot.json"),
     ),
+    (
+        "assets/bench/large_robot.json",
+        include_str!("../../assets/bench/large_robot.json"),
+    ),
 ];
 
-/// Reads an EvoGym JSON file; a shipped file (`robots/ubot.json`, ...) that is not found
-/// relative to the working directory is read from the copy built into the binary.
-pub fn read_objects(path: &Path) -> Result<Vec<ObjectShape>, WorldError> {
+/// The text of a shipped file named by `path` (`robots/ubot.json`, `./robots/ubot.json`).
+pub fn shipped_text(path: &Path) -> Option<&'static str> {
+    let normal: PathBuf = path
+        .components()
+        .filter(|part| !matches!(part, std::path::Component::CurDir))
+        .collect();
+    SHIPPED
+        .iter()
+        .find(|(name, _)| Path::new(name) == normal)
+        .map(|(_, text)| *text)
+}
+
+/// The text of an EvoGym JSON file; a shipped file (`robots/ubot.json`, ...) that is not
+/// found relative to the working directory is read from the copy built into the binary.
+pub fn read_text(path: &Path) -> Result<String, WorldError> {
     if !path.exists() {
-        if let Some((_, text)) = SHIPPED.iter().find(|(name, _)| Path::new(name) == path) {
-            return json::parse_str(text, path);
+        if let Some(text) = shipped_text(path) {
+            return Ok(text.to_owned());
         }
     }
-    json::read_file(path)
+    std::fs::read_to_string(path).map_err(|source| WorldError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Reads an EvoGym JSON file (or a shipped copy, as [`read_text`]).
+pub fn read_objects(path: &Path) -> Result<Vec<ObjectShape>, WorldError> {
+    json::parse_str(&read_text(path)?, path)
 }
 
 impl Scene {
