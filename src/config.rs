@@ -1,4 +1,4 @@
-//! The resolved configuration of a run, and the named presets (spec control.md §12).
+//! The resolved configuration of a run, and the named presets (docs/control.md §12).
 //!
 //! Presets are data: `assets/presets/paper.json` and `assets/presets/exp-framework.json`,
 //! embedded in the binary so `paper` and `exp-framework` resolve from any directory.
@@ -49,7 +49,7 @@ pub enum ControllerKind {
     Sine,
 }
 
-/// Spike decay of the output neuron (§7).
+/// Spike decay of the output neuron (docs/control.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(untagged, expecting = "expected \"same\" or a number")]
 pub enum OutputSpikeDecay {
@@ -67,7 +67,7 @@ pub enum SameKeyword {
     Same,
 }
 
-/// Which optimizer evolves the genomes (optimizer.md).
+/// Which optimizer evolves the genomes (docs/optimizer.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum OptimizerKind {
@@ -79,7 +79,7 @@ pub enum OptimizerKind {
     Rmhc,
 }
 
-/// Box constraints on the genes (§12).
+/// Box constraints on the genes (docs/control.md §12).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BoundsRule {
@@ -459,7 +459,7 @@ impl Config {
     }
 
     /// Genome length for a robot with `actuator_count` actuators, from the actual settings
-    /// (HEAD computed it with hidden sizes `[2]` whatever they were; §14).
+    /// (HEAD computed it with hidden sizes `[2]` whatever they were; docs/control.md §14).
     pub fn genome_len(&self, actuator_count: usize) -> Result<usize, ControlError> {
         match self.controller {
             ControllerKind::Snn => Ok(self
@@ -512,7 +512,7 @@ impl Config {
     }
 
     /// Per-gene `[lower, upper]` bounds for a robot with `actuator_count` actuators, or `None`
-    /// when unbounded. Computed over the actual genome length (§14).
+    /// when unbounded. Computed over the actual genome length (docs/control.md §14).
     pub fn gene_bounds(&self, actuator_count: usize) -> Result<Option<Vec<[f64; 2]>>, ConfigError> {
         let genome_len = self.genome_len(actuator_count)?;
         match self.optimizer.bounds {

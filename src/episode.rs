@@ -1,4 +1,4 @@
-//! The episode runner (spec control.md §6) and the fitness (§9, §9.1).
+//! The episode runner (docs/control.md §6) and the fitness (docs/control.md §9, §9.1).
 //!
 //! The runner drives any [`Body`] with any [`Controller`]: it queries the controller every
 //! `control_every` steps, holds the action in between, and scores the displacement of the
@@ -40,7 +40,7 @@ pub const FEET_UP_HEIGHT: f64 = 1.6;
 /// `feet_up_unless_airborne`: a mean rise above this (voxel units) counts as a jump.
 pub const AIRBORNE_RISE: f64 = 0.6;
 
-/// The optional fall penalty of §9.1, tested on the final positions only.
+/// The optional fall penalty of docs/control.md §9.1, tested on the final positions only.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FallPenalty {
@@ -311,7 +311,7 @@ pub enum EpisodeError {
     Control(#[from] ControlError),
 }
 
-/// Runs one episode of `genome` (§6) and scores it (§9).
+/// Runs one episode of `genome` (docs/control.md §6) and scores it (docs/control.md §9).
 ///
 /// Allocates its buffers once up front; the step loop itself allocates nothing (with a record,
 /// its rows are reserved in advance too). A NaN or infinite position ends the episode with
@@ -401,7 +401,8 @@ where
     for step in 0..settings.steps {
         if step.is_multiple_of(settings.control_every) {
             controller.act(step, &xs, &ys, &mut actions)?;
-            // The loop's own clip (§6) holds whatever the controller returned to the range.
+            // The loop's own clip (docs/control.md §6) holds whatever the controller
+            // returned to the range.
             for action in &mut actions {
                 *action = clip_action(*action);
             }
@@ -458,8 +459,9 @@ where
     })
 }
 
-/// Fitness of an episode from its initial and final positions (§9, §9.1): `100 − dx`, with dx
-/// voided (set to 0) when the chosen fall penalty applies. `feet` are the bottom-row points.
+/// Fitness of an episode from its initial and final positions (docs/control.md §9, §9.1):
+/// `100 − dx`, with dx voided (set to 0) when the chosen fall penalty applies. `feet` are
+/// the bottom-row points.
 pub fn score(
     initial: (&[f64], &[f64]),
     last: (&[f64], &[f64]),

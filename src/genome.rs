@@ -1,5 +1,5 @@
 //! Genome files: a genome stored with the full configuration that trained it, so a replay
-//! uses the training settings (spec control.md §14); and genomes read from the published
+//! uses the training settings (docs/control.md §14); and genomes read from the published
 //! study's per-generation CSV files.
 
 use std::path::{Path, PathBuf};

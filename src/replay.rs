@@ -1,5 +1,5 @@
 //! Replays: re-simulate a genome with a full per-step record and send it to the recorder as
-//! plain frames (the logging thread turns them into Rerun rows; spec recording.md §2b).
+//! plain frames (the logging thread turns them into Rerun rows; docs/recording.md §2.2).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 

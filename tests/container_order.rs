@@ -1,4 +1,5 @@
-//! The `unordered_set<int>` iteration-order model (spec §2.4.5) against the real container.
+//! The `unordered_set<int>` iteration-order model (docs/physics.md §2.4.5) against the real
+//! container.
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! Presets and config files (spec control.md §12).
+//! Presets and config files (docs/control.md §12).
 
 use std::path::PathBuf;
 

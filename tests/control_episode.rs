@@ -1,4 +1,4 @@
-//! The episode runner and the fitness (spec control.md §6, §9, §9.1), on a mock body.
+//! The episode runner and the fitness (docs/control.md §6, §9, §9.1), on a mock body.
 
 mod control_support;
 

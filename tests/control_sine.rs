@@ -1,4 +1,4 @@
-//! The open-loop sine controller (spec control.md §8).
+//! The open-loop sine controller (docs/control.md §8).
 
 use spikewalk::control::sine::HISTORIC_FREQUENCY;
 use spikewalk::control::{ControlError, Controller, SineController};

@@ -1,4 +1,5 @@
-//! The spiking neuron, network and genome layout (spec control.md §1, §2, §7, §10, §11, §13).
+//! The spiking neuron, network and genome layout
+//! (docs/control.md §1, §2, §7, §10, §11, §13).
 
 mod control_support;
 
@@ -209,7 +210,7 @@ fn neuron_rejects_an_input_vector_of_the_wrong_length() {
 
 #[test]
 fn genes_per_network_follow_the_length_formula() {
-    // (inputs, hidden sizes, P) worked out by hand from §2.1.
+    // (inputs, hidden sizes, P) worked out by hand from docs/control.md §2.1.
     let cases: [(usize, &[usize], usize); 7] = [
         (2, &[2], 9),
         (7, &[2], 19),

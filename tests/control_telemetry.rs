@@ -1,4 +1,4 @@
-//! Telemetry on the Ubot's initial geometry (spec control.md §5).
+//! Telemetry on the Ubot's initial geometry (docs/control.md §5).
 
 mod control_support;
 

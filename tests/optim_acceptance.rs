@@ -1,4 +1,4 @@
-//! The acceptance protocol of optimizer spec §9 against the reference table (Python
+//! The acceptance protocol of docs/optimizer.md §9 against the reference table (Python
 //! `cmaes` 0.13.1), the IPOP secondary check, the test functions, and determinism.
 //!
 //! Pass rule per row: median evaluations to f < 1e-8 ≤ 1.1 × the reference median, and at
@@ -80,7 +80,8 @@ fn rosenbrock_lambda_12_median_is_within_1_1x_reference() {
 /// TolFun), 9/11 against the reference's 11/11. Both implementations have the same
 /// local-optimum rate: over seeds 1..=200, this crate succeeds 191 times and `cmaes` 0.13.1
 /// itself 194 times, so the reference's 11/11 was luck, and no seed count can reach the
-/// 100 % the rule asks. Kept (not loosened) until the spec's rule for this row is settled.
+/// 100 % the rule asks. Kept (not loosened) until the rule of docs/optimizer.md §9 for this
+/// row is settled.
 #[test]
 #[ignore = "spec rule needs 11/11 on rosenbrock λ=12; we get 9/11 (see doc comment)"]
 fn rosenbrock_lambda_12_successes_at_least_the_reference() {

@@ -1,4 +1,5 @@
-//! Bounds: the first feasible of up to 100 samples, else the 101st clipped (spec §2.3).
+//! Bounds: the first feasible of up to 100 samples, else the 101st clipped
+//! (docs/optimizer.md §2.3).
 
 mod common;
 

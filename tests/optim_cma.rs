@@ -1,5 +1,5 @@
 //! Full CMA-ES: constants, the numpy-mode trace against the Python reference, termination,
-//! input errors and ranking rules (optimizer spec §1, §2, §4, §5).
+//! input errors and ranking rules (docs/optimizer.md §1, §2, §4, §5).
 
 mod common;
 
@@ -17,7 +17,7 @@ fn numpy() -> CmaOptions {
     }
 }
 
-/// One row of the §2.1 reference table.
+/// One row of the docs/optimizer.md §2.1 reference table.
 struct Row {
     n: usize,
     lambda: usize,
@@ -131,7 +131,8 @@ fn numpy_mode_normals_match_numpy_for_seed_7() {
     assert_eq!(bits(&drawn), bits(&expected), "{drawn:?}");
 }
 
-/// Spec §5 trace: seed 7, mean (1, −2, 0.5), σ = 0.5, sphere, one generation.
+/// The trace of docs/optimizer.md §5: seed 7, mean (1, −2, 0.5), σ = 0.5, sphere, one
+/// generation.
 fn first_generation_trace(opt: &mut dyn Optimizer) {
     let xs = opt.ask_population();
     assert_eq!(xs.len(), 7);

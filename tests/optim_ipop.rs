@@ -1,5 +1,5 @@
-//! IPOP restarts (spec §6): each restart doubles λ, resets σ, draws a fresh mean and seed,
-//! and the best over all restarts is kept.
+//! IPOP restarts (docs/optimizer.md §6): each restart doubles λ, resets σ, draws a fresh
+//! mean and seed, and the best over all restarts is kept.
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! Random-mutation hill climber (spec §7).
+//! Random-mutation hill climber (docs/optimizer.md §7).
 
 mod common;
 

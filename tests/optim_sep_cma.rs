@@ -1,4 +1,5 @@
-//! Separable CMA-ES: its own constants, and a covariance that stays diagonal (spec §3).
+//! Separable CMA-ES: its own constants, and a covariance that stays diagonal
+//! (docs/optimizer.md §3).
 
 mod common;
 

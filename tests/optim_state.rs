@@ -1,5 +1,5 @@
 //! Checkpoints: an optimizer's full state (generator included) survives JSON and the
-//! restored optimizer continues bit for bit (spec §1, §5).
+//! restored optimizer continues bit for bit (docs/optimizer.md §1, §5).
 
 mod common;
 

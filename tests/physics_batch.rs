@@ -171,9 +171,9 @@ struct Tally {
 
 /// Disturbs every movable point in `L` lanes (`disturb` chooses how, per trial), gives
 /// them random velocities, then checks each lane's contact forces against EvoGym's tree
-/// descent for that lane alone, and its self-collision verdict (§7, counted during the
-/// search) against EvoGym's count. The force arrays are reused from trial to trial, as a
-/// simulation reuses them from substep to substep.
+/// descent for that lane alone, and its self-collision verdict (docs/physics.md §7, counted
+/// during the search) against EvoGym's count. The force arrays are reused from trial to
+/// trial, as a simulation reuses them from substep to substep.
 fn check_contacts_against_the_descent<const L: usize>(
     scene: &Scene,
     trials: usize,
@@ -299,7 +299,8 @@ fn contact_forces_match_evogyms_tree_descent_with_a_loose_block_and_a_floor() {
 /// up to ±0.06 to ±0.16, more than half a voxel), so that neighbouring voxels fold into
 /// each other: every force is a self-contact, most of them between voxels that share a
 /// corner or a side. Each lane's forces must be the descent's for that lane alone, and its
-/// self-collision verdict (§7), counted during the search, EvoGym's count's.
+/// self-collision verdict (docs/physics.md §7), counted during the search, EvoGym's
+/// count's.
 #[test]
 fn self_contacts_of_crumpled_lanes_match_evogyms_tree_descent_bit_for_bit() {
     check_crumpled_lanes(&ubot_scene(), 23);

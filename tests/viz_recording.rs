@@ -1,5 +1,6 @@
 //! What the logger writes for replays and evolution runs, checked against an in-memory
-//! recording: entities, archetypes, row counts, timelines and values (spec §6).
+//! recording: entities, archetypes, row counts, timelines and values
+//! (docs/recording.md §6).
 
 mod viz_support;
 

@@ -1,5 +1,5 @@
 //! End to end: recordings saved to `.rrd` files read back whole, and live sinks fail early
-//! and clearly when no viewer is there (spec §4, §6).
+//! and clearly when no viewer is there (docs/recording.md §4, §6).
 
 mod viz_support;
 

@@ -1,5 +1,5 @@
-//! `spikewalk optbench`: the optimizer acceptance protocol (optimizer spec §9) on one test
-//! function, printing each seed's evaluations to f < 1e-8 and the median.
+//! `spikewalk optbench`: the optimizer acceptance protocol (docs/optimizer.md §9) on one
+//! test function, printing each seed's evaluations to f < 1e-8 and the median.
 
 use anyhow::Context;
 use clap::ValueEnum;

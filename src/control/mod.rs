@@ -1,6 +1,6 @@
-//! Controllers: what turns the body's point positions into actuator targets (spec
-//! control.md §3, §4, §8). Both kinds implement [`Controller`], so the episode runner drives
-//! either without knowing which.
+//! Controllers: what turns the body's point positions into actuator targets
+//! (docs/control.md §3, §4, §8). Both kinds implement [`Controller`], so the episode runner
+//! drives either without knowing which.
 
 pub mod sine;
 pub mod snn;
@@ -27,7 +27,7 @@ pub fn clip_action(action: f64) -> f64 {
     action.clamp(ACTION_MIN, ACTION_MAX)
 }
 
-/// The interface every controller offers (§4).
+/// The interface every controller offers (docs/control.md §4).
 ///
 /// `act` is called at control updates only; it writes one target per actuator into
 /// `actions` and must not allocate, since it runs inside the episode's step loop.

@@ -1,4 +1,4 @@
-//! The open-loop sine controller (spec control.md §8): one wave per actuator, no telemetry,
+//! The open-loop sine controller (docs/control.md §8): one wave per actuator, no telemetry,
 //! no state. An alternative to the SNN behind the same [`Controller`] interface.
 
 use std::f64::consts::PI;

@@ -1,4 +1,4 @@
-//! Telemetry: what the controllers and the fitness read from the body (spec control.md §5).
+//! Telemetry: what the controllers and the fitness read from the body (docs/control.md §5).
 //!
 //! Everything here is a pure function over the robot's point positions, given as two slices
 //! `xs`, `ys` in voxel units and indexed by robot-local point index. Actuators are described by
@@ -20,7 +20,7 @@ pub const BOTTOM_RIGHT: usize = 3;
 /// size, so this holds for every actuator.
 pub const REST_EDGE_LENGTH: f64 = 1.0;
 
-/// Which pair of a voxel's side edges an actuator drives (physics.md §4.1).
+/// Which pair of a voxel's side edges an actuator drives (docs/physics.md §4.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ActuatorAxis {
@@ -30,7 +30,8 @@ pub enum ActuatorAxis {
     Vertical,
 }
 
-/// The two robot corner point masses the `corners` input measures against (§5.1).
+/// The two robot corner point masses the `corners` input measures against
+/// (docs/control.md §5.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RobotCorners {
     /// Point nearest to (min x, max y) of the positions it was chosen from.
@@ -105,14 +106,16 @@ fn nearest_point(xs: &[f64], ys: &[f64], target: [f64; 2]) -> usize {
     best
 }
 
-/// The points with minimal y (the robot's feet when given initial positions; §5.1, §9.1).
+/// The points with minimal y (the robot's feet when given initial positions;
+/// docs/control.md §5.1, §9.1).
 pub fn bottom_row_points(ys: &[f64]) -> Vec<usize> {
     let min_y = ys.iter().copied().fold(f64::INFINITY, f64::min);
     (0..ys.len()).filter(|&point| ys[point] == min_y).collect()
 }
 
-/// The `corners` input (§5.2) of every actuator: `[|c_a − p_TL|, |c_a − p_BR|]`, two values per
-/// actuator, actuator-major, written into `inputs` (length `2 · centres.len()`).
+/// The `corners` input (docs/control.md §5.2) of every actuator:
+/// `[|c_a − p_TL|, |c_a − p_BR|]`, two values per actuator, actuator-major, written into
+/// `inputs` (length `2 · centres.len()`).
 pub fn corner_inputs(
     xs: &[f64],
     ys: &[f64],
@@ -131,9 +134,9 @@ pub fn corner_inputs(
     }
 }
 
-/// The `all_dist` input (§5.3) of every actuator: the distances from its centre to every
-/// other actuator's centre, other actuators ascending; `N − 1` values per actuator,
-/// actuator-major, written into `inputs` (length `N · (N − 1)`).
+/// The `all_dist` input (docs/control.md §5.3) of every actuator: the distances from its
+/// centre to every other actuator's centre, other actuators ascending; `N − 1` values per
+/// actuator, actuator-major, written into `inputs` (length `N · (N − 1)`).
 pub fn all_dist_inputs(centres: &[[f64; 2]], inputs: &mut [f64]) {
     let per_actuator = centres.len().saturating_sub(1);
     if per_actuator == 0 {
@@ -147,8 +150,8 @@ pub fn all_dist_inputs(centres: &[[f64; 2]], inputs: &mut [f64]) {
     }
 }
 
-/// Input scaling (§5.4), element-wise: `(cur − init) / init · 10 + 1`, so an unchanged input
-/// gives exactly 1.0 and a 10 % stretch 2.0.
+/// Input scaling (docs/control.md §5.4), element-wise: `(cur − init) / init · 10 + 1`, so
+/// an unchanged input gives exactly 1.0 and a 10 % stretch 2.0.
 pub fn scale_inputs(init: &[f64], raw: &[f64], scaled: &mut [f64]) {
     for ((out, &initial), &current) in scaled.iter_mut().zip(init).zip(raw) {
         *out = (current - initial) / initial * 10.0 + 1.0;

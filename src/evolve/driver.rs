@@ -1,4 +1,4 @@
-//! The run driver (spec optimizer.md §8): independent populations, each with its own
+//! The run driver (docs/optimizer.md §8): independent populations, each with its own
 //! optimizer seeded from (base seed, population index), advanced in lockstep one
 //! generation at a time. All candidates of all populations of a generation are evaluated
 //! in parallel on a local thread pool and told back in ask order, so the results do not
@@ -115,8 +115,8 @@ impl PopulationOptimizer {
             OptimizerKind::SepCma => {
                 SepCma::new(&mean, optimizer.sigma, seed, options).map(Self::SepCma)
             }
-            // The spec's choice for SNN genomes: the climber starts from N(m0, sigma0² I)
-            // and resamples mutated genes from the same distribution.
+            // The choice of docs/optimizer.md §7 for SNN genomes: the climber starts from
+            // N(m0, sigma0² I) and resamples mutated genes from the same distribution.
             OptimizerKind::Rmhc => Rmhc::new(
                 Initializer::Gaussian {
                     mean,

@@ -1,4 +1,4 @@
-//! Evolution runs (spec optimizer.md §8): many independent populations of CMA-ES,
+//! Evolution runs (docs/optimizer.md §8): many independent populations of CMA-ES,
 //! Sep-CMA-ES or a hill climber over the controller genome, evaluated in parallel,
 //! reproducible from one seed and resumable from a checkpoint.
 //!

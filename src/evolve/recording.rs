@@ -1,6 +1,6 @@
 //! An [`EvolutionObserver`] that records the run for Rerun: per-population fitness every
 //! generation, the band across populations, best so far, events, and replays of the best
-//! genome every `replay_every` generations and at the end (spec recording.md §2a). It only
+//! genome every `replay_every` generations and at the end (docs/recording.md §2.1). It only
 //! sends plain messages; the logging thread owns the recording.
 
 use std::sync::atomic::AtomicBool;

@@ -2,9 +2,9 @@
 //! mean absolute differences, its spike trains as the fraction of differing control updates
 //! and as a van Rossum distance.
 //!
-//! Every series here is sampled once per control update (the neurons' clock, spec
-//! control.md §6). Two series of unequal length are compared over the shorter one's length
-//! (a diverged episode stops early).
+//! Every series here is sampled once per control update (the neurons' clock,
+//! docs/control.md §6). Two series of unequal length are compared over the shorter one's
+//! length (a diverged episode stops early).
 
 /// Mean of `|a_i − b_i|` over the common length; NaN when that length is 0.
 pub fn mean_absolute_difference(a: &[f64], b: &[f64]) -> f64 {

@@ -30,7 +30,7 @@ use crate::episode::{Body, EpisodeOutcome, EpisodeRecord, Termination};
 use crate::evaluate::Evaluator;
 
 /// Default van Rossum time constant, in control updates: the length of a neuron's duty-cycle
-/// window (its fire ring, spec control.md §1), the time scale on which the networks keep
+/// window (its fire ring, docs/control.md §1), the time scale on which the networks keep
 /// track of their own activity.
 pub const DEFAULT_VAN_ROSSUM_TAU: f64 = 10.0;
 

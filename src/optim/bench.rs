@@ -1,5 +1,6 @@
-//! The acceptance protocol of spec §9 as a library function: run a CMA-ES variant on a test
-//! function for a set of seeds, count evaluations to a target, and summarise.
+//! The acceptance protocol of docs/optimizer.md §9 as a library function: run a CMA-ES
+//! variant on a test function for a set of seeds, count evaluations to a target, and
+//! summarise.
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -21,7 +22,8 @@ pub struct BenchConfig {
     pub population_size: Option<usize>,
     pub sigma: f64,
     pub optimizer: EsKind,
-    /// Restart with doubled λ on `should_stop` (§6) instead of ending the run.
+    /// Restart with doubled λ on `should_stop` (docs/optimizer.md §6) instead of ending the
+    /// run.
     pub ipop: bool,
     pub seeds: Vec<u64>,
     /// Evaluations per seed, counted one by one in ask order.
@@ -32,8 +34,8 @@ pub struct BenchConfig {
 }
 
 impl BenchConfig {
-    /// One row of the §9 table: full CMA-ES, n = 10, σ₀ = 1, no bounds, seeds 1..=11,
-    /// 100,000 evaluations, target 1e-8.
+    /// One row of the docs/optimizer.md §9 table: full CMA-ES, n = 10, σ₀ = 1, no bounds,
+    /// seeds 1..=11, 100,000 evaluations, target 1e-8.
     pub fn acceptance(function: TestFunction, population_size: Option<usize>) -> Self {
         Self {
             function,

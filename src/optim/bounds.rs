@@ -1,10 +1,11 @@
-//! Box constraints for the CMA-ES variants (spec §2.3).
+//! Box constraints for the CMA-ES variants (docs/optimizer.md §2.3).
 
 use serde::{Deserialize, Serialize};
 
 use super::OptimError;
 
-/// Inclusive per-coordinate bounds `lower_i <= x_i <= upper_i` (the spec's n × 2 array).
+/// Inclusive per-coordinate bounds `lower_i <= x_i <= upper_i` (the Python library takes
+/// them as an n × 2 array).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Bounds {
     #[serde(with = "super::serde_f64::vec")]

@@ -1,5 +1,5 @@
 //! Full CMA-ES with active covariance update, formula for formula as the Python `cmaes`
-//! library (v0.13) runs it with its defaults (spec §2).
+//! library (v0.13) runs it with its defaults (docs/optimizer.md §2).
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
@@ -9,7 +9,8 @@ use super::termination::StopReason;
 use super::{OptimError, Optimizer, OptimizerState};
 
 /// The constants of full CMA-ES for dimension `dim` and population `population_size`
-/// (spec §2.1, the positive weights summing to 1 and the negative ones scaled by α⁻).
+/// (docs/optimizer.md §2.1, the positive weights summing to 1 and the negative ones scaled
+/// by α⁻).
 pub fn parameters(dim: usize, population_size: usize) -> Result<StrategyParameters, OptimError> {
     if dim < 1 {
         return Err(OptimError::DimensionTooSmall {
@@ -150,7 +151,7 @@ impl Cma {
         self.core.p_c.as_slice()
     }
 
-    /// The cached (B, D), computing it first if needed (§2.2).
+    /// The cached (B, D), computing it first if needed (docs/optimizer.md §2.2).
     fn decomposition(&mut self) -> &Decomposition {
         if self.decomposition.is_none() {
             self.decomposition = Some(self.decompose());
@@ -210,7 +211,7 @@ impl Optimizer for Cma {
         self.core.generation
     }
 
-    /// x = m + σ·B·(D ⊙ z), resampled or clipped under bounds (§2.3).
+    /// x = m + σ·B·(D ⊙ z), resampled or clipped under bounds (docs/optimizer.md §2.3).
     fn ask(&mut self) -> Vec<f64> {
         self.decomposition();
         let Self {
@@ -222,7 +223,7 @@ impl Optimizer for Cma {
         core.ask_with(|rng| b * d.component_mul(&EsCore::normals(rng, d.len())))
     }
 
-    /// The update of §2.4, in its order. NaN fitness ranks as +inf.
+    /// The update of docs/optimizer.md §2.4, in its order. NaN fitness ranks as +inf.
     fn tell(&mut self, solutions: &[(Vec<f64>, f64)]) -> Result<(), OptimError> {
         let ys = self.core.rank(solutions)?;
         self.decomposition();
@@ -251,7 +252,7 @@ impl Optimizer for Cma {
         Ok(())
     }
 
-    /// The §4 criteria, after refreshing the decomposition.
+    /// The criteria of docs/optimizer.md §4, after refreshing the decomposition.
     fn stop_reason(&mut self) -> Option<StopReason> {
         self.decomposition();
         let Self {

@@ -1,4 +1,5 @@
-//! Benchmark functions of the acceptance protocol (spec §9); all have minimum 0.
+//! Benchmark functions of the acceptance protocol (docs/optimizer.md §9); all have minimum
+//! 0.
 
 use std::f64::consts::PI;
 use std::fmt;
@@ -14,7 +15,7 @@ pub fn sphere(x: &[f64]) -> f64 {
 }
 
 /// Σ 10^{6(i−1)/(n−1)} xᵢ² (i = 1..n), condition number 1e6. For n = 1 the single
-/// coefficient is 1 (the spec's exponent is 0/0 there).
+/// coefficient is 1 (the exponent of docs/optimizer.md §9 is 0/0 there).
 pub fn ellipsoid(x: &[f64]) -> f64 {
     let n = x.len();
     if n == 1 {
@@ -52,7 +53,7 @@ pub enum TestFunction {
 }
 
 impl TestFunction {
-    /// All of them, in the spec's order.
+    /// All of them, in the order of docs/optimizer.md §9.
     pub const ALL: [TestFunction; 4] = [
         TestFunction::Sphere,
         TestFunction::Ellipsoid,

@@ -1,5 +1,5 @@
-//! Initialisers: where a run's starting points come from (IPOP restart means, §6; RMHC
-//! genomes and its `resample` mutation, §7).
+//! Initialisers: where a run's starting points come from (IPOP restart means,
+//! docs/optimizer.md §6; RMHC genomes and its `resample` mutation, docs/optimizer.md §7).
 
 use serde::{Deserialize, Serialize};
 

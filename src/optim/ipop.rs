@@ -1,7 +1,8 @@
-//! IPOP restarts (spec §6): run a CMA-ES instance until `should_stop`, then start a fresh one
-//! with twice the population, σ₀, C = I, a new mean from the run's initialiser and a new
-//! seed derived from (run seed, restart index). Kept outside the core variants; it is itself
-//! an [`Optimizer`], so a driver runs it like any other and only stops on its own budget.
+//! IPOP restarts (docs/optimizer.md §6): run a CMA-ES instance until `should_stop`, then
+//! start a fresh one with twice the population, σ₀, C = I, a new mean from the run's
+//! initialiser and a new seed derived from (run seed, restart index). Kept outside the core
+//! variants; it is itself an [`Optimizer`], so a driver runs it like any other and only
+//! stops on its own budget.
 
 use serde::{Deserialize, Serialize};
 

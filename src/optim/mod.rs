@@ -1,4 +1,4 @@
-//! Optimizers behind the evolution driver (spec `optimizer.md`): full CMA-ES, separable
+//! Optimizers behind the evolution driver (`docs/optimizer.md`): full CMA-ES, separable
 //! CMA-ES, IPOP restarts and a random-mutation hill climber, all minimising, all behind
 //! one ask/tell trait so the driver never knows which one it runs.
 //!

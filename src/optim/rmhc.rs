@@ -1,6 +1,6 @@
-//! Random-mutation hill climber (spec §7): one genome, one mutant per iteration, kept only
-//! if strictly better. It exposes ask/tell with λ = 1 so the driver can run it in place of
-//! CMA-ES.
+//! Random-mutation hill climber (docs/optimizer.md §7): one genome, one mutant per
+//! iteration, kept only if strictly better. It exposes ask/tell with λ = 1 so the driver
+//! can run it in place of CMA-ES.
 
 use serde::{Deserialize, Serialize};
 
@@ -43,7 +43,7 @@ impl Default for RmhcOptions {
     }
 }
 
-/// One accepted genome, for the log the spec asks for on each acceptance.
+/// One accepted genome, for the log kept of every acceptance (docs/optimizer.md §7).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Acceptance {
     /// 0-based evaluation index: 0 is the initial genome, k the k-th mutant.

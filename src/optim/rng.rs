@@ -1,4 +1,5 @@
-//! Per-instance random number generators whose full state serializes (spec §5).
+//! Per-instance random number generators whose full state serializes
+//! (docs/optimizer.md §5).
 //!
 //! rand's own generators do not expose their state without features this crate does
 //! not enable, so the two generators live here: xoshiro256++ (the default, fed to

@@ -1,5 +1,5 @@
 //! Separable CMA-ES: a diagonal covariance with its own learning rates, as the Python
-//! `cmaes` library's `SepCMA` (v0.13) runs it (spec §3).
+//! `cmaes` library's `SepCMA` (v0.13) runs it (docs/optimizer.md §3).
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -8,8 +8,8 @@ use super::strategy::{chi_n, CmaOptions, EsCore, StrategyParameters, EPS};
 use super::termination::StopReason;
 use super::{OptimError, Optimizer, OptimizerState};
 
-/// The constants of separable CMA-ES (spec §3.1): μ positive weights only, and a rank-μ
-/// rate scaled up by (n + 2)/3 because a diagonal has only n entries to learn.
+/// The constants of separable CMA-ES (docs/optimizer.md §3.1): μ positive weights only, and
+/// a rank-μ rate scaled up by (n + 2)/3 because a diagonal has only n entries to learn.
 pub fn parameters(dim: usize, population_size: usize) -> Result<StrategyParameters, OptimError> {
     if dim < 2 {
         return Err(OptimError::DimensionTooSmall {
@@ -163,7 +163,7 @@ impl Optimizer for SepCma {
         self.core.generation
     }
 
-    /// x = m + σ·(D ⊙ z), resampled or clipped under bounds (§3.2).
+    /// x = m + σ·(D ⊙ z), resampled or clipped under bounds (docs/optimizer.md §3.2).
     fn ask(&mut self) -> Vec<f64> {
         self.d();
         let Self { core, d, .. } = self;
@@ -171,7 +171,8 @@ impl Optimizer for SepCma {
         core.ask_with(|rng| d.component_mul(&EsCore::normals(rng, d.len())))
     }
 
-    /// §2.4 steps 1–5 and 7–9 with the separable σ-path and diagonal update (§3.2).
+    /// docs/optimizer.md §2.4 steps 1–5 and 7–9 with the separable σ-path and diagonal
+    /// update (docs/optimizer.md §3.2).
     fn tell(&mut self, solutions: &[(Vec<f64>, f64)]) -> Result<(), OptimError> {
         let ys = self.core.rank(solutions)?;
         self.d();
@@ -191,7 +192,8 @@ impl Optimizer for SepCma {
         Ok(())
     }
 
-    /// The §4 criteria; the principal axes are the coordinate axes, scaled by D_i.
+    /// The criteria of docs/optimizer.md §4; the principal axes are the coordinate axes,
+    /// scaled by D_i.
     fn stop_reason(&mut self) -> Option<StopReason> {
         self.d();
         let d = &self.d.as_ref().expect("computed above").0;

@@ -1,5 +1,6 @@
 //! What the two CMA-ES variants share: options, learning rates, and the parts of the
-//! state and of `tell` that do not depend on the shape of the covariance (spec §2, §3).
+//! state and of `tell` that do not depend on the shape of the covariance
+//! (docs/optimizer.md §2, §3).
 
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
@@ -51,7 +52,7 @@ pub(crate) fn chi_n(dim: usize) -> f64 {
     n.sqrt() * (1.0 - (1.0 / (4.0 * n)) + 1.0 / (21.0 * (n * n)))
 }
 
-/// The constants of one (variant, n, λ) (tables of spec §2.1 and §3.1).
+/// The constants of one (variant, n, λ) (tables of docs/optimizer.md §2.1 and §3.1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StrategyParameters {
     pub dim: usize,
@@ -96,7 +97,8 @@ pub(crate) struct EsCore {
 }
 
 impl EsCore {
-    /// Validates the start point (spec §1) and builds the state with `parameters(n, λ)`.
+    /// Validates the start point (docs/optimizer.md §1) and builds the state with
+    /// `parameters(n, λ)`.
     pub(crate) fn new(
         optimizer: &'static str,
         min_dim: usize,
@@ -147,7 +149,8 @@ impl EsCore {
     }
 
     /// One candidate x = m + σy with y from `direction` (~N(0, C)); with bounds, the first
-    /// feasible of `n_max_resampling` samples, else one more sample clipped (§2.3).
+    /// feasible of `n_max_resampling` samples, else one more sample clipped
+    /// (docs/optimizer.md §2.3).
     pub(crate) fn ask_with(
         &mut self,
         mut direction: impl FnMut(&mut OptimRng) -> DVector<f64>,
@@ -271,8 +274,8 @@ impl EsCore {
         1.0 + p.c1 * delta - p.c1 - p.c_mu * p.sum_weights
     }
 
-    /// The §4 criteria given the variant's view of C: its diagonal, D, and coordinate k of
-    /// principal axis i as `axis(k, i)`.
+    /// The criteria of docs/optimizer.md §4 given the variant's view of C: its diagonal, D,
+    /// and coordinate k of principal axis i as `axis(k, i)`.
     pub(crate) fn stop_reason(
         &self,
         cov_diagonal: &[f64],

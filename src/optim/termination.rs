@@ -1,4 +1,4 @@
-//! Termination criteria shared by both CMA-ES variants (spec §4).
+//! Termination criteria shared by both CMA-ES variants (docs/optimizer.md §4).
 
 use std::fmt;
 
@@ -13,12 +13,13 @@ const TOL_CONDITION_COV: f64 = 1e14;
 /// TolX is this fraction of the initial σ.
 pub(crate) const TOLX_FACTOR: f64 = 1e-12;
 
-/// Why `should_stop` fired: the first criterion of §4 that holds, in the spec's order.
+/// Why `should_stop` fired: the first criterion of docs/optimizer.md §4 that holds, in its
+/// order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
-    /// Not in the spec: σ, the mean or the decomposition became non-finite (or the
-    /// eigensolver failed), so no further sample would mean anything.
+    /// Not in the Python library: σ, the mean or the decomposition became non-finite (or
+    /// the eigensolver failed), so no further sample would mean anything.
     NumericalFailure,
     TolFun,
     TolX,
@@ -103,7 +104,7 @@ pub(crate) struct Snapshot<'a> {
     pub axis: &'a dyn Fn(usize, usize) -> f64,
 }
 
-/// The first §4 criterion that holds, if any.
+/// The first criterion of docs/optimizer.md §4 that holds, if any.
 pub(crate) fn check(s: &Snapshot<'_>) -> Option<StopReason> {
     let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
     if !s.sigma.is_finite() || !finite(s.mean) || !finite(s.d) || !finite(s.cov_diagonal) {

@@ -213,7 +213,7 @@ impl<const L: usize> Batch<L> {
 
     /// Sets lane `lane`'s goal lengths from `action` (one value per actuator, checked by
     /// the caller): each actuated edge gets the mean of its actuators' values times its
-    /// initial length (§4.1). No clipping.
+    /// initial length (docs/physics.md §4.1). No clipping.
     pub fn set_lane_action(&mut self, lane: usize, action: &[f64]) {
         for &(e, _) in &self.plan.actuated_edges {
             self.goal[e][lane] = 0.0;
@@ -230,7 +230,8 @@ impl<const L: usize> Batch<L> {
 
     /// `sim.step()` in every lane: thirty substeps, then each lane's clock advances and its
     /// reported positions update — except in lanes where the self-collision test fired,
-    /// whose step ends at that substep (§8). Returns which lanes that happened in.
+    /// whose step ends at that substep (docs/physics.md §8). Returns which lanes that
+    /// happened in.
     pub fn step(&mut self) -> [bool; L] {
         let mut aborted = [false; L];
         for _ in 0..SUBSTEPS_PER_STEP {
@@ -308,7 +309,8 @@ impl<const L: usize> Batch<L> {
         self.held[lane] = held;
     }
 
-    /// One substep (§5) in every lane; returns each lane's self-collision verdict.
+    /// One substep (docs/physics.md §5) in every lane; returns each lane's self-collision
+    /// verdict.
     pub fn substep(&mut self) -> [bool; L] {
         match self.simd {
             #[cfg(target_arch = "x86_64")]

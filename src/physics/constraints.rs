@@ -1,4 +1,4 @@
-//! Position-based edge-length limits (spec §5.3), for `L` worlds in lockstep.
+//! Position-based edge-length limits (docs/physics.md §5.3), for `L` worlds in lockstep.
 //!
 //! Both passes only act on edges whose stress `|q| / L0` is outside a band. Most edges are
 //! well inside it, and deciding that needs neither the square root nor the division: the

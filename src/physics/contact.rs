@@ -1,5 +1,6 @@
-//! Object–object contact (spec §6): bounding-box trees, the point-in-voxel test, and the
-//! penalty, damping and friction forces, summed in EvoGym's order so they round alike.
+//! Object–object contact (docs/physics.md §6): bounding-box trees, the point-in-voxel test,
+//! and the penalty, damping and friction forces, summed in EvoGym's order so they round
+//! alike.
 //!
 //! EvoGym finds contacts by descending two bounding-box trees and applies each contact's
 //! forces as it meets it. A contact's forces depend only on the positions and velocities
@@ -254,8 +255,9 @@ enum PairSearch {
     Moving {
         touching: Vec<LeafTest>,
         apart: Vec<LeafPairTests>,
-        /// For a robot against itself, the self-collision test's limit (§7): the search
-        /// also counts the overlapping distant pairs, which are all among `apart`.
+        /// For a robot against itself, the self-collision test's limit
+        /// (docs/physics.md §7): the search also counts the overlapping distant pairs,
+        /// which are all among `apart`.
         self_collision_limit: Option<u64>,
     },
     /// `a` moves and `b` never does: each of `a`'s leaves queries `b`'s tree.
@@ -425,7 +427,8 @@ pub struct ContactScratch {
     hits: Vec<Vec<Hit>>,
     stack: Vec<usize>,
     batch: TestBatch,
-    /// Lanes where the last contact search found a robot colliding with itself (§7).
+    /// Lanes where the last contact search found a robot colliding with itself
+    /// (docs/physics.md §7).
     self_colliding: u64,
     /// Points of objects that cannot move which the last search gave forces to.
     touched_static: Vec<usize>,
@@ -614,7 +617,7 @@ fn find_moving<const L: usize>(
     } = scratch;
     let found = (rank, same_object);
     judge(input, touching, lane_bits::<L>(), found, batch, hits);
-    // Overlapping distant pairs, each unordered pair counting twice (§7).
+    // Overlapping distant pairs, each unordered pair counting twice (docs/physics.md §7).
     let mut count = [0u64; L];
     for pair in apart {
         let (la, lb) = pair.leaves;
@@ -633,7 +636,7 @@ fn find_moving<const L: usize>(
     }
 }
 
-/// Counts an unordered leaf pair, twice, in the lanes of `overlap` (§7).
+/// Counts an unordered leaf pair, twice, in the lanes of `overlap` (docs/physics.md §7).
 #[inline(always)]
 fn count_pair<const L: usize>(count: &mut [u64; L], overlap: u64) {
     if overlap != 0 {
@@ -857,10 +860,10 @@ fn visit_order<const L: usize>(
     (h.call, h.slot).cmp(&(k.call, k.slot))
 }
 
-/// The self-collision test (spec §7) in every lane: the lanes where some robot has more
-/// overlapping non-adjacent leaf pairs than surface voxels (each unordered pair counting
-/// twice). [`collide`] counts them while it searches, so call this after it, with the
-/// same boxes; robots that cannot move are counted here.
+/// The self-collision test (docs/physics.md §7) in every lane: the lanes where some robot
+/// has more overlapping non-adjacent leaf pairs than surface voxels (each unordered pair
+/// counting twice). [`collide`] counts them while it searches, so call this after it, with
+/// the same boxes; robots that cannot move are counted here.
 #[inline(always)]
 pub fn self_colliding<const L: usize>(
     model: &Model,
@@ -886,10 +889,10 @@ pub fn self_colliding<const L: usize>(
     colliding
 }
 
-/// Counts the robot's non-adjacent overlapping leaf pairs (spec §7). EvoGym descends the
-/// tree, which reaches every ordered pair of overlapping leaves exactly once; the count
-/// does not depend on the order, so a flat scan of the candidate pairs gives the same
-/// number with less work.
+/// Counts the robot's non-adjacent overlapping leaf pairs (docs/physics.md §7). EvoGym
+/// descends the tree, which reaches every ordered pair of overlapping leaves exactly once;
+/// the count does not depend on the order, so a flat scan of the candidate pairs gives the
+/// same number with less work.
 pub fn count_self_collisions(object: &ObjectModel, boxes: &[BoundingBox]) -> usize {
     object
         .distant_leaf_pairs

@@ -1,6 +1,7 @@
-//! The derivative function and the classical RK4 step (spec §5.1–§5.2), for `L` worlds in
-//! lockstep: every per-point value is an array with one entry per world ("lane"), and every
-//! lane sees exactly the operations, in exactly the order, that a single world would.
+//! The derivative function and the classical RK4 step (docs/physics.md §5.1–§5.2), for `L`
+//! worlds in lockstep: every per-point value is an array with one entry per world ("lane"),
+//! and every lane sees exactly the operations, in exactly the order, that a single world
+//! would.
 
 use std::ops::Range;
 
@@ -105,7 +106,7 @@ pub struct Frozen<'a, const L: usize> {
     pub points: &'a [Range<usize>],
     /// The movable edges at each movable point, in chunks (see [`springs::spring_forces`]).
     pub incidence: &'a springs::Incidence,
-    /// Goal length of every edge (the rest lengths move toward them, §4.2).
+    /// Goal length of every edge (the rest lengths move toward them, docs/physics.md §4.2).
     pub goal: &'a [Lanes<L>],
     /// Spring constant of every edge, repeated per lane.
     pub stiffness: &'a [Lanes<L>],

@@ -1,12 +1,12 @@
-//! EvoGym's mass-spring physics, reproduced to the bit (spec `physics.md`).
+//! EvoGym's mass-spring physics, reproduced to the bit (`docs/physics.md`).
 //!
-//! A substep reads like the spec's §5 list: `collide`, `rk4` (whose first pass over the
-//! springs also moves the rest lengths, `update_actuators`, as it measures the same
-//! lengths), `constrain_edges`, then the self-collision test; `update_true_vel` is folded
-//! into the next substep's contacts, which take the velocity where they need it. A step
-//! is thirty of them. The engine, [`Batch`], steps `L` copies of a world in lockstep so
-//! that SIMD can work across them; [`Simulation`] is one world (a batch of one). State is
-//! structure-of-arrays, allocated once; a step allocates nothing.
+//! A substep reads like the list of docs/physics.md §5: `collide`, `rk4` (whose first pass
+//! over the springs also moves the rest lengths, `update_actuators`, as it measures the
+//! same lengths), `constrain_edges`, then the self-collision test; `update_true_vel` is
+//! folded into the next substep's contacts, which take the velocity where they need it. A
+//! step is thirty of them. The engine, [`Batch`], steps `L` copies of a world in lockstep
+//! so that SIMD can work across them; [`Simulation`] is one world (a batch of one). State
+//! is structure-of-arrays, allocated once; a step allocates nothing.
 
 // Lane loops (`for l in 0..L`) index several arrays by the same lane: that is their point.
 #![allow(clippy::needless_range_loop)]
@@ -75,7 +75,8 @@ pub struct Actuator {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StepOutcome {
     /// EvoGym's self-collision abort fired: the step stopped early, the clock did not
-    /// advance and the positions EvoGym reports stay those of the previous step (§8).
+    /// advance and the positions EvoGym reports stay those of the previous step
+    /// (docs/physics.md §8).
     pub self_collision: bool,
 }
 
@@ -136,7 +137,8 @@ impl Simulation {
     }
 
     /// `set_action("robot", action)`: sets the goal length of every actuated edge to the
-    /// mean of its actuators' values times its initial length (§4.1). No clipping.
+    /// mean of its actuators' values times its initial length (docs/physics.md §4.1). No
+    /// clipping.
     pub fn set_action(&mut self, action: &[f64]) -> Result<(), PhysicsError> {
         check_action(self.robot_index(), self.actuators().len(), action)?;
         self.batch.set_lane_action(0, action);
@@ -144,13 +146,14 @@ impl Simulation {
     }
 
     /// `sim.step()`: thirty substeps, then the clock advances and the reported positions
-    /// update — unless the self-collision test fires, which ends the step at once (§8).
+    /// update — unless the self-collision test fires, which ends the step at once
+    /// (docs/physics.md §8).
     pub fn step(&mut self) -> StepOutcome {
         let [self_collision] = self.batch.step();
         StepOutcome { self_collision }
     }
 
-    /// One substep (§5); returns the self-collision test's verdict.
+    /// One substep (docs/physics.md §5); returns the self-collision test's verdict.
     pub fn substep(&mut self) -> bool {
         let [colliding] = self.batch.substep();
         colliding

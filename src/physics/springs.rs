@@ -1,4 +1,5 @@
-//! Springs: the per-substep rest-length update (spec §4.2) and the spring forces (§5.1).
+//! Springs: the per-substep rest-length update (docs/physics.md §4.2) and the spring forces
+//! (docs/physics.md §5.1).
 
 use std::ops::Range;
 

@@ -1,4 +1,5 @@
-//! The default layout a user sees on opening a recording (spec §3), built in Rust.
+//! The default layout a user sees on opening a recording (docs/recording.md §3), built in
+//! Rust.
 
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{

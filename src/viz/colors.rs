@@ -1,4 +1,4 @@
-//! Every colour of the recording (spec §2b), as plain RGB triples.
+//! Every colour of the recording (docs/recording.md §2.2), as plain RGB triples.
 
 use crate::world::VoxelType;
 
@@ -13,8 +13,7 @@ pub const SOFT: Rgb = [160, 160, 160];
 pub const MASS: Rgb = [96, 96, 96];
 /// The platform and the ground line.
 pub const PLATFORM: Rgb = [128, 128, 128];
-/// The best-so-far fitness line: white, the spec's black made visible on the viewer's
-/// dark background.
+/// The best-so-far fitness line: white, so that it shows on the viewer's dark background.
 pub const BEST_SO_FAR: Rgb = [255, 255, 255];
 /// The band of the populations' best fitness (quantiles across populations).
 pub const POPULATION_BAND: Rgb = [150, 150, 150];

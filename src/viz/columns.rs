@@ -1,7 +1,7 @@
-//! A replay's rows, buffered per entity and sent as columns (`send_columns`, recording.md
-//! §5): one chunk per entity per batch instead of one `log` call per entity per frame.
-//! A frame has about 50 entities, and a `log` call costs microseconds, so logging replays
-//! row by row made recording take longer than the replay itself.
+//! A replay's rows, buffered per entity and sent as columns (`send_columns`,
+//! docs/recording.md §5): one chunk per entity per batch instead of one `log` call per
+//! entity per frame. A frame has about 50 entities, and a `log` call costs microseconds, so
+//! logging replays row by row made recording take longer than the replay itself.
 //!
 //! The rows are the same as row-by-row logging would give: the same entities, steps,
 //! values and styles (the voxels' and masses' constant radii and colours are one value

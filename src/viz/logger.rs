@@ -1,4 +1,4 @@
-//! Turns [`VizMsg`]s into Rerun rows (spec §2): the only code that logs.
+//! Turns [`VizMsg`]s into Rerun rows (docs/recording.md §2): the only code that logs.
 //!
 //! Time rule: Rerun's time cursor is per thread and sticky, so every message logged with
 //! `log` starts with `reset_time()` and then sets exactly the one timeline it needs.

@@ -1,4 +1,4 @@
-//! What the simulation side sends to the logging thread (spec `recording.md` §5).
+//! What the simulation side sends to the logging thread (docs/recording.md §5).
 //!
 //! Plain Rust data only: nothing here knows about Rerun, so the physics, controllers and
 //! optimizers can emit these without depending on the recording library. Frames use
@@ -12,7 +12,7 @@ use crate::world::VoxelType;
 pub const MAX_POINTS: usize = 36;
 /// Most actuators (networks) a [`Frame`] carries: the Ubot's 8.
 pub const MAX_ACTUATORS: usize = 8;
-/// Neurons per network: hidden `h0`, `h1` and the output `out` (spec §2b).
+/// Neurons per network: hidden `h0`, `h1` and the output `out` (docs/recording.md §2.2).
 pub const NEURONS_PER_NETWORK: usize = 3;
 /// Most neurons a [`Frame`] carries; global neuron index `n = 3·i + k`.
 pub const MAX_NEURONS: usize = MAX_ACTUATORS * NEURONS_PER_NETWORK;
@@ -32,7 +32,8 @@ pub enum EventLevel {
     Warn,
 }
 
-/// The run's properties, stored once as the recording property `run` (spec §2a).
+/// The run's properties, stored once as the recording property `run`
+/// (docs/recording.md §2.1).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunInfo {
     /// Random seed of the run.

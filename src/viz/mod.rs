@@ -1,4 +1,5 @@
-//! Recording runs for the Rerun viewer (spec `recording.md`): the only code that touches Rerun.
+//! Recording runs for the Rerun viewer (`docs/recording.md`): the only code that touches
+//! Rerun.
 //!
 //! The simulation side knows nothing about Rerun. It sends plain [`VizMsg`]s through a
 //! [`VizSender`] over a bounded channel to one logging thread, which owns the

@@ -1,4 +1,5 @@
-//! Every entity path, timeline and name the recording uses (spec §2), in one place.
+//! Every entity path, timeline and name the recording uses (docs/recording.md §2), in one
+//! place.
 
 use super::messages::{MAX_ACTUATORS, MAX_INPUTS, MAX_NEURONS, NEURONS_PER_NETWORK};
 

@@ -1,4 +1,5 @@
-//! Where the recording goes, and the logging thread that owns it (spec §4, §5).
+//! Where the recording goes, and the logging thread that owns it
+//! (docs/recording.md §4, §5).
 //!
 //! ```text
 //! sim thread ──VizMsg──▶ crossbeam bounded(1024) ──▶ logger thread (owns the RecordingStream)
@@ -127,7 +128,7 @@ enum Envelope {
 
 /// The simulation side's handle: cheap to clone, never touches Rerun.
 ///
-/// [`Self::send`] applies the spec's policy by message kind:
+/// [`Self::send`] applies the channel policy of docs/recording.md §5 by message kind:
 /// * evolution summaries (`PopGeneration`, `BestSoFar`, `Event`) use `try_send`: when the
 ///   channel is full the message is dropped and counted ([`Self::dropped`]); evolution
 ///   never waits for the viewer;

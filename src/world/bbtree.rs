@@ -1,5 +1,6 @@
-//! Bounding-box trees over an object's surface voxels (spec §6.1): EvoGym's bottom-up
-//! construction, reproduced with its tie-breaking, so that contacts are visited in its order.
+//! Bounding-box trees over an object's surface voxels (docs/physics.md §6.1): EvoGym's
+//! bottom-up construction, reproduced with its tie-breaking, so that contacts are visited
+//! in its order.
 
 use super::build::{dir, Voxel};
 use super::uset::UnorderedSet;

@@ -1,5 +1,6 @@
 //! Building points, springs, voxels, surfaces and trees from a [`Scene`], in EvoGym's order
-//! (spec §2.3–§2.4): every index and every rounding here is what EvoGym produces.
+//! (docs/physics.md §2.3–§2.4): every index and every rounding here is what EvoGym
+//! produces.
 
 use std::ops::Range;
 
@@ -115,7 +116,8 @@ pub struct ObjectModel {
     /// True when every point of the object is fixed: it can never move.
     pub is_static: bool,
     /// Ordered pairs of tree leaves whose voxels are neither the same nor 8-neighbours in
-    /// the grid: the pairs the self-collision test counts when their boxes overlap (§7).
+    /// the grid: the pairs the self-collision test counts when their boxes overlap
+    /// (docs/physics.md §7).
     pub distant_leaf_pairs: Vec<(usize, usize)>,
 }
 
@@ -180,7 +182,8 @@ impl Model {
 
     /// Point and edge ranges of the objects that can move, merged where adjacent. Objects
     /// whose points are all fixed never move and their springs act only on their own
-    /// fixed points, so the integrator and the constraints may leave them out (§5.2).
+    /// fixed points, so the integrator and the constraints may leave them out
+    /// (docs/physics.md §5.2).
     pub fn dynamic_ranges(&self) -> (Vec<Range<usize>>, Vec<Range<usize>>) {
         let mut points: Vec<Range<usize>> = Vec::new();
         let mut edges: Vec<Range<usize>> = Vec::new();
@@ -216,7 +219,7 @@ impl Model {
         self.edge_a.len() - 1
     }
 
-    /// `read_object_from_array` (spec §2.4) for one placed object.
+    /// `read_object_from_array` (docs/physics.md §2.4) for one placed object.
     fn add_object(&mut self, object: &PlacedObject) -> ObjectModel {
         let shape = &object.shape;
         let (w, h) = (shape.width, shape.height);

@@ -1,4 +1,5 @@
-//! EvoGym design-tool JSON: parsing and validation of one file's objects (spec §2.1).
+//! EvoGym design-tool JSON: parsing and validation of one file's objects
+//! (docs/physics.md §2.1).
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -51,7 +52,8 @@ impl ObjectShape {
         self.cells[y * self.width + x]
     }
 
-    /// True if any voxel is an actuator: such an object is a robot for EvoGym (§2.3).
+    /// True if any voxel is an actuator: such an object is a robot for EvoGym
+    /// (docs/physics.md §2.3).
     pub fn has_actuators(&self) -> bool {
         self.cells.iter().any(|c| c.is_actuator())
     }

@@ -1,6 +1,6 @@
 //! Worlds and robots: EvoGym JSON files (`json`), their placement into one world, and the
 //! construction of points, springs, surfaces and bounding-box trees exactly as EvoGym
-//! builds them (`build`, `bbtree`, `uset`; spec §2).
+//! builds them (`build`, `bbtree`, `uset`; docs/physics.md §2).
 
 pub mod bbtree;
 pub mod build;

@@ -1,4 +1,5 @@
-//! A model of the iteration order of libstdc++'s `std::unordered_set<int>` (spec §2.4.5).
+//! A model of the iteration order of libstdc++'s `std::unordered_set<int>`
+//! (docs/physics.md §2.4.5).
 //!
 //! EvoGym walks several such sets, and their order decides the leaf order of the
 //! bounding-box trees and ties in the tree construction, hence the order in which

@@ -46,7 +46,7 @@ pub fn corners_of(value: &Value) -> [usize; 4] {
     usizes(value).try_into().expect("four corners")
 }
 
-/// The Ubot's initial state as the spec describes it.
+/// The Ubot's initial state as docs/control.md §5.1 describes it.
 pub struct Ubot {
     pub xs: Vec<f64>,
     pub ys: Vec<f64>,
@@ -54,9 +54,9 @@ pub struct Ubot {
     pub geometry: Value,
 }
 
-/// Builds the Ubot's 32 initial positions from the §5.1 corner table and the placement rule:
-/// a voxel (row r, col c) has its TL corner on grid point (c, r), TR (c + 1, r), BL (c, r + 1),
-/// BR (c + 1, r + 1); grid point (c, r) starts at (3 + c, 6 − r).
+/// Builds the Ubot's 32 initial positions from the docs/control.md §5.1 corner table and
+/// the placement rule: a voxel (row r, col c) has its TL corner on grid point (c, r), TR (c
+/// + 1, r), BL (c, r + 1), BR (c + 1, r + 1); grid point (c, r) starts at (3 + c, 6 − r).
 pub fn ubot() -> Ubot {
     let geometry = reference("control_ubot_geometry.json");
     let point_count = geometry["point_count"].as_u64().unwrap() as usize;

@@ -58,7 +58,7 @@ impl Toy {
         }
     }
 
-    /// Corner distances of every actuator centre, as in control.md §5.2.
+    /// Corner distances of every actuator centre, as in docs/control.md §5.2.
     fn sample(&mut self, sim: &Simulation, xs: &mut [f64], ys: &mut [f64]) {
         sim.robot_positions(xs, ys);
         let last = xs.len() - 1;

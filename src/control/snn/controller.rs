@@ -1,4 +1,4 @@
-//! The per-actuator SNN controller (spec control.md §3): one independent network per
+//! The per-actuator SNN controller (docs/control.md §3): one independent network per
 //! actuator, fed by that actuator's telemetry, its output spike choosing the target length.
 
 use std::io;
@@ -13,7 +13,7 @@ use crate::control::{
     GenomeLengthMismatch, REST_ACTION, SPIKE_ACTION,
 };
 
-/// Which telemetry each actuator's network reads (§5.2, §5.3).
+/// Which telemetry each actuator's network reads (docs/control.md §5.2, §5.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SnnInput {
@@ -166,8 +166,8 @@ impl SnnController {
         &self.init_inputs
     }
 
-    /// Writes every neuron's logs in the published CSV layout (§11): columns
-    /// `SNN, layer, neuron, log, step0, …`, rows by network, layer, neuron, then
+    /// Writes every neuron's logs in the published CSV layout (docs/control.md §11):
+    /// columns `SNN, layer, neuron, log, step0, …`, rows by network, layer, neuron, then
     /// `levellog`, `firelog`, `dutycyclelog`. `stepN` is the N-th control update.
     pub fn write_logs_csv<W: io::Write>(&self, writer: W) -> Result<(), csv::Error> {
         let updates = self.networks.first().map_or(0, SpikyNet::updates);

@@ -1,4 +1,4 @@
-//! Optional duty-cycle homeostasis (spec control.md §10), an extension: the paper mentions
+//! Optional duty-cycle homeostasis (docs/control.md §10), an extension: the paper mentions
 //! trying it without giving a rule and the published code has none. Off in both presets.
 
 use serde::{Deserialize, Serialize};

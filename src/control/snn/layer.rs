@@ -1,4 +1,4 @@
-//! A layer of spiking neurons that all read the same input vector (spec control.md §2).
+//! A layer of spiking neurons that all read the same input vector (docs/control.md §2).
 
 use super::neuron::SpikyNode;
 use super::SnnError;

@@ -1,5 +1,5 @@
 //! Spiking controllers: the LIF neuron, layers, networks and the per-actuator controller
-//! (spec control.md §1–§3, §7, §10, §11).
+//! (docs/control.md §1–§3, §7, §10, §11).
 
 pub mod controller;
 pub mod homeostasis;

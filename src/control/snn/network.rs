@@ -1,5 +1,5 @@
 //! The spiking network ("SpikyNet"): hidden layers and one output neuron, and its genome
-//! layout (spec control.md §2, §2.1).
+//! layout (docs/control.md §2, §2.1).
 
 use std::fmt;
 
@@ -53,7 +53,8 @@ impl NetworkShape {
         }
     }
 
-    /// Genes per network, P in §2.1: `(I + 1)·h_1 + (h_1 + 1)·h_2 + … + (h_L + 1)`.
+    /// Genes per network, P in docs/control.md §2.1:
+    /// `(I + 1)·h_1 + (h_1 + 1)·h_2 + … + (h_L + 1)`.
     pub fn genes_per_network(&self) -> usize {
         let mut genes = 0;
         let mut previous = self.input_count;
@@ -199,7 +200,8 @@ pub struct SpikyNet {
 
 impl SpikyNet {
     /// A network of `shape` whose hidden neurons decay by `hidden_decay` and whose output
-    /// neuron decays by `output_decay` (§7: they differ in the published code's quirk).
+    /// neuron decays by `output_decay` (docs/control.md §7: they differ in the published
+    /// code's quirk).
     pub fn new(
         shape: &NetworkShape,
         hidden_decay: f64,
@@ -227,7 +229,8 @@ impl SpikyNet {
         &self.shape
     }
 
-    /// Loads one network's genes (layout §2.1) and resets all neuron state and logs.
+    /// Loads one network's genes (layout docs/control.md §2.1) and resets all neuron state
+    /// and logs.
     pub fn load(&mut self, genes: &[f64]) -> Result<(), SnnError> {
         let expected = self.shape.genes_per_network();
         if genes.len() != expected {

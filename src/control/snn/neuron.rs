@@ -1,4 +1,4 @@
-//! The leaky integrate-and-fire neuron ("SpikyNode", spec control.md §1).
+//! The leaky integrate-and-fire neuron ("SpikyNode", docs/control.md §1).
 
 use super::homeostasis::{Homeostasis, HomeostasisMode};
 use super::SnnError;
@@ -133,7 +133,8 @@ impl SpikyNode {
         self.duty_log.reserve(updates);
     }
 
-    /// One update (§1): decay, integrate, log the level, fire at `level >= theta`, log the duty.
+    /// One update (docs/control.md §1): decay, integrate, log the level, fire at
+    /// `level >= theta`, log the duty.
     pub fn update(&mut self, inputs: &[f64]) -> Result<NeuronOutput, SnnError> {
         if inputs.len() != self.weights.len() {
             return Err(SnnError::InputCount {
@@ -164,8 +165,8 @@ impl SpikyNode {
         })
     }
 
-    /// Applies the duty-cycle rule of §10 to this neuron once, using its current duty.
-    /// The level is left alone.
+    /// Applies the duty-cycle rule of docs/control.md §10 to this neuron once, using its
+    /// current duty. The level is left alone.
     pub fn apply_homeostasis(&mut self, rule: &Homeostasis) {
         let duty = self.duty();
         let [low, high] = rule.band;
