@@ -795,7 +795,7 @@ fn find_against_static<const L: usize>(
 
 /// The order in which EvoGym's descent (`resolve_object_collisions` from the two roots)
 /// meets two contacts of one lane: by object pair, then by the descent, which at each node
-/// pair splits the node with the larger box (the second on ties) and visits its first
+/// pair splits the node with the larger box (the first on ties) and visits its first
 /// child's subtree before its second's, then by call and corner.
 fn visit_order<const L: usize>(
     model: &Model,

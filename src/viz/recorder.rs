@@ -129,9 +129,9 @@ enum Envelope {
 /// The simulation side's handle: cheap to clone, never touches Rerun.
 ///
 /// [`Self::send`] applies the channel policy of docs/recording.md §5 by message kind:
-/// * evolution summaries (`PopGeneration`, `BestSoFar`, `Event`) use `try_send`: when the
-///   channel is full the message is dropped and counted ([`Self::dropped`]); evolution
-///   never waits for the viewer;
+/// * evolution summaries (`PopGeneration`, `PopulationBand`, `BestSoFar`, `Event`) use
+///   `try_send`: when the channel is full the message is dropped and counted
+///   ([`Self::dropped`]); evolution never waits for the viewer;
 /// * everything else (run start and end, interruptions, replays) waits for room, because
 ///   a replay with missing frames would be wrong. A replay is then throttled to the logger.
 ///
