@@ -1,4 +1,5 @@
-//! Per-instance random number generators whose full state serializes (spec §5).
+//! Per-instance random number generators whose full state serializes
+//! (docs/optimizer.md §5).
 //!
 //! Two generators: xoshiro256++ (the default, rand_xoshiro's, seeded through SplitMix64
 //! and fed to rand_distr's ziggurat normal) and MT19937 with NumPy's legacy polar normals
