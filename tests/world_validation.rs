@@ -189,3 +189,19 @@ fn a_missing_file_is_named() {
         "{message}"
     );
 }
+
+#[test]
+fn a_world_without_objects_is_accepted_but_a_robot_file_needs_its_object() {
+    let bare = r#"{"grid_width": 4, "grid_height": 4, "objects": {}}"#;
+    assert!(parse_str(bare, Path::new("bare.json")).unwrap().is_empty());
+    let world = temp_file("bare.json", bare);
+    let robot = temp_file("robot.json", ONE_VOXEL);
+    let scene = Scene::load(&world, &robot, (1, 0)).expect("the robot alone on the ground");
+    assert_eq!(scene.objects.len(), 1);
+    let message = load_error(bare, bare, (0, 0));
+    assert!(
+        message.contains("robot.json: a robot file must hold exactly one object, this one holds 0"),
+        "{message}"
+    );
+    assert_eq!(message.lines().count(), 1, "{message}");
+}

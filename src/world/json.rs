@@ -62,7 +62,9 @@ impl ObjectShape {
     }
 }
 
-/// Reads and validates an EvoGym JSON file. Objects come back sorted by name.
+/// Reads and validates an EvoGym JSON file. Objects come back sorted by name. A file may
+/// list no objects (`"objects": {}`): as a world, EvoGym simulates the robot alone above its
+/// ground line y = 0, which every world has (`tests/reference/README.md`, bare ground).
 pub fn read_file(path: &Path) -> Result<Vec<ObjectShape>, WorldError> {
     let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
         path: path.to_path_buf(),
@@ -90,9 +92,6 @@ pub fn parse_str(text: &str, path: &Path) -> Result<Vec<ObjectShape>, WorldError
                 file.grid_width, file.grid_height
             ),
         ));
-    }
-    if file.objects.is_empty() {
-        return Err(bad(None, "the file lists no objects".into()));
     }
     file.objects
         .iter()
