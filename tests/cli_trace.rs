@@ -205,3 +205,67 @@ fn trace_rejects_bad_input_with_a_clear_message() {
         "no/such/actions.csv",
     );
 }
+
+#[test]
+fn trace_on_a_world_without_objects_reproduces_evogyms_bare_ground_run() {
+    let out = out_path("bare_square.csv");
+    let world = path_str(&reference("bare_ground_world.json"));
+    let robot = path_str(&robot_file("ubot.json"));
+    let actions = path_str(&reference("ubot_square_actions.csv"));
+    let args = |at: &'static str, robot: &str| -> Vec<String> {
+        [
+            "trace",
+            "--world",
+            &world,
+            "--robot",
+            robot,
+            "--at",
+            at,
+            "--actions",
+            &actions,
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([path_str(&out)])
+        .collect()
+    };
+    let run = |args: Vec<String>| {
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        spikewalk(&refs)
+    };
+    let output = run(args("3,2", &robot));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let (header, rows) = read_csv(&out);
+    let (ref_header, ref_rows) = read_csv(&reference("ubot_bare_square_pos.csv"));
+    assert_eq!(header, ref_header);
+    assert_eq!(rows.len(), 1001, "t = 0..=1000");
+    for expected in &ref_rows {
+        let t = expected[0] as usize;
+        for (c, (f, e)) in rows[t].iter().zip(expected).enumerate() {
+            assert_eq!(f.to_bits(), e.to_bits(), "t {t}, column {}", header[c]);
+        }
+    }
+
+    // Bad input on the bare ground still ends with one line naming the problem.
+    let one_line = |output: &Output, needle: &str| {
+        assert_fails_with(output, needle);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
+    };
+    one_line(&run(args("3,-1", &robot)), "is outside the world");
+    let empty = out_path("no_robot.json");
+    std::fs::write(
+        &empty,
+        r#"{"grid_width": 5, "grid_height": 5, "objects": {}}"#,
+    )
+    .unwrap();
+    one_line(
+        &run(args("3,2", &path_str(&empty))),
+        "a robot file must hold exactly one object, this one holds 0",
+    );
+}

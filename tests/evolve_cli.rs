@@ -286,3 +286,58 @@ fn merge_reports_what_it_combined() {
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// A preset file whose world lists no objects (the robot alone on EvoGym's ground): `evolve`
+/// runs on it (and records its replay), keeps that world in its genome file, and `run`
+/// scores the genome again to the same bits.
+#[test]
+fn evolve_and_run_accept_a_world_without_objects() {
+    let dir = fresh_dir("bare-ground");
+    let world = common::reference("bare_ground_world.json");
+    let preset = dir.join("bare.json");
+    let config = serde_json::json!({
+        "preset": "paper",
+        "robot": robot_file("ubot.json"),
+        "world": world,
+        "at": [3, 2],
+        "steps": 48,
+    });
+    std::fs::write(&preset, config.to_string()).unwrap();
+    let out = dir.join("run");
+    let evolve = [
+        "evolve",
+        "--preset",
+        &path_arg(&preset),
+        "--populations",
+        "1",
+        "--generations",
+        "2",
+        "--popsize",
+        "4",
+        "--threads",
+        "1",
+        "--out",
+        &path_arg(&out),
+    ];
+    run_ok(&evolve.map(String::from));
+    assert!(
+        out.join("recording.rrd").is_file(),
+        "the replay of the best robot is recorded"
+    );
+    let best = read_json(&out.join("best.json"));
+    assert_eq!(best["config"]["world"].as_str(), world.to_str());
+    assert_eq!(best["config"]["at"], serde_json::json!([3, 2]));
+    let recorded = best["fitness"].as_f64().expect("a finite fitness");
+
+    let output = run_ok(&["run", "--genome", &path_arg(&out.join("best.json"))].map(String::from));
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let printed: f64 = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("fitness "))
+        .expect("a fitness line")
+        .parse()
+        .unwrap();
+    assert_eq!(printed.to_bits(), recorded.to_bits(), "{stdout}");
+    assert!(stdout.contains("over 48 steps"), "{stdout}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
