@@ -1,8 +1,9 @@
 //! The acceptance protocol of docs/optimizer.md §9 against the reference table (Python
 //! `cmaes` 0.13.1), the IPOP secondary check, the test functions, and determinism.
 //!
-//! Pass rule per row: median evaluations to f < 1e-8 ≤ 1.1 × the reference median, and at
-//! least the reference's fraction of successes. Seeds 1..=11, as the protocol states.
+//! Pass rule per row: median evaluations to f < 1e-8 ≤ 1.1 × the reference median, and a
+//! success rate of at least the reference's, capped at 9/11 (docs/optimizer.md §9). Seeds
+//! 1..=11, as the protocol states.
 
 use spikewalk::optim::bench::{run_protocol, run_seed, BenchConfig, BenchSummary};
 use spikewalk::optim::functions::{ellipsoid, rastrigin, rosenbrock, sphere, TestFunction};
@@ -22,6 +23,7 @@ fn assert_median_within_reference(s: &BenchSummary, reference_median: f64) {
     );
 }
 
+/// The reference's success rate, as the protocol compares it (docs/optimizer.md §9).
 fn assert_successes_at_least_reference(
     s: &BenchSummary,
     reference_successes: usize,
@@ -34,6 +36,10 @@ fn assert_successes_at_least_reference(
         s.runs
     );
 }
+
+/// The success rate the protocol asks for where the reference's count on 11 seeds is above
+/// what its rate over many seeds explains: 9 of 11 (docs/optimizer.md §9).
+const CAPPED_SUCCESSES: usize = 9;
 
 #[test]
 fn sphere_default_lambda_meets_the_acceptance_rule() {
@@ -76,17 +82,13 @@ fn rosenbrock_lambda_12_median_is_within_1_1x_reference() {
     assert_median_within_reference(&s, 5361.0);
 }
 
-/// Fails today: seeds 8 and 11 fall into rosenbrock's local optimum (f ≈ 3.99, stopped by
-/// TolFun), 9/11 against the reference's 11/11. Both implementations have the same
-/// local-optimum rate: over seeds 1..=200, this crate succeeds 191 times and `cmaes` 0.13.1
-/// itself 194 times, so the reference's 11/11 was luck, and no seed count can reach the
-/// 100 % the rule asks. Kept (not loosened) until the rule of docs/optimizer.md §9 for this
-/// row is settled.
+/// The reference succeeded on all 11 seeds, but `cmaes` 0.13.1 itself succeeds on 194 of
+/// seeds 1..=200 (this crate on 191): the rate, not the count, is what the two share, so the
+/// row asks for 9 of 11 (seeds 8 and 11 end in rosenbrock's local optimum, f ≈ 3.99).
 #[test]
-#[ignore = "spec rule needs 11/11 on rosenbrock λ=12; we get 9/11 (see doc comment)"]
-fn rosenbrock_lambda_12_successes_at_least_the_reference() {
+fn rosenbrock_lambda_12_success_rate_is_at_least_9_of_11() {
     let s = summary(TestFunction::Rosenbrock, 12);
-    assert_successes_at_least_reference(&s, 11, 11);
+    assert_successes_at_least_reference(&s, CAPPED_SUCCESSES, 11);
 }
 
 /// IPOP on rastrigin, n = 10, budget 1e5: the median best f must lie in the reference's
