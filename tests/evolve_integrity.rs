@@ -88,10 +88,10 @@ fn tasks_of_one_array_run_side_by_side_but_never_twice_or_beside_a_whole_run() {
     let one = Evolution::create(settings(&config, &dir, Some(1))).unwrap();
     let again = resume_error(settings(&config, &dir, Some(1)));
     assert!(again.contains("--population-index 1"), "{again}");
-    let whole = Evolution::create(settings(&config, &dir, None))
-        .err()
-        .expect("a whole run beside tasks is refused")
-        .to_string();
+    let whole = match Evolution::create(settings(&config, &dir, None)) {
+        Ok(_) => panic!("a whole run beside tasks is refused"),
+        Err(error) => error.to_string(),
+    };
     assert!(
         whole.contains("--population-index 0") && whole.contains("--population-index 1"),
         "{whole}"
