@@ -6,8 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use crate::episode::{EpisodeOutcome, EpisodeRecord, TARGET_DISTANCE};
 use crate::evaluate::{EvaluateError, Evaluator};
 use crate::numeric::numpy_mean;
-use crate::viz::messages::{MAX_ACTUATORS, MAX_INPUTS, MAX_NEURONS, MAX_POINTS};
-use crate::viz::{Frame, ReplayRecorder, VizError, VizMsg, VizSender};
+use crate::viz::{FrameMut, ReplayRecorder, VizError, VizSender};
 
 /// Why a replay failed.
 #[derive(Debug, thiserror::Error)]
@@ -18,22 +17,6 @@ pub enum ReplayError {
     /// The recording failed.
     #[error(transparent)]
     Viz(#[from] VizError),
-    /// The robot is larger than a replay frame holds.
-    #[error(
-        "replay frames hold at most {MAX_POINTS} points, {MAX_ACTUATORS} actuators, \
-         {MAX_NEURONS} neurons and {MAX_INPUTS} inputs per network; this robot has {points} \
-         points, {actuators} actuators, {neurons} neurons per network and {inputs} inputs"
-    )]
-    TooLarge {
-        /// Robot points.
-        points: usize,
-        /// Actuators.
-        actuators: usize,
-        /// Neurons per network.
-        neurons: usize,
-        /// Inputs per network.
-        inputs: usize,
-    },
 }
 
 /// One replay to record: which genome, under which prefix.
@@ -114,18 +97,15 @@ pub fn send_record(
     FrameStream::new(sender, evaluator, prefix, generation, every, cancel).finish(record, result)
 }
 
-/// Frames a replay hands to the channel at once. Sending each frame as it is made would wake
-/// the logging thread (a system call) for nearly every frame, since the logger keeps up;
-/// in bursts, it wakes about once per burst and the simulation thread keeps its pace.
-const FRAME_BURST: usize = 32;
-
 /// Turns the rows of an episode record into replay frames, as they become complete. A row
 /// maps to a frame as: the robot's points; the action in force; actuator lengths; at
 /// control-update steps the spikes (bit `n = neurons·actuator + neuron`) and the fed
 /// inputs; membrane = level ÷ threshold, held between updates; fitness so far =
 /// 100 − (mean x(t) − mean x(0)). The replay starts with the first row. Frames go to the
-/// channel in bursts of [`FRAME_BURST`]. A failure or a raised `cancel` stops the sending;
-/// [`FrameStream::finish`] sends the frames already made and reports it.
+/// channel in blocks of [`crate::viz::FRAME_BLOCK`], reused, so any robot records without
+/// an allocation per frame. A failure or a raised `cancel` stops the sending;
+/// [`FrameStream::finish`] sends the frames already made and reports it. Nothing is made
+/// for a sender that records nothing.
 struct FrameStream<'a> {
     sender: &'a VizSender,
     evaluator: &'a Evaluator,
@@ -137,11 +117,10 @@ struct FrameStream<'a> {
     replay: Option<ReplayRecorder>,
     /// Rows made into frames so far.
     sent: usize,
-    /// Frames made and not yet handed to the channel.
-    burst: Vec<Frame>,
     /// Control updates met so far.
     update: usize,
-    membrane: [f32; MAX_NEURONS],
+    /// Membrane levels ÷ threshold of the last control update, held between updates.
+    membrane: Vec<f32>,
     initial_mean: f64,
     /// The first step not sent because `cancel` was raised.
     stopped: Option<u64>,
@@ -166,9 +145,8 @@ impl<'a> FrameStream<'a> {
             cancel,
             replay: None,
             sent: 0,
-            burst: Vec::with_capacity(FRAME_BURST),
             update: 0,
-            membrane: [0.0; MAX_NEURONS],
+            membrane: Vec::new(),
             initial_mean: 0.0,
             stopped: None,
             error: None,
@@ -186,79 +164,62 @@ impl<'a> FrameStream<'a> {
     }
 
     fn try_send(&mut self, record: &EpisodeRecord, rows: usize) -> Result<(), ReplayError> {
+        if !self.sender.is_enabled() {
+            return Ok(());
+        }
         if self.replay.is_none() && rows > 0 {
             self.start(record)?;
         }
-        let Some(replay) = &self.replay else {
+        let Some(replay) = &mut self.replay else {
             return Ok(());
         };
-        let id = replay.id();
         let action_rows = record.actions.len() / record.actuator_count.max(1);
         for t in self.sent..rows {
             if self.cancel.load(Ordering::Relaxed) {
                 self.stopped = Some(t as u64);
                 return Ok(());
             }
-            self.burst.push(Frame::new(id, t as u64));
-            let frame = self.burst.last_mut().expect("just pushed");
+            let mut frame = replay.next_frame(t as u64)?;
             let (xs, ys) = record.positions(t);
-            for ((slot, &x), &y) in frame.pos.iter_mut().zip(xs).zip(ys) {
-                *slot = [x as f32, y as f32];
-            }
+            frame.set_positions(xs, ys);
             // The last position row has no step after it: it shows the last action in force.
             if let Some(last) = action_rows.checked_sub(1) {
-                for (slot, &a) in frame.target.iter_mut().zip(record.action(t.min(last))) {
+                for (slot, &a) in frame
+                    .target_mut()
+                    .iter_mut()
+                    .zip(record.action(t.min(last)))
+                {
                     *slot = a as f32;
                 }
             }
-            for (slot, &l) in frame.length.iter_mut().zip(record.lengths(t)) {
+            for (slot, &l) in frame.length_mut().iter_mut().zip(record.lengths(t)) {
                 *slot = l as f32;
             }
             if record.control_steps.get(self.update) == Some(&t) {
-                write_update(record, self.update, frame, &mut self.membrane);
+                write_update(record, self.update, &mut frame, &mut self.membrane);
                 self.update += 1;
             }
-            frame.membrane = self.membrane;
-            frame.fitness = TARGET_DISTANCE - (numpy_mean(xs) - self.initial_mean);
+            frame.membrane_mut().copy_from_slice(&self.membrane);
+            frame.set_fitness(TARGET_DISTANCE - (numpy_mean(xs) - self.initial_mean));
             self.sent = t + 1;
-            if self.burst.len() == FRAME_BURST {
-                self.send_burst()?;
-            }
-        }
-        Ok(())
-    }
-
-    /// Hands the frames made so far to the channel, in order.
-    fn send_burst(&mut self) -> Result<(), ReplayError> {
-        for frame in self.burst.drain(..) {
-            self.sender.send(VizMsg::Frame(Box::new(frame)))?;
         }
         Ok(())
     }
 
     /// Announces the replay, sized by the record's first row.
     fn start(&mut self, record: &EpisodeRecord) -> Result<(), ReplayError> {
-        let too_large = record.point_count > MAX_POINTS
-            || record.actuator_count > MAX_ACTUATORS
-            || record.neurons_per_actuator * record.actuator_count > MAX_NEURONS
-            || record.inputs_per_actuator > MAX_INPUTS;
-        if too_large {
-            return Err(ReplayError::TooLarge {
-                points: record.point_count,
-                actuators: record.actuator_count,
-                neurons: record.neurons_per_actuator,
-                inputs: record.inputs_per_actuator,
-            });
-        }
         let sim = self.evaluator.simulation();
-        self.replay = Some(ReplayRecorder::start(
+        let replay = ReplayRecorder::start(
             self.sender,
             self.prefix,
             self.generation,
             self.every,
             &sim,
             record.inputs_per_actuator,
-        )?);
+            record.neurons_per_actuator,
+        )?;
+        self.membrane = vec![0.0; replay.layout().neurons()];
+        self.replay = Some(replay);
         self.initial_mean = numpy_mean(record.positions(0).0);
         Ok(())
     }
@@ -275,7 +236,9 @@ impl<'a> FrameStream<'a> {
             return Err(e);
         }
         // The frames made before a raised `cancel` belong to the replay too.
-        self.send_burst()?;
+        if let Some(replay) = &mut self.replay {
+            replay.flush()?;
+        }
         if self.stopped.is_some() {
             return Ok(self.stopped);
         }
@@ -296,18 +259,16 @@ impl<'a> FrameStream<'a> {
 fn write_update(
     record: &EpisodeRecord,
     update: usize,
-    frame: &mut Frame,
-    membrane: &mut [f32; MAX_NEURONS],
+    frame: &mut FrameMut<'_>,
+    membrane: &mut [f32],
 ) {
     if record.neurons_per_actuator > 0 {
         let spikes = record.spikes_at(update);
         let levels = record.levels_at(update);
         let thresholds = record.thresholds_at(update);
-        for n in 0..spikes.len() {
-            if spikes[n] == 1.0 {
-                frame.spikes |= 1 << n;
-            }
-            membrane[n] = if thresholds[n] > 0.0 {
+        for (n, slot) in membrane.iter_mut().enumerate().take(spikes.len()) {
+            frame.set_spiked(n, spikes[n] == 1.0);
+            *slot = if thresholds[n] > 0.0 {
                 (levels[n] / thresholds[n]) as f32
             } else {
                 f32::NAN
@@ -316,13 +277,9 @@ fn write_update(
     }
     if record.inputs_per_actuator > 0 {
         let fed = record.fed_inputs_at(update);
-        let mut inputs = [[0.0f32; MAX_INPUTS]; MAX_ACTUATORS];
-        for (a, row) in fed.chunks(record.inputs_per_actuator).enumerate() {
-            for (slot, &v) in inputs[a].iter_mut().zip(row) {
-                *slot = v as f32;
-            }
+        for (slot, &v) in frame.inputs_mut().iter_mut().zip(fed) {
+            *slot = v as f32;
         }
-        frame.inputs = Some(inputs);
     }
 }
 
@@ -330,12 +287,13 @@ fn write_update(
 mod tests {
     use super::*;
     use crate::config::Config;
+    use crate::viz::{VizMsg, FRAME_BLOCK};
 
     fn frame_steps(msgs: &[VizMsg]) -> Vec<u64> {
         msgs.iter()
-            .filter_map(|msg| match msg {
-                VizMsg::Frame(frame) => Some(frame.step),
-                _ => None,
+            .flat_map(|msg| match msg {
+                VizMsg::Frames(block) => block.frames().map(|f| f.step()).collect(),
+                _ => Vec::new(),
             })
             .collect()
     }
@@ -352,24 +310,24 @@ mod tests {
         let cancel = AtomicBool::new(false);
         let mut stream = FrameStream::new(&sender, &evaluator, "replay/test", 0, 1, &cancel);
 
-        stream.send(record, FRAME_BURST + 13);
+        stream.send(record, FRAME_BLOCK + 13);
         let first = take();
         assert!(matches!(first.first(), Some(VizMsg::ReplayStart { .. })));
-        let burst: Vec<u64> = (0..FRAME_BURST as u64).collect();
-        assert_eq!(frame_steps(&first), burst, "one full burst, the rest held");
+        let burst: Vec<u64> = (0..FRAME_BLOCK as u64).collect();
+        assert_eq!(frame_steps(&first), burst, "one full block, the rest held");
 
         cancel.store(true, Ordering::Relaxed);
-        stream.send(record, FRAME_BURST + 20);
+        stream.send(record, FRAME_BLOCK + 20);
         let result = RecordedEpisode {
             fitness: outcome.fitness,
             displacement: outcome.displacement,
             evaluated_fitness: None,
         };
         let stopped = stream.finish(record, &result).expect("sending works");
-        let stop = (FRAME_BURST + 13) as u64;
+        let stop = (FRAME_BLOCK + 13) as u64;
         assert_eq!(stopped, Some(stop), "stopped at the first frame not made");
         let rest = take();
-        let held: Vec<u64> = (FRAME_BURST as u64..stop).collect();
+        let held: Vec<u64> = (FRAME_BLOCK as u64..stop).collect();
         assert_eq!(
             frame_steps(&rest),
             held,

@@ -141,7 +141,8 @@ fn every_matrix_and_one_replay_per_episode_are_recorded() {
     for prefix in &prefixes {
         // One frame per step, the initial state included.
         for entity in [
-            "robot/voxels",
+            "robot/body",
+            "camera",
             "robot/mean_x",
             "fitness",
             "actuators/a0/target",
@@ -257,7 +258,7 @@ fn lesion_save_writes_an_rrd_with_the_matrices_and_the_replays() {
     assert_matrices(&chunks, &study);
     let rows = temporal_rows(&chunks);
     for prefix in replay_prefixes(&study.labels) {
-        let path = format!("{prefix}/robot/voxels");
+        let path = format!("{prefix}/robot/body");
         assert_eq!(rows.get(&path), Some(&(STEPS + 1)), "{path}");
     }
     verify_with_rerun_cli(&rrd);

@@ -57,13 +57,28 @@ fn an_evolution_run_records_every_population_the_band_and_its_replays() {
         }
     }
     for path in [
+        paths::BAND_MIN,
         paths::BAND_Q25,
         paths::BAND_MEDIAN,
         paths::BAND_Q75,
+        paths::BAND_MAX,
         paths::BEST_SO_FAR,
+        paths::SIGMA_MIN,
+        paths::SIGMA_MEDIAN,
+        paths::SIGMA_MAX,
     ] {
         assert_eq!(rows.get(path), Some(&3), "{path}");
     }
+    for pop in 0..2 {
+        let path = paths::population_sigma(pop);
+        assert_eq!(rows.get(&path), Some(&3), "{path}: CMA-ES's step size");
+    }
+    let sigma = scalars_of(&chunks, paths::SIGMA_MEDIAN, paths::GENERATION);
+    assert_eq!(
+        sigma[0].1,
+        small_config().optimizer.sigma,
+        "sampled with the initial sigma"
+    );
     let best = scalars_of(&chunks, paths::BEST_SO_FAR, paths::GENERATION);
     assert_eq!(best.last().unwrap().1, outcome.best.unwrap().fitness);
     // --replay-every 2 replays after generation index 1; the end replays generation 2.
@@ -84,6 +99,24 @@ fn an_evolution_run_records_every_population_the_band_and_its_replays() {
     assert!(
         !events.iter().any(|(level, _)| level == "WARN"),
         "replays reproduce the evaluated fitness: {events:?}"
+    );
+}
+
+#[test]
+fn a_view_width_out_of_range_is_refused_in_one_line_before_any_work() {
+    let output = spikewalk(&[
+        "replay",
+        "--genome",
+        "no-such-genome.json",
+        "--view-width",
+        "1",
+    ]);
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("--view-width must be between 4 and 400 voxels"),
+        "{stderr}"
     );
 }
 
@@ -131,6 +164,9 @@ fn evolve_and_replay_write_recordings_that_decode() {
         run_str,
         "--generations",
         "0,1,best",
+        "--masses",
+        "--view-width",
+        "30",
         "--save",
         replay_rrd.to_str().unwrap(),
     ]);
@@ -148,10 +184,10 @@ fn evolve_and_replay_write_recordings_that_decode() {
     let chunks = recording_chunks(&decode_rrd(&replay_rrd));
     let rows = temporal_rows(&chunks);
     for prefix in ["replay/gen000", "replay/gen001", "replay/best"] {
-        assert!(
-            rows.keys().any(|p| p.starts_with(prefix)),
-            "{prefix} in {:?}",
-            rows.keys().collect::<Vec<_>>()
+        assert_eq!(
+            rows.get(&format!("{prefix}/robot/masses")),
+            Some(&37),
+            "--masses draws the point masses of {prefix}"
         );
     }
     if let Ok(verify) = Command::new("rerun")

@@ -2,9 +2,9 @@
 
 mod viz_support;
 
-use spikewalk::viz::messages::MAX_NEURONS;
 use spikewalk::viz::{
-    platform, robot_topology, ControllerSample, Recorder, RecorderOptions, ReplayRecorder, Sink,
+    platform, robot_topology, world_voxels, ControllerSample, FrameBlock, FrameLayout, Recorder,
+    RecorderOptions, ReplayId, ReplayRecorder, Sink,
 };
 use spikewalk::world::VoxelType;
 use viz_support::ubot_sim;
@@ -12,7 +12,7 @@ use viz_support::ubot_sim;
 #[test]
 fn the_ubot_topology_has_17_voxels_32_points_and_8_actuators_in_action_order() {
     let sim = ubot_sim();
-    let topology = robot_topology(&sim, 2).unwrap();
+    let topology = robot_topology(&sim, 2, 3).unwrap();
     assert_eq!(topology.points, 32);
     assert_eq!(topology.voxels.len(), 17);
     assert_eq!(topology.actuators, 8);
@@ -20,10 +20,10 @@ fn the_ubot_topology_has_17_voxels_32_points_and_8_actuators_in_action_order() {
         let voxel = topology
             .voxels
             .iter()
-            .find(|v| v.actuator == Some(a as u8))
+            .find(|v| v.actuator == Some(a as u32))
             .expect("every actuator has its voxel");
         // Both in the physics order TL, TR, BL, BR.
-        assert_eq!(voxel.corners.map(usize::from), actuator.corners, "a{a}");
+        assert_eq!(voxel.corners.map(|c| c as usize), actuator.corners, "a{a}");
         assert_eq!(voxel.kind, actuator.kind);
     }
     let passive = topology.voxels.iter().filter(|v| v.actuator.is_none());
@@ -45,36 +45,107 @@ fn the_platform_is_one_box_whose_top_is_the_robots_floor() {
 }
 
 #[test]
+fn the_world_outside_the_robot_is_every_platform_voxel_at_its_corners() {
+    let world = world_voxels(&ubot_sim());
+    assert_eq!(world.len(), 100);
+    for voxel in &world {
+        assert_eq!(voxel.kind, VoxelType::Fixed);
+        let [tl, tr, bl, br] = voxel.corners;
+        assert_eq!(
+            (tl[1], tr[1], bl[1], br[1]),
+            (1.0, 1.0, 0.0, 0.0),
+            "{voxel:?}"
+        );
+        assert_eq!((tr[0] - tl[0], br[0] - bl[0]), (1.0, 1.0));
+    }
+}
+
+#[test]
+fn a_frame_block_holds_frames_of_any_layout_and_reads_back_what_was_written() {
+    let layout = FrameLayout {
+        points: 121,
+        actuators: 20,
+        neurons_per_network: 5,
+        inputs_per_network: 7,
+    };
+    let mut block = FrameBlock::new(ReplayId(3), layout, 2);
+    {
+        let mut frame = block.push(10);
+        frame.set_pos(120, [4.5, -1.25]);
+        frame.target_mut()[19] = 1.6;
+        frame.length_mut()[0] = 0.75;
+        frame.membrane_mut()[99] = 0.5;
+        frame.set_spiked(99, true);
+        frame.set_spiked(100, true);
+        frame.set_fitness(97.0);
+    }
+    {
+        let mut frame = block.push(11);
+        frame.inputs_mut()[139] = 2.0;
+    }
+    assert!(block.is_full());
+    let first = block.frame(0);
+    assert_eq!((first.step(), first.fitness()), (10, 97.0));
+    assert_eq!(first.pos(120), [4.5, -1.25]);
+    assert_eq!(first.target().len(), 20);
+    assert_eq!(
+        (first.target()[19], first.target()[0]),
+        (1.6, 1.0),
+        "targets start at rest"
+    );
+    assert_eq!(first.length()[0], 0.75);
+    assert_eq!(first.membrane().len(), 100);
+    assert!(first.spiked(99) && !first.spiked(98) && !first.spiked(100));
+    assert!(first.inputs().is_none(), "not a sample step");
+    let second = block.frame(1);
+    assert_eq!(second.inputs().map(<[f32]>::len), Some(140));
+    assert_eq!(second.inputs().unwrap()[139], 2.0);
+    assert_eq!(second.membrane()[99], 0.0, "frames do not share values");
+    block.reset(ReplayId(4), layout, 2);
+    assert!(block.is_empty());
+    assert_eq!(block.replay(), ReplayId(4));
+}
+
+#[test]
 fn an_undeformed_actuator_has_length_one_and_a_driven_one_grows() {
     let recorder = Recorder::start(Sink::Memory, RecorderOptions::new("lengths", false)).unwrap();
     let viz = recorder.sender();
     let mut sim = ubot_sim();
-    let mut replay = ReplayRecorder::start(&viz, "replay/genome", 0, 1, &sim, 2).unwrap();
-    let sample = ControllerSample::default();
+    let mut replay = ReplayRecorder::start(&viz, "replay/genome", 0, 1, &sim, 2, 3).unwrap();
+    let sample = ControllerSample::new(replay.layout());
     let first = replay.frame(&sim, 0, &sample, 100.0);
+    let first = first.frame(0);
+    assert_eq!(first.length().len(), 8);
     assert!(
-        first.length[..8].iter().all(|&l| (l - 1.0).abs() < 1e-6),
+        first.length().iter().all(|&l| (l - 1.0).abs() < 1e-6),
         "{:?}",
-        first.length
+        first.length()
     );
-    assert_eq!(first.pos[0], [3.0, 6.0]);
+    assert_eq!(first.pos(0), [3.0, 6.0]);
     for _ in 0..60 {
         sim.set_action(&[1.6; 8]).unwrap();
         sim.step();
     }
     let driven = replay.frame(&sim, 60, &sample, 100.0);
+    let driven = driven.frame(0);
     assert!(
-        driven.length[..8].iter().all(|&l| l > 1.1),
+        driven.length().iter().all(|&l| l > 1.1),
         "{:?}",
-        driven.length
+        driven.length()
     );
     drop(viz);
     recorder.finish().unwrap();
 }
 
 #[test]
-fn a_sample_scales_membranes_by_threshold_and_sets_spike_bits() {
-    let mut sample = ControllerSample::default();
+fn a_sample_scales_membranes_by_threshold_and_marks_spikes() {
+    let layout = FrameLayout {
+        points: 32,
+        actuators: 8,
+        neurons_per_network: 3,
+        inputs_per_network: 2,
+    };
+    let mut sample = ControllerSample::new(layout);
     sample.set_neuron(0, 0.5, 2.0, false);
     sample.set_neuron(23, 3.0, 2.0, true);
     sample.set_neuron(5, 1.0, 0.0, true);
@@ -84,15 +155,20 @@ fn a_sample_scales_membranes_by_threshold_and_sets_spike_bits() {
         sample.membrane[5].is_nan(),
         "no scale without a positive threshold"
     );
-    assert_eq!(sample.spikes, (1 << 23) | (1 << 5));
+    let spiking = |sample: &ControllerSample| -> Vec<usize> {
+        (0..24).filter(|&n| sample.spikes[n]).collect()
+    };
+    assert_eq!(spiking(&sample), [5, 23]);
     sample.set_neuron(5, 0.0, 1.0, false);
-    assert_eq!(sample.spikes, 1 << 23);
-    sample.set_neuron(MAX_NEURONS, 1.0, 1.0, true);
-    assert_eq!(sample.spikes, 1 << 23, "out-of-range neurons are ignored");
+    assert_eq!(spiking(&sample), [23]);
+    sample.set_neuron(24, 1.0, 1.0, true);
+    assert_eq!(spiking(&sample), [23], "out-of-range neurons are ignored");
     sample.set_inputs(3, &[1.5, 2.5]);
-    let inputs = sample.inputs.expect("inputs set");
-    assert_eq!(inputs[3][..2], [1.5, 2.5]);
-    assert_eq!(inputs[0][..2], [0.0, 0.0]);
+    assert!(sample.sampled);
+    assert_eq!(sample.inputs[6..8], [1.5, 2.5]);
+    assert_eq!(sample.inputs[0..2], [0.0, 0.0]);
     sample.set_targets(&[0.6, 1.6]);
     assert_eq!(sample.target[..3], [0.6, 1.6, 1.0]);
+    sample.clear();
+    assert!(!sample.sampled && spiking(&sample).is_empty());
 }

@@ -87,8 +87,8 @@ fn a_saved_run_with_a_replay_reads_back_with_its_entities_rows_and_timelines() {
     let chunks = recording_chunks(&msgs);
     let rows = temporal_rows(&chunks);
     let r = "replay/gen002";
-    assert_eq!(rows[&format!("{r}/robot/voxels")], 301);
-    assert_eq!(rows[&format!("{r}/robot/masses")], 301);
+    assert_eq!(rows[&format!("{r}/robot/body")], 301);
+    assert_eq!(rows[&format!("{r}/camera")], 301);
     assert_eq!(rows[&format!("{r}/actuators/a7/length")], 301);
     assert_eq!(rows[&format!("{r}/membrane/a7/out")], 301);
     assert_eq!(rows[&format!("{r}/inputs/a0/d0")], truth.samples.len());
@@ -102,14 +102,19 @@ fn a_saved_run_with_a_replay_reads_back_with_its_entities_rows_and_timelines() {
         .sum();
     assert_eq!(spikes, truth.spikes.iter().sum::<usize>());
     assert_eq!(
-        timelines_of(&chunks, &format!("{r}/robot/voxels")),
+        timelines_of(&chunks, &format!("{r}/actuators/a0/length")),
         BTreeSet::from(["step".to_owned()])
+    );
+    assert_eq!(
+        timelines_of(&chunks, &format!("{r}/robot/body")),
+        BTreeSet::from(["step".to_owned(), "generation".to_owned()]),
+        "the evolution's replayed robot also stands at its generation"
     );
     assert_eq!(
         timelines_of(&chunks, "fitness/pop01/best"),
         BTreeSet::from(["generation".to_owned()])
     );
-    assert!(static_entities(&chunks).contains("world/platform"));
+    assert!(static_entities(&chunks).contains("world/terrain"));
     let events = events(&chunks);
     assert!(events
         .iter()

@@ -15,7 +15,7 @@ use spikewalk::config::{Config, OptimizerKind};
 use spikewalk::evolve::outputs::{utc_dir_name, BEST_FILE};
 use spikewalk::evolve::recording::RecordingObserver;
 use spikewalk::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
-use spikewalk::viz::{Recorder, RecorderOptions, Sink};
+use spikewalk::viz::{Look, Recorder, RecorderOptions, Sink};
 
 /// Populations of the bare `spikewalk evolve` (the paper: 30).
 pub const QUICK_POPULATIONS: usize = 2;
@@ -156,12 +156,16 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
     if args.replay_every == Some(0) {
         bail!("--replay-every must be at least 1");
     }
+    let look = args.viz.look.look()?;
     let stop = StopRequests::install("dropping the generation in flight")?;
     // A viewer that cannot be reached is an error before any work; a file needs the run
     // directory, so it is opened once the run exists.
     let wants_viewer = args.viz.connect.is_some() || args.viz.spawn;
     let recorder = if wants_viewer {
-        Some(start_recorder(args.viz.sink(Path::new("unused.rrd")))?)
+        Some(start_recorder(
+            args.viz.sink(Path::new("unused.rrd")),
+            &look,
+        )?)
     } else {
         None
     };
@@ -175,7 +179,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
         .sink(&recording_path(evolution.out_dir(), args.resume));
     let recorder = match recorder {
         Some(recorder) => recorder,
-        None => start_recorder(sink.clone())?,
+        None => start_recorder(sink.clone(), &look)?,
     };
     let cancel = stop.flag();
     let mut progress = stderr_observer();
@@ -207,12 +211,11 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
     report(&outcome, &stop)
 }
 
-/// Starts the recorder of an evolution run.
-fn start_recorder(sink: Sink) -> anyhow::Result<Recorder> {
-    Ok(Recorder::start(
-        sink,
-        RecorderOptions::new("spikewalk evolve", true),
-    )?)
+/// Starts the recorder of an evolution run, its replays drawn with `look`.
+fn start_recorder(sink: Sink, look: &Look) -> anyhow::Result<Recorder> {
+    let mut options = RecorderOptions::new("spikewalk evolve", true);
+    options.look = look.clone();
+    Ok(Recorder::start(sink, options)?)
 }
 
 /// `DIR/recording.rrd`, or for a resumed run a new `DIR/recording-resumed-N.rrd` so the

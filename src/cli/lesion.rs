@@ -8,6 +8,7 @@ use clap::{Args, ValueEnum};
 
 use super::run::{load_genome, LoadedGenome};
 use super::signals::StopRequests;
+use super::viz_args::LookArgs;
 use spikewalk::evaluate::Evaluator;
 use spikewalk::lesion::output::write_outputs;
 use spikewalk::lesion::record::{record_study, replay_prefixes, Recorded};
@@ -59,6 +60,9 @@ pub struct LesionArgs {
     /// Start a Rerun viewer (`rerun` on PATH) and stream the recording to it.
     #[arg(long)]
     pub spawn: bool,
+    /// How the replays are drawn (with --save, --connect or --spawn).
+    #[command(flatten)]
+    pub look: LookArgs,
 }
 
 /// `--mode` values.
@@ -118,6 +122,7 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
             false,
         );
         options.replays = replay_prefixes(&labels);
+        options.look = args.look.look()?;
         Recorder::start(sink.clone(), options)?
     } else {
         Recorder::disabled()

@@ -64,6 +64,8 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     if args.every == 0 {
         bail!("--every must be at least 1");
     }
+    // A bad drawing option is refused before any genome is read.
+    args.viz.look.look()?;
     let (mut config, selected) = match (&args.genome, &args.run) {
         (Some(genome), None) => select_genome(genome, args.preset.as_deref())?,
         (None, Some(run)) => select_from_run(run, &args.generations, args.preset.as_deref())?,
@@ -82,6 +84,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     let sink = args.viz.sink(Path::new("replay.rrd"));
     let mut options = RecorderOptions::new(format!("spikewalk replay {}", selected.len()), false);
     options.replays = selected.iter().map(|s| s.prefix.clone()).collect();
+    options.look = args.viz.look.look()?;
     let recorder = Recorder::start(sink.clone(), options)?;
     let stop = StopRequests::install("closing the recording")?;
     let cancel = stop.flag();

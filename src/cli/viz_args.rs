@@ -1,10 +1,12 @@
-//! Recording options shared by `evolve` and `replay`: where the Rerun recording goes.
+//! Recording options shared by `evolve` and `replay`: where the Rerun recording goes and
+//! how its replays are drawn (the drawing options serve `lesion` too).
 
 use std::path::{Path, PathBuf};
 
-use clap::Args;
+use clap::{Args, ValueEnum};
 
-use spikewalk::viz::Sink;
+use spikewalk::viz::look::DEFAULT_VIEW_WIDTH;
+use spikewalk::viz::{ColorBy, Look, Sink};
 
 /// `--save`, `--connect`, `--spawn`, `--no-viz`.
 #[derive(Debug, Args, Clone)]
@@ -22,6 +24,48 @@ pub struct VizArgs {
     /// Record nothing.
     #[arg(long, conflicts_with_all = ["save", "connect", "spawn"])]
     pub no_viz: bool,
+    /// How replays are drawn.
+    #[command(flatten)]
+    pub look: LookArgs,
+}
+
+/// `--view-width`, `--masses`, `--color-by`: how replays are drawn.
+#[derive(Debug, Args, Clone)]
+pub struct LookArgs {
+    /// Voxels a robot view spans across (at twice as wide as tall; the camera follows the
+    /// robot at this scale, the same for every replay).
+    #[arg(long, value_name = "VOXELS", default_value_t = DEFAULT_VIEW_WIDTH)]
+    pub view_width: f32,
+    /// Also draw the robot's point masses.
+    #[arg(long)]
+    pub masses: bool,
+    /// What tints the actuators: their actual length or the commanded target.
+    #[arg(long, value_enum, default_value_t = ColorByArg::Length)]
+    pub color_by: ColorByArg,
+}
+
+/// `--color-by` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ColorByArg {
+    /// The actuator's length ÷ rest length (what the body does).
+    Length,
+    /// The commanded target (what the network asks for).
+    Target,
+}
+
+impl LookArgs {
+    /// The look, or a one-line error for a view width out of range.
+    pub fn look(&self) -> anyhow::Result<Look> {
+        let view_width = Look::checked_view_width(self.view_width).map_err(anyhow::Error::msg)?;
+        Ok(Look {
+            color_by: match self.color_by {
+                ColorByArg::Length => ColorBy::Length,
+                ColorByArg::Target => ColorBy::Target,
+            },
+            view_width,
+            masses: self.masses,
+        })
+    }
 }
 
 impl VizArgs {

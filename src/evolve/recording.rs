@@ -1,5 +1,7 @@
-//! An [`EvolutionObserver`] that records the run for Rerun: per-population fitness every
-//! generation, the band across populations, best so far, events, and replays of the best
+//! An [`EvolutionObserver`] that records the run for Rerun: per-population fitness and
+//! step size every generation, their spread across populations (min, quartiles, max of
+//! the populations' best fitness; min, median, max of sigma), best so far, events, and
+//! replays of the best
 //! genome every `replay_every` generations and at the end (spec recording.md §2a). It only
 //! sends plain messages; the logging thread owns the recording.
 
@@ -7,8 +9,8 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use super::observer::{
-    EvaluationProgress, EvolutionObserver, GenerationReport, RunEvent, RunOutcome, RunStart,
-    RunStatus,
+    quantile_sorted, EvaluationProgress, EvolutionObserver, GenerationReport, RunEvent, RunOutcome,
+    RunStart, RunStatus,
 };
 use crate::evaluate::Evaluator;
 use crate::replay::{record_replay, ReplayError, ReplayRequest};
@@ -116,13 +118,26 @@ impl EvolutionObserver for RecordingObserver<'_> {
                 best: stats.best,
                 mean: stats.mean,
                 quantiles: self.log_quantiles.then_some([stats.q25, stats.q75]),
+                sigma: population.sigma,
             });
         }
+        let mut sigmas: Vec<f64> = report.populations.iter().filter_map(|p| p.sigma).collect();
+        sigmas.sort_by(f64::total_cmp);
+        let sigma = (!sigmas.is_empty()).then(|| {
+            [
+                sigmas[0],
+                quantile_sorted(&sigmas, 0.5),
+                sigmas[sigmas.len() - 1],
+            ]
+        });
         self.send(VizMsg::PopulationBand {
             generation,
+            min: report.population_best_quantile(0.0),
             q25: report.population_best_quantile(0.25),
             median: report.population_best_quantile(0.5),
             q75: report.population_best_quantile(0.75),
+            max: report.population_best_quantile(1.0),
+            sigma,
         });
         let best = &report.best_so_far;
         self.send(VizMsg::BestSoFar {

@@ -1,25 +1,112 @@
 //! The default layout a user sees on opening a recording (spec §3), built in Rust.
+//!
+//! Replays are drawn in 3D views looking straight at the plane from a camera that follows
+//! each robot; the SDK's blueprint builder cannot set a 3D view's eye, background or grid,
+//! so [`Layout`] keeps those view properties beside the blueprint and [`send_blueprint`]
+//! adds them to the blueprint's messages.
 
-use rerun::blueprint::components::PanelState;
+use rerun::blueprint::components::{BackgroundKind, Eye3DKind, LoopMode, PanelState, PlayState};
 use rerun::blueprint::{
-    Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial2DView,
-    Tabs, TensorView, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical,
+    Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Grid, Horizontal,
+    SelectionPanel, Spatial3DView, Tabs, TensorView, TextDocumentView, TextLogView, TimePanel,
+    TimeSeriesView, Vertical,
 };
+use rerun::external::re_log_types::{BlueprintActivationCommand, EntityPath, LogMsg};
+use rerun::{AsComponents, RecordingStream, RecordingStreamBuilder, SerializedComponentBatch};
 
+use super::colors;
+use super::look::Look;
 use super::paths::{self, ReplayPaths};
+use super::VizError;
 
-/// The default blueprint for a recording holding `replays` (prefixes, oldest first) and,
-/// when `evolution` is set, the fitness plots of an evolution run.
+/// Frames per second a replay plays at on opening: 1000 steps (3 s of simulated time) in
+/// 10 s, slow enough to follow a gait.
+const PLAY_FPS: f64 = 100.0;
+
+/// A blueprint and the view properties its builder cannot express.
+pub struct Layout {
+    /// The containers, views and panels.
+    pub blueprint: Blueprint,
+    /// `(view property path, archetype)`: the 3D views' eyes, backgrounds, grids.
+    properties: Vec<(EntityPath, Vec<SerializedComponentBatch>)>,
+}
+
+impl Layout {
+    /// The view property entities, for tests: `view/<id>/EyeControls3D` and friends.
+    pub fn property_paths(&self) -> Vec<String> {
+        self.properties.iter().map(|(p, _)| p.to_string()).collect()
+    }
+}
+
+/// Sends `layout` to `rec` as a blueprint with `activation`: the blueprint's own messages
+/// with the view properties added before its activation.
+pub fn send_blueprint(
+    rec: &RecordingStream,
+    layout: Layout,
+    activation: BlueprintActivation,
+) -> Result<(), VizError> {
+    let (messages, command) = blueprint_messages(&layout, activation)?;
+    rec.send_blueprint(messages, command);
+    Ok(())
+}
+
+/// The messages of `layout`'s blueprint store and the command that activates it.
+pub fn blueprint_messages(
+    layout: &Layout,
+    activation: BlueprintActivation,
+) -> Result<(Vec<LogMsg>, BlueprintActivationCommand), VizError> {
+    // The builder sends into a recording; a memory one hands its messages back.
+    let (capture, storage) = RecordingStreamBuilder::new(paths::APP_ID)
+        .enabled(true)
+        .memory()?;
+    layout.blueprint.send(&capture, activation)?;
+    capture
+        .flush_blocking()
+        .map_err(|e| VizError::Flush(e.to_string()))?;
+    let mut messages = Vec::new();
+    let mut command = None;
+    for msg in storage.take() {
+        match msg {
+            LogMsg::BlueprintActivationCommand(c) => command = Some(c),
+            msg if msg.store_id().is_blueprint() => messages.push(msg),
+            _ => {}
+        }
+    }
+    let command = command.ok_or_else(|| VizError::Flush("no blueprint was built".into()))?;
+    // The properties go into the same blueprint store, on its `blueprint` timeline.
+    let (props, prop_storage) = RecordingStreamBuilder::new(paths::APP_ID)
+        .enabled(true)
+        .blueprint()
+        .memory()?;
+    props.set_time_sequence("blueprint", 0);
+    for (path, batches) in &layout.properties {
+        props.log_serialized_batches(path.clone(), false, batches.iter().cloned())?;
+    }
+    props
+        .flush_blocking()
+        .map_err(|e| VizError::Flush(e.to_string()))?;
+    for msg in prop_storage.take() {
+        if let LogMsg::ArrowMsg(_, arrow) = msg {
+            messages.push(LogMsg::ArrowMsg(command.blueprint_id.clone(), arrow));
+        }
+    }
+    Ok((messages, command))
+}
+
+/// The default layout for a recording holding `replays` (prefixes, oldest first) and,
+/// when `evolution` is set, the dashboard of an evolution run.
 ///
-/// Left (3 parts of 5): one robot view per replay (alone, stacked for 2–3, a 2-column grid
-/// from 4), all on the shared `step` cursor, so generations move side by side. Right: tabs
-/// with the spike raster, membranes and inputs of every replay (newest first, its raster
-/// shown), the newest replay's actuator lengths, the fitness plot (evolution per
-/// generation, each replay's fitness so far per step) and the event log. The time panel
-/// selects `step` when there is a replay, `generation` otherwise; side panels start
-/// collapsed.
-pub fn blueprint(replays: &[String], evolution: bool) -> Blueprint {
-    blueprint_with_matrices(replays, evolution, &[])
+/// A replay recording: left, the robots (one view each, stacked, in a grid from 4) above
+/// the newest replay's actuator lengths; right, tabs with the spike raster, membranes and
+/// inputs of every replay (newest first, its raster shown), the fitness so far and the
+/// event log. It opens playing on the `step` timeline.
+///
+/// An evolution recording: left, the dashboard (best so far and the band of the
+/// populations' best fitness: min, quartiles, max; below it CMA-ES's sigma), with every
+/// population's own series in a second tab; right, the replays of the best genome and
+/// their network views, and the events. It opens on the `generation` timeline.
+pub fn blueprint(replays: &[String], evolution: bool, look: &Look) -> Layout {
+    blueprint_with_matrices(replays, evolution, &[], look)
 }
 
 /// [`blueprint()`] plus, when `matrices` (names, see [`paths::matrix`]) is not empty, a
@@ -31,121 +118,247 @@ pub fn blueprint_with_matrices(
     replays: &[String],
     evolution: bool,
     matrices: &[String],
-) -> Blueprint {
-    let replay_paths: Vec<ReplayPaths> = replays.iter().map(|r| ReplayPaths::new(r)).collect();
-
-    // With matrices (a lesion study) they take the bottom right and the robot grid gives
-    // up some width; the newest replay's actuators and the events become network tabs.
+    look: &Look,
+) -> Layout {
+    let replay_paths: Vec<ReplayPaths> = replays.iter().map(|r| ReplayPaths::roots(r)).collect();
+    let mut properties = Vec::new();
+    let robots = robot_views(&replay_paths, look, &mut properties);
+    let newest = replay_paths.last();
     let with_matrices = !matrices.is_empty();
-    let mut right: Vec<ContainerLike> = Vec::new();
-    let mut right_shares: Vec<f32> = Vec::new();
-    let mut events = Some(TextLogView::new("events").with_origin(paths::EVENTS));
-    if let Some(newest) = replay_paths.last() {
-        // One tab per view, newest replay first; its raster is the tab shown.
-        let mut tabs: Vec<ContainerLike> = Vec::new();
-        let mut active = None;
-        for replay in replay_paths.iter().rev() {
-            for view in network_views(replay) {
-                let view: ContainerLike = view.into();
-                if let (None, ContainerLike::View(v)) = (&active, &view) {
-                    active = Some(v.blueprint_path().to_string());
+
+    let network = newest.map(|_| network_tabs(&replay_paths));
+    let actuators = newest.map(|newest| {
+        let short = paths::replay_short_name(&newest.prefix);
+        TimeSeriesView::new(format!("actuators {short}")).with_origin(newest.actuators_root())
+    });
+    let events = TextLogView::new("events").with_origin(paths::EVENTS);
+    let replay_fitness = (!replay_paths.is_empty()).then(|| {
+        TimeSeriesView::new("fitness so far")
+            .with_origin("/")
+            .with_contents(replay_paths.iter().map(|r| format!("/{}", r.fitness)))
+    });
+
+    let root: ContainerLike = if evolution {
+        let dashboard = dashboard();
+        match robots {
+            None => Horizontal::new([dashboard, events.into()])
+                .with_column_shares([3.0, 1.0])
+                .into(),
+            Some(robots) => {
+                let mut details: Vec<ContainerLike> = Vec::new();
+                if let Some(ContainerLike::Tabs(tabs)) = network.map(ContainerLike::from) {
+                    details.push(tabs.into());
                 }
-                tabs.push(view);
+                details.extend(actuators.map(ContainerLike::from));
+                details.extend(replay_fitness.map(ContainerLike::from));
+                // The dashboard opens on `generation`, where the events are what this
+                // corner has to show; the replay's plots are a tab away.
+                let events: ContainerLike = events.into();
+                let active = match &events {
+                    ContainerLike::View(v) => Some(v.blueprint_path().to_string()),
+                    _ => None,
+                };
+                details.push(events);
+                let mut details_tabs = Tabs::new(details);
+                if let Some(active) = active {
+                    details_tabs = details_tabs.with_active_tab(active);
+                }
+                let right =
+                    Vertical::new([robots, details_tabs.into()]).with_row_shares([3.0, 2.0]);
+                Horizontal::new([dashboard, right.into()])
+                    .with_column_shares([1.0, 1.0])
+                    .into()
             }
         }
-        let short = paths::replay_short_name(&newest.prefix);
-        let mut actuators = Some(
-            TimeSeriesView::new(format!("actuators {short}")).with_origin(newest.actuators_root()),
-        );
-        if with_matrices {
-            tabs.extend(actuators.take().map(ContainerLike::from));
-            tabs.extend(events.take().map(ContainerLike::from));
-        }
-        let mut network = Tabs::new(tabs).with_name("network");
-        if let Some(active) = active {
-            network = network.with_active_tab(active);
-        }
-        right.push(network.into());
-        right_shares.push(3.0);
-        if let Some(actuators) = actuators {
-            right.push(actuators.into());
-            right_shares.push(2.0);
-        }
-    }
-    if evolution || !replay_paths.is_empty() {
-        let mut contents = Vec::new();
-        if evolution {
-            contents.push(format!("/{}/**", paths::FITNESS));
-        }
-        contents.extend(replay_paths.iter().map(|r| format!("/{}", r.fitness)));
-        right.push(
-            TimeSeriesView::new("fitness")
-                .with_origin("/")
-                .with_contents(contents)
-                .into(),
-        );
-        right_shares.push(match (replay_paths.is_empty(), with_matrices) {
-            (true, _) => 2.0,
-            (false, true) => 2.0,
-            (false, false) => 1.0,
-        });
-    }
-    if with_matrices {
-        let tabs: Vec<ContainerLike> = matrices
+    } else if with_matrices {
+        let mut tabs: Vec<ContainerLike> = network.into_iter().map(ContainerLike::from).collect();
+        tabs.extend(actuators.map(ContainerLike::from));
+        tabs.push(events.into());
+        let matrix_tabs: Vec<ContainerLike> = matrices
             .iter()
             .map(|name| matrix_views(name).into())
             .collect();
-        right.push(Tabs::new(tabs).with_name("matrices").into());
-        right_shares.push(6.0);
-    }
-    if let Some(events) = events {
-        right.push(events.into());
-        // Events sit on the generation timeline, so they are empty while `step` is shown.
-        right_shares.push(if replay_paths.is_empty() { 1.0 } else { 0.7 });
-    }
-    let right = Vertical::new(right).with_row_shares(right_shares);
-
-    let root: ContainerLike = if replay_paths.is_empty() {
-        right.into()
-    } else {
-        let robots: Vec<ContainerLike> =
-            replay_paths.iter().map(|r| robot_view(r).into()).collect();
-        let left: ContainerLike = match robots.len() {
-            1 => robots.into_iter().next().expect("one view"),
-            2..=3 => Vertical::new(robots).into(),
-            4..=6 => Grid::new(robots).with_grid_columns(2).into(),
-            _ => Grid::new(robots).with_grid_columns(3).into(),
-        };
+        let mut right: Vec<ContainerLike> = vec![Tabs::new(tabs).with_name("network").into()];
+        right.extend(replay_fitness.map(ContainerLike::from));
+        right.push(Tabs::new(matrix_tabs).with_name("matrices").into());
+        let right = Vertical::new(right).with_row_shares([3.0, 2.0, 6.0]);
+        let left = robots.unwrap_or_else(|| Vertical::new([]).into());
         Horizontal::new([left, right.into()])
-            .with_column_shares(if with_matrices {
-                [5.0, 6.0]
-            } else {
-                [3.0, 2.0]
-            })
+            .with_column_shares([5.0, 6.0])
             .into()
+    } else {
+        let mut right: Vec<ContainerLike> = network.into_iter().map(ContainerLike::from).collect();
+        right.extend(replay_fitness.map(ContainerLike::from));
+        right.push(events.into());
+        let shares = if right.len() == 3 {
+            vec![3.0, 2.0, 1.0]
+        } else {
+            vec![1.0]
+        };
+        let right = Vertical::new(right).with_row_shares(shares);
+        match robots {
+            None => right.into(),
+            Some(robots) => {
+                // One robot gets a view about twice as wide as tall; several share more height.
+                let robot_share = if replay_paths.len() == 1 { 3.0 } else { 4.0 };
+                let mut left = vec![robots];
+                left.extend(actuators.map(ContainerLike::from));
+                let left = Vertical::new(left).with_row_shares([robot_share, 1.5]);
+                Horizontal::new([left.into(), right.into()])
+                    .with_column_shares([3.0, 2.0])
+                    .into()
+            }
+        }
     };
 
-    let timeline = if replay_paths.is_empty() {
-        paths::GENERATION
-    } else {
+    let playing = !replay_paths.is_empty() && !evolution;
+    let timeline = if playing {
         paths::STEP
+    } else {
+        paths::GENERATION
     };
+    let mut time_panel = TimePanel::new()
+        .with_timeline(timeline)
+        .with_state(PanelState::Collapsed);
+    if playing {
+        time_panel = time_panel
+            .with_play_state(PlayState::Playing)
+            .with_loop_mode(LoopMode::All)
+            .with_fps(PLAY_FPS);
+    }
     // Side panels collapsed: the views get the whole window; one click opens them.
-    Blueprint::new(root)
+    let blueprint = Blueprint::new(root)
         .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
-        .with_time_panel(
-            TimePanel::new()
-                .with_timeline(timeline)
-                .with_state(PanelState::Collapsed),
-        )
+        .with_time_panel(time_panel);
+    Layout {
+        blueprint,
+        properties,
+    }
 }
 
-/// The robot of one replay with its ground line.
-fn robot_view(replay: &ReplayPaths) -> Spatial2DView {
-    Spatial2DView::new(paths::replay_title(&replay.prefix))
-        .with_origin(replay.prefix.as_str())
-        .with_contents(["$origin/robot/**", "$origin/ground"])
+/// The robots: one 3D view per replay, stacked (a grid from 4 replays on), all at the
+/// look's scale, so that robots side by side compare as distances.
+fn robot_views(
+    replays: &[ReplayPaths],
+    look: &Look,
+    properties: &mut Vec<(EntityPath, Vec<SerializedComponentBatch>)>,
+) -> Option<ContainerLike> {
+    let views: Vec<ContainerLike> = replays
+        .iter()
+        .enumerate()
+        .map(|(i, replay)| {
+            let view: ContainerLike = robot_view(replay, i == 0).into();
+            if let ContainerLike::View(v) = &view {
+                properties.extend(robot_view_properties(&v.blueprint_path(), look));
+            }
+            view
+        })
+        .collect();
+    Some(match views.len() {
+        0 => return None,
+        1 => views.into_iter().next().expect("one view"),
+        2..=3 => Vertical::new(views).into(),
+        4..=6 => Grid::new(views).with_grid_columns(2).into(),
+        _ => Grid::new(views).with_grid_columns(3).into(),
+    })
+}
+
+/// The robot of one replay: its body and the world, seen from its camera; the first view
+/// also shows the legend.
+fn robot_view(replay: &ReplayPaths, legend: bool) -> Spatial3DView {
+    let mut contents = vec![
+        format!("/{}/**", paths::TERRAIN),
+        format!("/{}/**", paths::MARKS),
+        format!("/{}/robot/**", replay.prefix),
+    ];
+    if legend {
+        contents.push(format!("/{}/**", replay.legend));
+    }
+    Spatial3DView::new(paths::replay_title(&replay.prefix))
+        .with_origin(replay.camera.as_str())
+        .with_contents(contents)
+}
+
+/// A robot view's eye (straight at the plane from the camera entity, at the look's
+/// distance), its background and no grid or axes.
+fn robot_view_properties(
+    view: &EntityPath,
+    look: &Look,
+) -> Vec<(EntityPath, Vec<SerializedComponentBatch>)> {
+    use rerun::external::re_sdk_types::blueprint::archetypes::{
+        Background, EyeControls3D, LineGrid3D, SpatialInformation,
+    };
+    let [r, g, b] = colors::BACKGROUND;
+    let property = |name: &str, archetype: &dyn AsComponents| {
+        (
+            view.join(&EntityPath::from_single_string(name)),
+            archetype.as_serialized_batches(),
+        )
+    };
+    vec![
+        property(
+            "EyeControls3D",
+            &EyeControls3D::new()
+                .with_kind(Eye3DKind::Orbital)
+                .with_position([0.0, 0.0, look.eye_distance()])
+                .with_look_target([0.0, 0.0, 0.0])
+                .with_eye_up([0.0, 1.0, 0.0]),
+        ),
+        property(
+            "Background",
+            &Background::new(BackgroundKind::SolidColor)
+                .with_color(rerun::Color::from_rgb(r, g, b)),
+        ),
+        property("LineGrid3D", &LineGrid3D::new().with_visible(false)),
+        property(
+            "SpatialInformation",
+            &SpatialInformation::update_fields()
+                .with_show_axes(false)
+                .with_show_bounding_box(false),
+        ),
+    ]
+}
+
+/// The evolution dashboard: the fitness summary over sigma, and every population's own
+/// series in a second tab (the summary shown).
+fn dashboard() -> ContainerLike {
+    let fitness =
+        TimeSeriesView::new("fitness: best so far, populations' best (min, quartiles, max)")
+            .with_origin(format!("/{}", paths::FITNESS))
+            .with_contents([
+                format!("/{}", paths::BEST_SO_FAR),
+                format!("/{}/**", paths::BAND_ROOT),
+            ]);
+    let sigma = TimeSeriesView::new("sigma (min, median, max over populations)")
+        .with_origin(format!("/{}", paths::SIGMA))
+        .with_contents([format!("/{}/**", paths::SIGMA_BAND_ROOT)]);
+    let summary: ContainerLike = Vertical::new([fitness.into(), sigma.into()])
+        .with_row_shares([3.0, 2.0])
+        .with_name("summary")
+        .into();
+    let per_population_fitness = TimeSeriesView::new("fitness per population")
+        .with_origin(format!("/{}", paths::FITNESS))
+        .with_contents([
+            "$origin/**".to_owned(),
+            format!("- /{}", paths::BEST_SO_FAR),
+            format!("- /{}/**", paths::BAND_ROOT),
+        ]);
+    let per_population_sigma = TimeSeriesView::new("sigma per population")
+        .with_origin(format!("/{}", paths::SIGMA))
+        .with_contents([
+            "$origin/**".to_owned(),
+            format!("- /{}/**", paths::SIGMA_BAND_ROOT),
+        ]);
+    let per_population: ContainerLike =
+        Vertical::new([per_population_fitness.into(), per_population_sigma.into()])
+            .with_row_shares([3.0, 2.0])
+            .with_name("per population")
+            .into();
+    // The first tab, the summary, is the one shown.
+    Tabs::new([summary, per_population])
+        .with_name("evolution")
+        .into()
 }
 
 /// One matrix: its tensor beside its table.
@@ -158,6 +371,26 @@ fn matrix_views(name: &str) -> Horizontal {
     ])
     .with_column_shares([2.0, 3.0])
     .with_name(name)
+}
+
+/// Every replay's network views in tabs, newest replay first; its raster is the tab shown.
+fn network_tabs(replays: &[ReplayPaths]) -> Tabs {
+    let mut tabs: Vec<ContainerLike> = Vec::new();
+    let mut active = None;
+    for replay in replays.iter().rev() {
+        for view in network_views(replay) {
+            let view: ContainerLike = view.into();
+            if let (None, ContainerLike::View(v)) = (&active, &view) {
+                active = Some(v.blueprint_path().to_string());
+            }
+            tabs.push(view);
+        }
+    }
+    let mut network = Tabs::new(tabs).with_name("network");
+    if let Some(active) = active {
+        network = network.with_active_tab(active);
+    }
+    network
 }
 
 /// One replay's network views: the spike raster, the membrane levels and the inputs.
@@ -174,44 +407,66 @@ fn network_views(replay: &ReplayPaths) -> [TimeSeriesView; 3] {
 mod tests {
     use std::collections::BTreeSet;
 
-    use rerun::blueprint::BlueprintActivation;
     use rerun::external::arrow::array::{Array as _, StringArray};
-    use rerun::log::{Chunk, LogMsg};
+    use rerun::log::Chunk;
 
     use super::*;
 
+    /// The blueprint store's chunks, view properties included.
+    fn chunks(layout: &Layout) -> Vec<Chunk> {
+        let (messages, _) = blueprint_messages(layout, BlueprintActivation::default()).unwrap();
+        messages
+            .iter()
+            .filter_map(|msg| match msg {
+                LogMsg::ArrowMsg(_, arrow) => Some(Chunk::from_arrow_msg(arrow).unwrap()),
+                _ => None,
+            })
+            .collect()
+    }
+
     /// `(entity path, value)` of every text `component` row of the blueprint store.
-    fn texts(bp: &Blueprint, component: &'static str) -> Vec<(String, String)> {
-        let (rec, storage) = rerun::RecordingStreamBuilder::new(paths::APP_ID)
-            .enabled(true)
-            .memory()
-            .unwrap();
-        bp.send(&rec, BlueprintActivation::default()).unwrap();
+    fn texts(layout: &Layout, component: &'static str) -> Vec<(String, String)> {
         let mut out = Vec::new();
-        for msg in storage.take() {
-            let LogMsg::ArrowMsg(store, arrow) = msg else {
-                continue;
-            };
-            if store.kind() != rerun::StoreKind::Blueprint {
-                continue;
-            }
-            let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+        for chunk in chunks(layout) {
             if let Some(values) = chunk.raw_component_array(component.into()) {
-                let values = values.as_any().downcast_ref::<StringArray>().unwrap();
-                for i in 0..values.len() {
-                    out.push((chunk.entity_path().to_string(), values.value(i).to_owned()));
+                if let Some(values) = values.as_any().downcast_ref::<StringArray>() {
+                    for i in 0..values.len() {
+                        out.push((chunk.entity_path().to_string(), values.value(i).to_owned()));
+                    }
                 }
             }
         }
         out
     }
 
-    fn view_names(bp: &Blueprint) -> BTreeSet<String> {
-        texts(bp, "ViewBlueprint:display_name")
+    fn view_names(layout: &Layout) -> BTreeSet<String> {
+        texts(layout, "ViewBlueprint:display_name")
             .into_iter()
             .map(|(_, name)| name)
             .collect()
     }
+
+    /// The view named `name`: its blueprint path.
+    fn view_path(layout: &Layout, name: &str) -> String {
+        texts(layout, "ViewBlueprint:display_name")
+            .into_iter()
+            .find(|(_, n)| n == name)
+            .map(|(path, _)| path)
+            .unwrap_or_else(|| panic!("no view {name}"))
+    }
+
+    /// The contents queries of the view named `name`.
+    fn contents(layout: &Layout, name: &str) -> Vec<String> {
+        let path = format!("{}/ViewContents", view_path(layout, name));
+        texts(layout, "ViewContents:query")
+            .into_iter()
+            .filter(|(p, _)| *p == path)
+            .map(|(_, q)| q)
+            .collect()
+    }
+
+    const FITNESS: &str = "fitness: best so far, populations' best (min, quartiles, max)";
+    const SIGMA: &str = "sigma (min, median, max over populations)";
 
     #[test]
     fn two_replays_get_a_robot_view_each_and_their_network_tabs_newest_first() {
@@ -219,7 +474,7 @@ mod tests {
             paths::replay_of_generation(7),
             paths::replay_of_generation(9),
         ];
-        let bp = blueprint(&replays, true);
+        let layout = blueprint(&replays, false, &Look::default());
         let expected: BTreeSet<String> = [
             "gen 007 (best)",
             "gen 009 (best)",
@@ -230,32 +485,131 @@ mod tests {
             "membrane gen007",
             "inputs gen007",
             "actuators gen009",
-            "fitness",
+            "fitness so far",
             "events",
         ]
         .map(str::to_owned)
         .into();
-        assert_eq!(view_names(&bp), expected);
-        let origins: BTreeSet<String> = texts(&bp, "ViewBlueprint:space_origin")
+        assert_eq!(view_names(&layout), expected);
+        let origins: BTreeSet<String> = texts(&layout, "ViewBlueprint:space_origin")
             .into_iter()
             .map(|(_, origin)| origin)
             .collect();
         assert!(origins.contains("/replay/gen009/snn"), "{origins:?}");
-        assert!(origins.contains("/replay/gen007"), "{origins:?}");
-        let spikes_view = texts(&bp, "ViewBlueprint:display_name")
-            .into_iter()
-            .find(|(_, name)| name == "spikes gen009")
-            .map(|(path, _)| path)
-            .unwrap();
-        let active = texts(&bp, "ContainerBlueprint:active_tab");
+        assert!(origins.contains("/replay/gen007/camera"), "{origins:?}");
+        let spikes_view = view_path(&layout, "spikes gen009");
+        let active = texts(&layout, "ContainerBlueprint:active_tab");
         assert_eq!(active.len(), 1);
         assert_eq!(
             format!("/{}", active[0].1.trim_start_matches('/')),
             spikes_view
         );
-        let timeline = texts(&bp, "TimePanelBlueprint:timeline");
+        let timeline = texts(&layout, "TimePanelBlueprint:timeline");
         assert_eq!(timeline.len(), 1);
         assert_eq!(timeline[0].1, "step");
+    }
+
+    #[test]
+    fn robot_views_look_at_the_plane_from_their_camera_and_only_the_first_has_the_legend() {
+        let replays = [
+            paths::replay_of_generation(0),
+            paths::replay_of_file("best"),
+        ];
+        let look = Look {
+            view_width: 30.0,
+            ..Look::default()
+        };
+        let layout = blueprint(&replays, false, &look);
+        let first = contents(&layout, "gen 000 (best)");
+        assert!(first.contains(&"/world/terrain/**".to_owned()), "{first:?}");
+        assert!(first.contains(&"/world/marks/**".to_owned()), "{first:?}");
+        assert!(first.contains(&"/replay/gen000/robot/**".to_owned()));
+        assert!(first.contains(&"/replay/gen000/camera/legend/**".to_owned()));
+        let second = contents(&layout, "best");
+        assert!(second.contains(&"/replay/best/robot/**".to_owned()));
+        assert!(!second.iter().any(|q| q.contains("legend")), "{second:?}");
+        // Each robot view has its eye, background, grid and axes set.
+        let properties = layout.property_paths();
+        for name in ["gen 000 (best)", "best"] {
+            let view = view_path(&layout, name);
+            for property in [
+                "EyeControls3D",
+                "Background",
+                "LineGrid3D",
+                "SpatialInformation",
+            ] {
+                let path = format!("{view}/{property}");
+                assert!(properties.contains(&path), "{path} in {properties:?}");
+            }
+        }
+        // The eye stands straight in front of the camera at the look's distance.
+        let eye = chunks(&layout)
+            .into_iter()
+            .find(|c| c.entity_path().to_string().ends_with("EyeControls3D"))
+            .unwrap();
+        let position = eye
+            .iter_component::<rerun::components::Position3D>(
+                rerun::external::re_sdk_types::blueprint::archetypes::EyeControls3D::descriptor_position()
+                    .component,
+            )
+            .next()
+            .unwrap()[0];
+        assert_eq!([position.x(), position.y()], [0.0, 0.0]);
+        assert!((position.z() - look.eye_distance()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_dashboard_shows_the_summary_and_keeps_every_population_in_a_second_tab() {
+        let layout = blueprint(&[], true, &Look::default());
+        let names = view_names(&layout);
+        for name in [
+            FITNESS,
+            SIGMA,
+            "fitness per population",
+            "sigma per population",
+            "events",
+        ] {
+            assert!(names.contains(name), "{name} in {names:?}");
+        }
+        assert_eq!(
+            contents(&layout, FITNESS),
+            ["/fitness/best_so_far", "/fitness/populations/**"]
+        );
+        assert_eq!(contents(&layout, SIGMA), ["/sigma/populations/**"]);
+        let per_population = contents(&layout, "fitness per population");
+        assert!(per_population.contains(&"- /fitness/populations/**".to_owned()));
+        assert!(per_population.contains(&"- /fitness/best_so_far".to_owned()));
+        let tabs: Vec<String> = texts(&layout, "ContainerBlueprint:display_name")
+            .into_iter()
+            .map(|(_, name)| name)
+            .collect();
+        assert!(tabs.contains(&"summary".to_owned()), "{tabs:?}");
+        assert!(tabs.contains(&"per population".to_owned()), "{tabs:?}");
+        assert_eq!(
+            texts(&layout, "TimePanelBlueprint:timeline")[0].1,
+            "generation"
+        );
+    }
+
+    #[test]
+    fn the_final_replay_of_an_evolution_sits_beside_its_curves() {
+        let layout = blueprint(&[paths::replay_of_generation(19)], true, &Look::default());
+        let names = view_names(&layout);
+        for name in [FITNESS, SIGMA, "gen 019 (best)", "spikes gen019", "events"] {
+            assert!(names.contains(name), "{name} in {names:?}");
+        }
+        // The evolution opens on its own timeline, with the events beside the replay.
+        assert_eq!(
+            texts(&layout, "TimePanelBlueprint:timeline")[0].1,
+            "generation"
+        );
+        let events = view_path(&layout, "events");
+        assert!(
+            texts(&layout, "ContainerBlueprint:active_tab")
+                .iter()
+                .any(|(_, tab)| format!("/{}", tab.trim_start_matches('/')) == events),
+            "the events are the tab shown"
+        );
     }
 
     #[test]
@@ -263,8 +617,8 @@ mod tests {
         let mut replays = vec![paths::replay_of_file(paths::INTACT)];
         replays.extend((0..8).map(|i| paths::replay_of_lesion(&format!("a{i}"))));
         let matrices = ["input_mad".to_owned(), "transfer_entropy".to_owned()];
-        let bp = blueprint_with_matrices(&replays, false, &matrices);
-        let names = view_names(&bp);
+        let layout = blueprint_with_matrices(&replays, false, &matrices, &Look::default());
+        let names = view_names(&layout);
         for name in [
             "input_mad",
             "input_mad values",
@@ -276,34 +630,28 @@ mod tests {
         ] {
             assert!(names.contains(name), "{name} missing from {names:?}");
         }
-        let origins: BTreeSet<String> = texts(&bp, "ViewBlueprint:space_origin")
+        let origins: BTreeSet<String> = texts(&layout, "ViewBlueprint:space_origin")
             .into_iter()
             .map(|(_, origin)| origin)
             .collect();
         assert!(origins.contains("/matrices/input_mad"), "{origins:?}");
         assert!(origins.contains("/matrices/input_mad/table"), "{origins:?}");
-        let classes: Vec<String> = texts(&bp, "ViewBlueprint:class_identifier")
+        let classes: Vec<String> = texts(&layout, "ViewBlueprint:class_identifier")
             .into_iter()
             .map(|(_, class)| class)
             .collect();
         assert_eq!(classes.iter().filter(|c| *c == "Tensor").count(), 2);
         assert_eq!(classes.iter().filter(|c| *c == "TextDocument").count(), 2);
+        assert_eq!(classes.iter().filter(|c| *c == "3D").count(), 9);
     }
 
     #[test]
-    fn an_evolution_without_replays_shows_fitness_and_events_on_the_generation_timeline() {
-        let bp = blueprint(&[], true);
-        let expected: BTreeSet<String> = ["fitness", "events"].map(str::to_owned).into();
-        assert_eq!(view_names(&bp), expected);
-        assert_eq!(texts(&bp, "TimePanelBlueprint:timeline")[0].1, "generation");
-    }
-
-    #[test]
-    fn a_replay_without_evolution_still_plots_its_fitness_so_far() {
-        let bp = blueprint(&[paths::replay_of_file("genome")], false);
-        let names = view_names(&bp);
+    fn a_replay_without_evolution_plays_on_the_step_timeline() {
+        let layout = blueprint(&[paths::replay_of_file("genome")], false, &Look::default());
+        let names = view_names(&layout);
         assert!(names.contains("genome"), "{names:?}");
-        assert!(names.contains("fitness"), "{names:?}");
+        assert!(names.contains("fitness so far"), "{names:?}");
         assert!(names.contains("spikes genome"), "{names:?}");
+        assert_eq!(texts(&layout, "TimePanelBlueprint:timeline")[0].1, "step");
     }
 }

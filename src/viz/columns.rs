@@ -1,15 +1,14 @@
 //! A replay's rows, buffered per entity and sent as columns (`send_columns`, recording.md
 //! §5): one chunk per entity per batch instead of one `log` call per entity per frame.
-//! A frame has about 50 entities, and a `log` call costs microseconds, so logging replays
+//! A frame has dozens of entities, and a `log` call costs microseconds, so logging replays
 //! row by row made recording take longer than the replay itself.
 //!
 //! The rows are the same as row-by-row logging would give: the same entities, steps,
-//! values and styles (the voxels' and masses' constant radii and colours are one value
-//! per row). Only the chunking differs.
+//! values and styles. Only the chunking differs.
 
 use std::iter;
 
-use rerun::{Color, LineStrips2D, Points2D, RecordingStream, Scalars, SerializationError};
+use rerun::{Color, Mesh3D, Points3D, RecordingStream, Scalars, SerializationError, Transform3D};
 
 use super::paths::{self, ReplayPaths};
 use super::VizError;
@@ -20,11 +19,15 @@ pub(crate) struct ReplayColumns {
     frames: usize,
     /// Steps of the drawn frames (every `every`-th).
     steps: Vec<i64>,
-    voxels_per_frame: usize,
-    strips: Vec<[[f32; 2]; 5]>,
-    strip_colors: Vec<Color>,
+    /// Vertices of the robot's body per drawn frame (4 per voxel).
+    vertices_per_frame: usize,
+    vertices: Vec<[f32; 3]>,
+    vertex_colors: Vec<Color>,
+    /// Where the camera is per drawn frame.
+    camera: Vec<[f32; 3]>,
+    /// Point masses per drawn frame, 0 when they are not drawn.
     points_per_frame: usize,
-    masses: Vec<[f32; 2]>,
+    masses: Vec<[f32; 3]>,
     mean_x: Vec<f64>,
     fitness: Vec<f64>,
     /// `[actuator]` → one value per drawn frame.
@@ -42,18 +45,28 @@ pub(crate) struct ReplayColumns {
 
 /// The styles every drawn row carries.
 pub(crate) struct RowStyle {
-    /// Line radius of the voxel outlines.
-    pub voxel_radius: f32,
     /// Radius of the point masses.
     pub mass_radius: f32,
     /// Colour of the point masses.
     pub mass_color: Color,
 }
 
+/// One drawn frame's robot: its body's vertices and colours, the camera, the masses.
+pub(crate) struct DrawnRobot<'a, M> {
+    /// Four vertices per voxel.
+    pub vertices: &'a [[f32; 3]],
+    /// One colour per vertex.
+    pub colors: &'a [Color],
+    /// Where the camera is.
+    pub camera: [f32; 3],
+    /// The point masses (nothing when they are not drawn).
+    pub masses: M,
+}
+
 impl ReplayColumns {
-    /// Empty buffers for a robot of this shape.
+    /// Empty buffers for a robot of this shape; `points` is 0 when masses are not drawn.
     pub(crate) fn new(
-        voxels: usize,
+        vertices: usize,
         points: usize,
         actuators: usize,
         neurons: usize,
@@ -62,9 +75,10 @@ impl ReplayColumns {
         ReplayColumns {
             frames: 0,
             steps: Vec::new(),
-            voxels_per_frame: voxels,
-            strips: Vec::new(),
-            strip_colors: Vec::new(),
+            vertices_per_frame: vertices,
+            vertices: Vec::new(),
+            vertex_colors: Vec::new(),
+            camera: Vec::new(),
             points_per_frame: points,
             masses: Vec::new(),
             mean_x: Vec::new(),
@@ -88,27 +102,24 @@ impl ReplayColumns {
         self.frames += 1;
     }
 
-    /// A drawn frame at `step`: voxel outlines with their colours, point masses (already
-    /// flipped for the viewer's y-down axes), mean x, fitness so far, and per actuator
-    /// target and length, per neuron the membrane level.
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn push_drawn(
+    /// A drawn frame at `step`: the robot (body, camera, masses), mean x, fitness so far,
+    /// and per actuator target and length, per neuron the membrane level.
+    pub(crate) fn push_drawn<M: Iterator<Item = [f32; 3]>>(
         &mut self,
         step: i64,
-        strips: &[[[f32; 2]; 5]],
-        strip_colors: &[Color],
-        masses: impl Iterator<Item = [f32; 2]>,
+        robot: DrawnRobot<'_, M>,
         (mean_x, fitness): (f64, f64),
         (target, length): (&[f32], &[f32]),
         membrane: &[f32],
     ) {
         self.steps.push(step);
-        self.strips
-            .extend_from_slice(&strips[..self.voxels_per_frame]);
-        self.strip_colors
-            .extend_from_slice(&strip_colors[..self.voxels_per_frame]);
+        self.vertices
+            .extend_from_slice(&robot.vertices[..self.vertices_per_frame]);
+        self.vertex_colors
+            .extend_from_slice(&robot.colors[..self.vertices_per_frame]);
+        self.camera.push(robot.camera);
         let before = self.masses.len();
-        self.masses.extend(masses.take(self.points_per_frame));
+        self.masses.extend(robot.masses.take(self.points_per_frame));
         debug_assert_eq!(self.masses.len() - before, self.points_per_frame);
         self.mean_x.push(mean_x);
         self.fitness.push(fitness);
@@ -138,34 +149,49 @@ impl ReplayColumns {
         }
     }
 
-    /// Sends everything buffered, one chunk per entity, and empties the buffers.
+    /// Sends everything buffered, one chunk per entity, and empties the buffers. With
+    /// `generation`, the drawn robot (body, camera, masses) is also placed at that
+    /// generation, so that an evolution's dashboard, on the `generation` timeline, shows
+    /// the replayed robot where its episode ended.
     pub(crate) fn send(
         &mut self,
         rec: &RecordingStream,
         paths: &ReplayPaths,
         style: &RowStyle,
+        generation: Option<i64>,
     ) -> Result<(), VizError> {
         let drawn = self.steps.len();
         if drawn > 0 {
             let time = || rerun::TimeColumn::new_sequence(paths::STEP, self.steps.iter().copied());
-            let strips = LineStrips2D::new(self.strips.drain(..))
-                .with_colors(self.strip_colors.drain(..))
-                .columns(iter::repeat_n(self.voxels_per_frame, drawn))
+            let robot_time = || {
+                let step = time();
+                let generation = generation.map(|g| {
+                    rerun::TimeColumn::new_sequence(paths::GENERATION, iter::repeat_n(g, drawn))
+                });
+                iter::once(step).chain(generation)
+            };
+            let body = Mesh3D::update_fields()
+                .with_vertex_positions(self.vertices.drain(..))
+                .with_vertex_colors(self.vertex_colors.drain(..))
+                .columns(iter::repeat_n(self.vertices_per_frame, drawn))
                 .map_err(serialization)?;
-            let radii = LineStrips2D::update_fields()
-                .with_radii(iter::repeat_n(style.voxel_radius, drawn))
+            rec.send_columns(paths.body.as_str(), robot_time(), body)?;
+            let camera = Transform3D::update_fields()
+                .with_many_translation(self.camera.drain(..))
                 .columns_of_unit_batches()
                 .map_err(serialization)?;
-            rec.send_columns(paths.voxels.as_str(), [time()], strips.chain(radii))?;
-            let positions = Points2D::new(self.masses.drain(..))
-                .columns(iter::repeat_n(self.points_per_frame, drawn))
-                .map_err(serialization)?;
-            let looks = Points2D::update_fields()
-                .with_radii(iter::repeat_n(style.mass_radius, drawn))
-                .with_colors(iter::repeat_n(style.mass_color, drawn))
-                .columns_of_unit_batches()
-                .map_err(serialization)?;
-            rec.send_columns(paths.masses.as_str(), [time()], positions.chain(looks))?;
+            rec.send_columns(paths.camera.as_str(), robot_time(), camera)?;
+            if self.points_per_frame > 0 {
+                let positions = Points3D::new(self.masses.drain(..))
+                    .columns(iter::repeat_n(self.points_per_frame, drawn))
+                    .map_err(serialization)?;
+                let looks = Points3D::update_fields()
+                    .with_radii(iter::repeat_n(style.mass_radius, drawn))
+                    .with_colors(iter::repeat_n(style.mass_color, drawn))
+                    .columns_of_unit_batches()
+                    .map_err(serialization)?;
+                rec.send_columns(paths.masses.as_str(), robot_time(), positions.chain(looks))?;
+            }
             send_scalars(rec, &paths.mean_x, time(), &mut self.mean_x)?;
             send_scalars(rec, &paths.fitness, time(), &mut self.fitness)?;
             for (path, values) in paths.target.iter().zip(&mut self.target) {

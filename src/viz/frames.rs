@@ -1,8 +1,8 @@
-//! Turning a replayed episode into messages: geometry from the physics, one [`Frame`] per step.
+//! Turning a replayed episode into messages: geometry from the physics, frames per step.
 //!
 //! The controller side fills a [`ControllerSample`] (targets, membrane levels, spikes,
 //! inputs) at each step; [`ReplayRecorder`] adds the positions and actuator lengths read from
-//! the [`Simulation`] and sends the frame.
+//! the [`Simulation`] and sends the frames in reused blocks.
 
 use std::sync::Arc;
 
@@ -10,22 +10,24 @@ use crate::physics::Simulation;
 use crate::world::build::VOXEL_SIZE;
 
 use super::messages::{
-    Frame, Rect, ReplayId, RobotTopology, VizMsg, VoxelQuad, MAX_ACTUATORS, MAX_INPUTS, MAX_NEURONS,
+    FrameBlock, FrameLayout, FrameMut, Rect, ReplayId, RobotTopology, VizMsg, VoxelQuad, WorldVoxel,
 };
 use super::recorder::VizSender;
 use super::VizError;
 
 /// The robot's voxels as point-index quads, from the physics model.
 ///
-/// `inputs_per_network` is how many inputs each network reads (2 for `corners`).
+/// `inputs_per_network` is how many inputs each network reads (2 for `corners`),
+/// `neurons_per_network` how many neurons each network has (0 without networks).
 pub fn robot_topology(
     sim: &Simulation,
     inputs_per_network: usize,
+    neurons_per_network: usize,
 ) -> Result<RobotTopology, VizError> {
     let robot = sim.robot_index().ok_or(VizError::NoRobot)?;
     let object = &sim.model().objects[robot];
     let first = object.points.start;
-    let local = |p: usize| u16::try_from(p - first).unwrap_or(u16::MAX);
+    let local = |p: usize| u32::try_from(p - first).unwrap_or(u32::MAX);
     let voxels = object
         .voxels
         .iter()
@@ -40,7 +42,7 @@ pub fn robot_topology(
                     .actuators
                     .iter()
                     .position(|&a| a == v)
-                    .map(|a| u8::try_from(a).unwrap_or(u8::MAX)),
+                    .map(|a| u32::try_from(a).unwrap_or(u32::MAX)),
             }
         })
         .collect();
@@ -49,9 +51,36 @@ pub fn robot_topology(
         voxels,
         actuators: object.actuators.len(),
         inputs_per_network,
+        neurons_per_network,
     };
     topology.validate()?;
     Ok(topology)
+}
+
+/// Every voxel of the world outside the robot, at its initial corners, in voxels.
+pub fn world_voxels(sim: &Simulation) -> Vec<WorldVoxel> {
+    let model = sim.model();
+    let robot = sim.robot_index();
+    let corner = |p: usize| {
+        [
+            (model.initial_x[p] / VOXEL_SIZE) as f32,
+            (model.initial_y[p] / VOXEL_SIZE) as f32,
+        ]
+    };
+    model
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| Some(i) != robot)
+        .flat_map(|(_, o)| o.voxels.iter())
+        .map(|voxel| {
+            let [tl, tr, br, bl] = voxel.points;
+            WorldVoxel {
+                corners: [corner(tl), corner(tr), corner(bl), corner(br)],
+                kind: voxel.kind,
+            }
+        })
+        .collect()
 }
 
 /// Every fixed object of the world as one box (its points' bounding box), in voxels.
@@ -80,31 +109,41 @@ pub fn platform(sim: &Simulation) -> Vec<Rect> {
         .collect()
 }
 
-/// What the controller contributes to one frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// What the controller contributes to one frame, sized once for a robot and reused.
+#[derive(Debug, Clone, PartialEq)]
 pub struct ControllerSample {
     /// Target of each actuator in force for the coming step.
-    pub target: [f32; MAX_ACTUATORS],
+    pub target: Vec<f32>,
     /// Membrane level ÷ threshold per global neuron.
-    pub membrane: [f32; MAX_NEURONS],
-    /// Bit `n`: global neuron `n` spiked at this step.
-    pub spikes: u32,
-    /// Inputs per network, at sample steps only.
-    pub inputs: Option<[[f32; MAX_INPUTS]; MAX_ACTUATORS]>,
-}
-
-impl Default for ControllerSample {
-    fn default() -> Self {
-        ControllerSample {
-            target: [1.0; MAX_ACTUATORS],
-            membrane: [0.0; MAX_NEURONS],
-            spikes: 0,
-            inputs: None,
-        }
-    }
+    pub membrane: Vec<f32>,
+    /// Whether each global neuron spiked at this step.
+    pub spikes: Vec<bool>,
+    /// Inputs of every network (network-major), meaningful when `sampled`.
+    pub inputs: Vec<f32>,
+    /// The controller sampled its inputs at this step.
+    pub sampled: bool,
+    inputs_per_network: usize,
 }
 
 impl ControllerSample {
+    /// A sample for frames of `layout`: targets at rest (1), no spikes, no inputs.
+    pub fn new(layout: FrameLayout) -> Self {
+        ControllerSample {
+            target: vec![1.0; layout.actuators],
+            membrane: vec![0.0; layout.neurons()],
+            spikes: vec![false; layout.neurons()],
+            inputs: vec![0.0; layout.inputs()],
+            sampled: false,
+            inputs_per_network: layout.inputs_per_network,
+        }
+    }
+
+    /// Forgets this step's spikes and inputs (targets and membranes stay), for reuse.
+    pub fn clear(&mut self) {
+        self.spikes.fill(false);
+        self.sampled = false;
+    }
+
     /// Sets the targets from an action vector (extra values are ignored).
     pub fn set_targets(&mut self, action: &[f64]) {
         for (t, &a) in self.target.iter_mut().zip(action) {
@@ -114,54 +153,64 @@ impl ControllerSample {
 
     /// Records neuron `n`'s pre-reset membrane `level` against its `threshold`, and whether
     /// it spiked. The plotted value is `level / threshold` (1 at the firing point); a
-    /// threshold ≤ 0 has no such scale and is plotted as a gap (NaN).
+    /// threshold ≤ 0 has no such scale and is plotted as a gap (NaN). Neurons beyond the
+    /// layout are ignored.
     pub fn set_neuron(&mut self, n: usize, level: f64, threshold: f64, spiked: bool) {
-        if n >= MAX_NEURONS {
+        let (Some(membrane), Some(spike)) = (self.membrane.get_mut(n), self.spikes.get_mut(n))
+        else {
             return;
-        }
-        self.membrane[n] = if threshold > 0.0 {
+        };
+        *membrane = if threshold > 0.0 {
             (level / threshold) as f32
         } else {
             f32::NAN
         };
-        if spiked {
-            self.spikes |= 1 << n;
-        } else {
-            self.spikes &= !(1 << n);
-        }
+        *spike = spiked;
     }
 
-    /// Records the inputs network `actuator` read at this step.
+    /// Records the inputs network `actuator` read at this step (beyond the layout: ignored).
     pub fn set_inputs(&mut self, actuator: usize, values: &[f64]) {
-        if actuator >= MAX_ACTUATORS {
-            return;
-        }
-        let inputs = self
+        let width = self.inputs_per_network;
+        let Some(row) = self
             .inputs
-            .get_or_insert([[0.0; MAX_INPUTS]; MAX_ACTUATORS]);
-        for (slot, &v) in inputs[actuator].iter_mut().zip(values) {
+            .get_mut(actuator * width..(actuator + 1) * width)
+        else {
+            return;
+        };
+        self.sampled = true;
+        for (slot, &v) in row.iter_mut().zip(values) {
             *slot = v as f32;
         }
     }
 }
 
-/// Sends one replay: its start, a frame per step, its end.
+/// Frames one [`FrameBlock`] holds: a replay hands its frames to the logging thread in
+/// blocks of this many. Sending each frame as it is made would wake the logging thread (a
+/// system call) for nearly every frame, since the logger keeps up; in blocks, it wakes
+/// about once per block and the simulation thread keeps its pace.
+pub const FRAME_BLOCK: usize = 32;
+
+/// Sends one replay: its start, its frames in blocks, its end.
 ///
 /// Replay messages wait for room in the channel (never dropped), so the replay runs at the
-/// logger's speed at worst.
+/// logger's speed at worst. Blocks come from the recorder's pool and go back to it once
+/// logged, so recording allocates nothing per frame.
 pub struct ReplayRecorder {
     sender: VizSender,
     replay: ReplayId,
+    layout: FrameLayout,
     /// Per actuator: the two actuated edges as robot-local point pairs, and the rest length
     /// of the pair, in voxels.
     edges: Vec<([(usize, usize); 2], f32)>,
     xs: Vec<f64>,
     ys: Vec<f64>,
+    block: Option<Box<FrameBlock>>,
 }
 
 impl ReplayRecorder {
     /// Announces a replay under `prefix` (see [`super::paths`]) of the genome of
-    /// `generation`, with the robot and platform of `sim`.
+    /// `generation`, with the robot and world of `sim`, whose networks read
+    /// `inputs_per_network` inputs and have `neurons_per_network` neurons.
     pub fn start(
         sender: &VizSender,
         prefix: impl Into<String>,
@@ -169,8 +218,9 @@ impl ReplayRecorder {
         every: u32,
         sim: &Simulation,
         inputs_per_network: usize,
+        neurons_per_network: usize,
     ) -> Result<Self, VizError> {
-        let topology = robot_topology(sim, inputs_per_network)?;
+        let topology = robot_topology(sim, inputs_per_network, neurons_per_network)?;
         let robot = sim.robot_index().ok_or(VizError::NoRobot)?;
         let model = sim.model();
         let first = model.objects[robot].points.start;
@@ -188,6 +238,7 @@ impl ReplayRecorder {
             })
             .collect();
         let replay = sender.next_replay_id();
+        let layout = topology.layout();
         let n = topology.points;
         sender.send(VizMsg::ReplayStart {
             replay,
@@ -195,14 +246,16 @@ impl ReplayRecorder {
             generation,
             every,
             topology: Arc::new(topology),
-            platform: Arc::new(platform(sim)),
+            world: Arc::new(world_voxels(sim)),
         })?;
         Ok(ReplayRecorder {
             sender: sender.clone(),
             replay,
+            layout,
             edges,
             xs: vec![0.0; n],
             ys: vec![0.0; n],
+            block: None,
         })
     }
 
@@ -211,38 +264,97 @@ impl ReplayRecorder {
         self.replay
     }
 
-    /// The frame of `step`: positions and actuator lengths as `sim` reports them now (after
-    /// `step` steps), plus the controller's `sample` and the `fitness` so far.
+    /// The shape of this replay's frames.
+    pub fn layout(&self) -> FrameLayout {
+        self.layout
+    }
+
+    /// A new all-zero frame of `step` to fill in; a full block is sent first.
+    pub fn next_frame(&mut self, step: u64) -> Result<FrameMut<'_>, VizError> {
+        if self.block.as_ref().is_some_and(|b| b.is_full()) {
+            self.flush()?;
+        }
+        let block = match self.block.take() {
+            Some(block) => block,
+            None => self
+                .sender
+                .frame_block(self.replay, self.layout, FRAME_BLOCK)?,
+        };
+        Ok(self.block.insert(block).push(step))
+    }
+
+    /// Sends the frames made so far.
+    pub fn flush(&mut self) -> Result<(), VizError> {
+        match self.block.take() {
+            Some(block) if !block.is_empty() => self.sender.send(VizMsg::Frames(block)),
+            Some(block) => {
+                self.block = Some(block);
+                Ok(())
+            }
+            None => Ok(()),
+        }
+    }
+
+    /// Fills `frame` with the positions and actuator lengths `sim` reports now, the
+    /// controller's `sample` and the `fitness` so far.
+    fn fill(
+        frame: &mut FrameMut<'_>,
+        (xs, ys): (&[f64], &[f64]),
+        edges: &[([(usize, usize); 2], f32)],
+        sample: &ControllerSample,
+        fitness: f64,
+    ) {
+        frame.set_positions(xs, ys);
+        let length = |(a, b): (usize, usize)| {
+            let dx = xs[a] - xs[b];
+            let dy = ys[a] - ys[b];
+            (dx * dx + dy * dy).sqrt()
+        };
+        for (slot, &(pair, rest)) in frame.length_mut().iter_mut().zip(edges) {
+            let mean = (length(pair[0]) + length(pair[1])) / 2.0;
+            *slot = mean as f32 / rest;
+        }
+        for (slot, &t) in frame.target_mut().iter_mut().zip(&sample.target) {
+            *slot = t;
+        }
+        for (slot, &m) in frame.membrane_mut().iter_mut().zip(&sample.membrane) {
+            *slot = m;
+        }
+        for (n, &spiked) in sample.spikes.iter().enumerate() {
+            frame.set_spiked(n, spiked);
+        }
+        if sample.sampled {
+            for (slot, &v) in frame.inputs_mut().iter_mut().zip(&sample.inputs) {
+                *slot = v;
+            }
+        }
+        frame.set_fitness(fitness);
+    }
+
+    /// The frame of `step` on its own, for inspection: positions and actuator lengths as
+    /// `sim` reports them now (after `step` steps), plus the controller's `sample` and the
+    /// `fitness` so far. [`Self::record`] is what sends frames.
     pub fn frame(
         &mut self,
         sim: &Simulation,
         step: u64,
         sample: &ControllerSample,
         fitness: f64,
-    ) -> Box<Frame> {
+    ) -> FrameBlock {
         sim.robot_positions(&mut self.xs, &mut self.ys);
-        let mut frame = Box::new(Frame::new(self.replay, step));
-        for ((p, &x), &y) in frame.pos.iter_mut().zip(&self.xs).zip(&self.ys) {
-            *p = [x as f32, y as f32];
-        }
-        let length = |(a, b): (usize, usize)| {
-            let dx = self.xs[a] - self.xs[b];
-            let dy = self.ys[a] - self.ys[b];
-            (dx * dx + dy * dy).sqrt()
-        };
-        for (slot, &(pair, rest)) in frame.length.iter_mut().zip(&self.edges) {
-            let mean = (length(pair[0]) + length(pair[1])) / 2.0;
-            *slot = mean as f32 / rest;
-        }
-        frame.target = sample.target;
-        frame.membrane = sample.membrane;
-        frame.spikes = sample.spikes;
-        frame.inputs = sample.inputs;
-        frame.fitness = fitness;
-        frame
+        let mut block = FrameBlock::new(self.replay, self.layout, 1);
+        Self::fill(
+            &mut block.push(step),
+            (&self.xs, &self.ys),
+            &self.edges,
+            sample,
+            fitness,
+        );
+        block
     }
 
-    /// Builds the frame of `step` (see [`Self::frame`]) and sends it.
+    /// Builds the frame of `step` (see [`Self::frame`]) and queues it; frames go out a
+    /// block at a time.
     pub fn record(
         &mut self,
         sim: &Simulation,
@@ -250,19 +362,27 @@ impl ReplayRecorder {
         sample: &ControllerSample,
         fitness: f64,
     ) -> Result<(), VizError> {
-        let frame = self.frame(sim, step, sample, fitness);
-        self.sender.send(VizMsg::Frame(frame))
+        sim.robot_positions(&mut self.xs, &mut self.ys);
+        let (xs, ys) = (std::mem::take(&mut self.xs), std::mem::take(&mut self.ys));
+        let edges = std::mem::take(&mut self.edges);
+        let result = self.next_frame(step).map(|mut frame| {
+            Self::fill(&mut frame, (&xs, &ys), &edges, sample, fitness);
+        });
+        (self.xs, self.ys, self.edges) = (xs, ys, edges);
+        result
     }
 
-    /// Ends the replay with its results; `evaluated_fitness` is the fitness the genome had
-    /// when it was evaluated (a WARN event is logged if the replay differs).
+    /// Sends the frames not sent yet and ends the replay with its results;
+    /// `evaluated_fitness` is the fitness the genome had when it was evaluated (a WARN
+    /// event is logged if the replay differs).
     pub fn end(
-        self,
+        mut self,
         fitness: f64,
         displacement: f64,
         steps: u64,
         evaluated_fitness: Option<f64>,
     ) -> Result<(), VizError> {
+        self.flush()?;
         self.sender.send(VizMsg::ReplayEnd {
             replay: self.replay,
             fitness,

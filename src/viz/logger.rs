@@ -10,47 +10,45 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
-use rerun::blueprint::{BlueprintActivation, BlueprintOpts};
-use rerun::components::{MarkerShape, MediaType};
+use crossbeam_channel::Sender;
+use rerun::blueprint::BlueprintActivation;
+use rerun::components::{MarkerShape, MediaType, MeshFaceRendering};
 use rerun::datatypes::{TensorBuffer, TensorData};
 use rerun::external::arrow::array::{ArrayRef, BooleanArray, StringArray, UInt64Array};
 use rerun::external::arrow::buffer::ScalarBuffer;
 use rerun::{
-    AnyValues, Boxes2D, Color, LineStrips2D, RecordingStream, Scalars, SeriesLines, SeriesPoints,
-    Tensor, TextDocument, TextLog, TextLogLevel,
+    AnyValues, Color, LineStrips3D, Mesh3D, Points3D, RecordingStream, Scalars, SeriesLines,
+    SeriesPoints, Tensor, TextDocument, TextLog, TextLogLevel,
 };
 
-use super::blueprint::blueprint_with_matrices;
+use super::blueprint::{blueprint_with_matrices, send_blueprint};
 use super::colors::{self, Rgb};
-use super::columns::{ReplayColumns, RowStyle};
+use super::columns::{DrawnRobot, ReplayColumns, RowStyle};
+use super::look::{ColorBy, Look};
 use super::messages::{
-    EventLevel, Frame, MatrixPlot, Rect, ReplayId, RobotTopology, RunInfo, VizMsg,
-    NEURONS_PER_NETWORK,
+    EventLevel, FrameBlock, FrameRef, MatrixPlot, ReplayId, RobotTopology, RunInfo, VizMsg,
+    WorldVoxel,
 };
 use super::paths::{self, PopStat, ReplayPaths};
 use super::VizError;
 
-/// What the voxels of actuators are coloured by.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum ColorBy {
-    /// The actual length ratio (default): shows what the body does.
-    #[default]
-    Length,
-    /// The commanded target (`--color-by target`): shows what the network asks for.
-    Target,
-}
-
-/// How far past the robot the ground line reaches at replay start, in voxels.
-const GROUND_BEHIND: f32 = 5.0;
-const GROUND_AHEAD: f32 = 25.0;
-/// Margin of the final ground line around the trajectory, in voxels.
-const GROUND_MARGIN: f32 = 5.0;
-/// Line radius of voxel outlines, in voxels.
-const VOXEL_LINE_RADIUS: f32 = 0.03;
 /// Radius of point masses, in voxels.
-const MASS_RADIUS: f32 = 0.06;
-/// Line radius of the ground line, in voxels.
-const GROUND_RADIUS: f32 = 0.05;
+const MASS_RADIUS: f32 = 0.08;
+/// How far each voxel's quad is shrunk toward its centre, as a fraction: the thin gaps
+/// left between neighbours show where one voxel ends and the next begins.
+const VOXEL_INSET: f32 = 0.04;
+/// Depth of the robot in front of the world, so that it is never hidden by the terrain.
+const ROBOT_Z: f32 = 0.01;
+/// Depth of the marks and the legend, in front of everything else.
+const OVERLAY_Z: f32 = 0.02;
+/// Line radius of the distance marks, in voxels.
+const MARK_RADIUS: f32 = 0.06;
+/// Length of a distance mark into the ground, in voxels.
+const MARK_DEPTH: f32 = 0.8;
+/// Side of a legend swatch and distance between two legend entries, as fractions of the
+/// view's height (the legend keeps its place and size whatever the scale).
+const LEGEND_SWATCH: f32 = 0.05;
+const LEGEND_SPACING: f32 = 0.36;
 /// Longest a live flush may take before the logger goes on without waiting.
 const LIVE_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
 /// Frames of a replay buffered before its rows are sent as columns, to a file and to a
@@ -63,7 +61,6 @@ const LIVE_BATCH_FRAMES: usize = 25;
 /// The styles of every drawn replay row.
 fn row_style() -> RowStyle {
     RowStyle {
-        voxel_radius: VOXEL_LINE_RADIUS,
         mass_radius: MASS_RADIUS,
         mass_color: color(colors::MASS),
     }
@@ -79,15 +76,13 @@ struct Replay {
     generation: u64,
     every: u64,
     topology: Arc<RobotTopology>,
-    platform: Arc<Vec<Rect>>,
-    min_x: f32,
-    max_x: f32,
-    ground_logged: bool,
-    /// Voxel indices in drawing order: passive voxels first, so that the actuators'
-    /// colours stay on top where outlines share an edge.
-    draw_order: Vec<usize>,
-    strips: Vec<[[f32; 2]; 5]>,
-    strip_colors: Vec<Color>,
+    world: Arc<Vec<WorldVoxel>>,
+    /// Height of the camera, fixed at the first frame: the ground under the robot's start
+    /// plus the look's lift.
+    camera_y: Option<f32>,
+    /// The body's vertices (four per voxel) and their colours, rebuilt every drawn frame.
+    vertices: Vec<[f32; 3]>,
+    vertex_colors: Vec<Color>,
     /// Rows not sent yet.
     columns: ReplayColumns,
 }
@@ -95,7 +90,7 @@ struct Replay {
 /// The logging state: the stream plus what earlier messages set up.
 pub(crate) struct Logger {
     rec: RecordingStream,
-    color_by: ColorBy,
+    look: Look,
     replays: HashMap<ReplayId, Replay>,
     /// Prefixes shown by the current blueprint, oldest first.
     prefixes: Vec<String>,
@@ -104,36 +99,42 @@ pub(crate) struct Logger {
     evolution: bool,
     quantiles: bool,
     best: Option<f64>,
-    platform_logged: bool,
+    world_logged: bool,
+    marks_logged: bool,
     live: bool,
     viewer_lost: Arc<AtomicBool>,
+    /// Where logged frame blocks go back to the simulation side.
+    recycle: Sender<Box<FrameBlock>>,
 }
 
 impl Logger {
     /// A logger over `rec`, whose default blueprint already shows `prefixes`.
     pub(crate) fn new(
         rec: RecordingStream,
-        color_by: ColorBy,
+        look: Look,
         prefixes: Vec<String>,
         evolution: bool,
         live: bool,
         viewer_lost: Arc<AtomicBool>,
+        recycle: Sender<Box<FrameBlock>>,
     ) -> Self {
         // Files comparable between runs: no wall-clock or tick timeline on any row.
         rec.set_log_time_enabled(false);
         rec.set_log_tick_enabled(false);
         Logger {
             rec,
-            color_by,
+            look,
             replays: HashMap::new(),
             prefixes,
             matrices: Vec::new(),
             evolution,
             quantiles: false,
             best: None,
-            platform_logged: false,
+            world_logged: false,
+            marks_logged: false,
             live,
             viewer_lost,
+            recycle,
         }
     }
 
@@ -147,7 +148,8 @@ impl Logger {
                 best,
                 mean,
                 quantiles,
-            } => self.pop_generation(pop, generation, best, mean, quantiles),
+                sigma,
+            } => self.pop_generation(pop, generation, best, mean, quantiles, sigma),
             VizMsg::BestSoFar {
                 generation,
                 pop,
@@ -155,10 +157,13 @@ impl Logger {
             } => self.best_so_far(generation, pop, fitness),
             VizMsg::PopulationBand {
                 generation,
+                min,
                 q25,
                 median,
                 q75,
-            } => self.population_band(generation, [q25, median, q75]),
+                max,
+                sigma,
+            } => self.population_band(generation, [min, q25, median, q75, max], sigma),
             VizMsg::Event {
                 generation,
                 level,
@@ -170,9 +175,17 @@ impl Logger {
                 generation,
                 every,
                 topology,
-                platform,
-            } => self.replay_start(replay, prefix, generation, every, topology, platform),
-            VizMsg::Frame(frame) => self.frame(&frame),
+                world,
+            } => self.replay_start(replay, prefix, generation, every, topology, world),
+            VizMsg::Frames(block) => {
+                let logged = block
+                    .frames()
+                    .try_for_each(|frame| self.frame(&block, frame));
+                // Back to the simulation side for reuse; a full pool (never expected) or a
+                // finished recording simply drops it.
+                let _ = self.recycle.try_send(block);
+                logged
+            }
             VizMsg::ReplayEnd {
                 replay,
                 fitness,
@@ -234,42 +247,75 @@ impl Logger {
         self.quantiles = info.log_quantiles;
         self.rec
             .send_property(paths::RUN_PROPERTY, &run_properties(info))?;
+        let series = |path: String, name: String, width: f32, rgb: Rgb| {
+            self.rec.log_static(
+                path,
+                &SeriesLines::new()
+                    .with_names([name])
+                    .with_widths([width])
+                    .with_colors([color(rgb)]),
+            )
+        };
         for pop in 0..info.populations {
             let name = paths::population(pop);
             let mut stats = vec![(PopStat::Best, 2.0), (PopStat::Mean, 1.0)];
             if info.log_quantiles {
                 stats.extend([(PopStat::Q25, 1.0), (PopStat::Q75, 1.0)]);
             }
+            let rgb = colors::population(pop);
             for (stat, width) in stats {
-                self.rec.log_static(
+                series(
                     paths::population_series(pop, stat),
-                    &SeriesLines::new()
-                        .with_names([format!("{name} {}", stat.name())])
-                        .with_widths([width])
-                        .with_colors([color(colors::population(pop))]),
+                    format!("{name} {}", stat.name()),
+                    width,
+                    rgb,
                 )?;
             }
-        }
-        for (path, name, width) in [
-            (paths::BAND_Q25, "populations q25", 1.0),
-            (paths::BAND_MEDIAN, "populations median", 2.0),
-            (paths::BAND_Q75, "populations q75", 1.0),
-        ] {
-            self.rec.log_static(
-                path,
-                &SeriesLines::new()
-                    .with_names([name])
-                    .with_widths([width])
-                    .with_colors([color(colors::POPULATION_BAND)]),
+            series(
+                paths::population_sigma(pop),
+                format!("{name} sigma"),
+                1.0,
+                rgb,
             )?;
         }
-        self.rec.log_static(
-            paths::BEST_SO_FAR,
-            &SeriesLines::new()
-                .with_names(["best so far"])
-                .with_widths([3.0])
-                .with_colors([color(colors::BEST_SO_FAR)]),
-        )?;
+        for (path, name, width, rgb) in [
+            (
+                paths::BAND_MIN,
+                "best population",
+                1.0,
+                colors::POPULATION_RANGE,
+            ),
+            (
+                paths::BAND_Q25,
+                "populations q25",
+                1.5,
+                colors::POPULATION_BAND,
+            ),
+            (
+                paths::BAND_MEDIAN,
+                "populations median",
+                2.5,
+                colors::POPULATION_BAND,
+            ),
+            (
+                paths::BAND_Q75,
+                "populations q75",
+                1.5,
+                colors::POPULATION_BAND,
+            ),
+            (
+                paths::BAND_MAX,
+                "worst population",
+                1.0,
+                colors::POPULATION_RANGE,
+            ),
+            (paths::BEST_SO_FAR, "best so far", 3.0, colors::BEST_SO_FAR),
+            (paths::SIGMA_MIN, "sigma min", 1.0, colors::POPULATION_RANGE),
+            (paths::SIGMA_MEDIAN, "sigma median", 2.5, colors::SIGMA),
+            (paths::SIGMA_MAX, "sigma max", 1.0, colors::POPULATION_RANGE),
+        ] {
+            series(path.to_owned(), name.to_owned(), width, rgb)?;
+        }
         let text = format!(
             "run start: seed {}, preset {}, {} populations × {}, {} generations",
             info.seed, info.preset, info.populations, info.popsize, info.generations
@@ -289,6 +335,7 @@ impl Logger {
         best: f64,
         mean: f64,
         quantiles: Option<[f64; 2]>,
+        sigma: Option<f64>,
     ) -> Result<(), VizError> {
         self.at_generation(generation);
         self.rec.log(
@@ -309,6 +356,10 @@ impl Logger {
                 &Scalars::single(q75),
             )?;
         }
+        if let Some(sigma) = sigma {
+            self.rec
+                .log(paths::population_sigma(pop), &Scalars::single(sigma))?;
+        }
         Ok(())
     }
 
@@ -328,13 +379,28 @@ impl Logger {
         self.flush()
     }
 
-    fn population_band(&mut self, generation: u64, band: [f64; 3]) -> Result<(), VizError> {
+    fn population_band(
+        &mut self,
+        generation: u64,
+        band: [f64; 5],
+        sigma: Option<[f64; 3]>,
+    ) -> Result<(), VizError> {
         self.at_generation(generation);
-        for (path, value) in [paths::BAND_Q25, paths::BAND_MEDIAN, paths::BAND_Q75]
-            .into_iter()
-            .zip(band)
-        {
+        let fitness = [
+            paths::BAND_MIN,
+            paths::BAND_Q25,
+            paths::BAND_MEDIAN,
+            paths::BAND_Q75,
+            paths::BAND_MAX,
+        ];
+        for (path, value) in fitness.into_iter().zip(band) {
             self.rec.log(path, &Scalars::single(value))?;
+        }
+        if let Some(sigma) = sigma {
+            let paths = [paths::SIGMA_MIN, paths::SIGMA_MEDIAN, paths::SIGMA_MAX];
+            for (path, value) in paths.into_iter().zip(sigma) {
+                self.rec.log(path, &Scalars::single(value))?;
+            }
         }
         Ok(())
     }
@@ -357,34 +423,44 @@ impl Logger {
         generation: u64,
         every: u32,
         topology: Arc<RobotTopology>,
-        platform: Arc<Vec<Rect>>,
+        world: Arc<Vec<WorldVoxel>>,
     ) -> Result<(), VizError> {
         topology.validate()?;
-        if !self.platform_logged {
-            self.platform_logged = true;
-            self.rec.log_static(
-                paths::PLATFORM,
-                &Boxes2D::from_mins_and_sizes(
-                    platform.iter().map(|r| [r.x, -(r.y + r.h)]),
-                    platform.iter().map(|r| [r.w, r.h]),
-                )
-                .with_colors([color(colors::PLATFORM)]),
-            )?;
+        if !self.world_logged {
+            self.world_logged = true;
+            self.log_world(&world)?;
         }
-        let paths = ReplayPaths::new(&prefix);
+        let layout = topology.layout();
+        let paths = ReplayPaths::new(&prefix, layout);
         self.log_replay_styles(&paths, &topology)?;
-        let mut draw_order: Vec<usize> = (0..topology.voxels.len()).collect();
-        draw_order.sort_by_key(|&v| topology.voxels[v].actuator.is_some());
-        let strip_colors = draw_order
-            .iter()
-            .map(|&v| color(colors::material(topology.voxels[v].kind)))
-            .collect();
+        self.log_legend(&paths)?;
+        // Two triangles per voxel over its four vertices TL, TR, BL, BR, counter-clockwise
+        // as seen from the eye; they never change, so they are logged once.
+        // Sent as a static column rather than logged, so that it is written before the
+        // first frames (logged rows wait in the batcher until the next flush): the viewer
+        // never meets vertices without their triangles.
+        let voxels = topology.voxels.len();
+        let serialization = |e: rerun::SerializationError| VizError::Log(e.into());
+        let triangles = Mesh3D::update_fields()
+            .with_triangle_indices(quad_triangles(voxels))
+            .columns([2 * voxels])
+            .map_err(serialization)?;
+        let faces = Mesh3D::update_fields()
+            .with_face_rendering(MeshFaceRendering::DoubleSided)
+            .columns([1])
+            .map_err(serialization)?;
+        self.rec.send_columns(
+            paths.body.as_str(),
+            std::iter::empty(),
+            triangles.chain(faces),
+        )?;
+        let masses = if self.look.masses { layout.points } else { 0 };
         let columns = ReplayColumns::new(
-            topology.voxels.len(),
-            topology.points,
-            topology.actuators,
-            topology.actuators * NEURONS_PER_NETWORK,
-            topology.inputs_per_network,
+            4 * voxels,
+            masses,
+            layout.actuators,
+            layout.neurons(),
+            layout.inputs_per_network,
         );
         self.replays.insert(
             replay,
@@ -393,20 +469,143 @@ impl Logger {
                 paths,
                 generation,
                 every: u64::from(every.max(1)),
-                strips: vec![[[0.0; 2]; 5]; topology.voxels.len()],
-                draw_order,
-                strip_colors,
+                vertices: vec![[0.0; 3]; 4 * voxels],
+                vertex_colors: topology
+                    .voxels
+                    .iter()
+                    .flat_map(|v| [color(colors::material(v.kind)); 4])
+                    .collect(),
                 topology,
-                platform,
-                min_x: f32::INFINITY,
-                max_x: f32::NEG_INFINITY,
-                ground_logged: false,
+                world,
+                camera_y: None,
             },
         );
         if !self.prefixes.contains(&prefix) {
             self.prefixes.push(prefix);
             self.send_blueprint()?;
         }
+        Ok(())
+    }
+
+    /// The world outside the robot, filled and coloured by material, once per recording.
+    fn log_world(&self, world: &[WorldVoxel]) -> Result<(), VizError> {
+        if world.is_empty() {
+            return Ok(());
+        }
+        let vertices: Vec<[f32; 3]> = world
+            .iter()
+            .flat_map(|v| v.corners.map(|[x, y]| [x, y, 0.0]))
+            .collect();
+        let colors: Vec<Color> = world
+            .iter()
+            .flat_map(|v| [color(colors::material(v.kind)); 4])
+            .collect();
+        self.rec.log_static(
+            paths::TERRAIN,
+            &Mesh3D::new(vertices)
+                .with_triangle_indices(quad_triangles(world.len()))
+                .with_vertex_colors(colors)
+                .with_face_rendering(MeshFaceRendering::DoubleSided),
+        )?;
+        Ok(())
+    }
+
+    /// Distance marks every [`paths::MARK_SPACING`] voxels from `start` (the robots' mean
+    /// x at step 0) on the ground's top, labelled with the distance, once per recording.
+    fn log_marks(&self, world: &[WorldVoxel], start: f32) -> Result<(), VizError> {
+        let (left, right) = world
+            .iter()
+            .flat_map(|v| v.corners)
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), [x, _]| {
+                (lo.min(x), hi.max(x))
+            });
+        if left > right {
+            return Ok(());
+        }
+        let first = ((left - start) / paths::MARK_SPACING).ceil() as i64;
+        let last = ((right - start) / paths::MARK_SPACING).floor() as i64;
+        let mut strips = Vec::new();
+        let mut anchors = Vec::new();
+        let mut labels = Vec::new();
+        for k in first..=last {
+            let x = start + k as f32 * paths::MARK_SPACING;
+            let Some(top) = ground_top(world, x) else {
+                continue;
+            };
+            strips.push([[x, top, OVERLAY_Z], [x, top - MARK_DEPTH, OVERLAY_Z]]);
+            anchors.push([x, top - MARK_DEPTH - 0.35, OVERLAY_Z]);
+            labels.push(format!("{}", k * paths::MARK_SPACING as i64));
+        }
+        self.rec.log_static(
+            paths::MARKS,
+            &LineStrips3D::new(strips)
+                .with_colors([color(colors::MARK)])
+                .with_radii([MARK_RADIUS]),
+        )?;
+        self.rec.log_static(
+            paths::MARK_LABELS,
+            &Points3D::new(anchors)
+                .with_radii([0.0])
+                .with_colors([color(colors::MARK)])
+                .with_labels(labels)
+                .with_show_labels(true),
+        )?;
+        Ok(())
+    }
+
+    /// The legend, fixed along the top of the robot view: a swatch per material (each
+    /// actuator kind contracted, at rest and expanded) with its name below, and a line
+    /// saying what the actuators' shades mean.
+    fn log_legend(&self, paths: &ReplayPaths) -> Result<(), VizError> {
+        let height = self.look.view_height();
+        let side = LEGEND_SWATCH * height;
+        let spacing = LEGEND_SPACING * height;
+        // Centred, and narrower than a view of the look's aspect.
+        let first = -spacing * (colors::LEGEND.len() as f32 - 1.0) / 2.0;
+        let top = height / 2.0 - side * 0.6;
+        let mut vertices = Vec::new();
+        let mut vertex_colors = Vec::new();
+        let mut anchors = Vec::new();
+        let mut labels = Vec::new();
+        for (i, (name, rgb)) in colors::LEGEND.into_iter().enumerate() {
+            let centre = first + i as f32 * spacing;
+            let shades: &[f32] = if name.contains("actuator") {
+                &[-1.0, 0.0, 1.0]
+            } else {
+                &[0.0]
+            };
+            let left = centre - side * shades.len() as f32 / 2.0;
+            for (j, &s) in shades.iter().enumerate() {
+                let x = left + j as f32 * side;
+                vertices.extend([
+                    [x, top, OVERLAY_Z],
+                    [x + side, top, OVERLAY_Z],
+                    [x, top - side, OVERLAY_Z],
+                    [x + side, top - side, OVERLAY_Z],
+                ]);
+                vertex_colors.extend([color(colors::tint(rgb, s)); 4]);
+            }
+            anchors.push([centre, top - side * 1.9, OVERLAY_Z]);
+            labels.push(name.to_owned());
+        }
+        anchors.push([0.0, top - side * 3.4, OVERLAY_Z]);
+        labels.push("actuators: darker = contracted, lighter = expanded".to_owned());
+        let quads = vertices.len() / 4;
+        self.rec.log_static(
+            paths.legend.as_str(),
+            &Mesh3D::new(vertices)
+                .with_triangle_indices(quad_triangles(quads))
+                .with_vertex_colors(vertex_colors)
+                .with_face_rendering(MeshFaceRendering::DoubleSided),
+        )?;
+        self.rec.log_static(
+            paths.legend_labels.as_str(),
+            &Points3D::new(anchors)
+                .with_radii([0.0])
+                .with_colors([color(colors::LEGEND_TEXT)])
+                .with_labels(labels)
+                .with_show_labels(true),
+        )?;
         Ok(())
     }
 
@@ -442,9 +641,10 @@ impl Logger {
                     .with_widths([2.0])
                     .with_colors([c]),
             )?;
-            for k in 0..NEURONS_PER_NETWORK {
-                let n = i * NEURONS_PER_NETWORK + k;
-                let name = format!("a{i}.{}", paths::neuron_name(k));
+            let per_network = topology.neurons_per_network;
+            for k in 0..per_network {
+                let n = i * per_network + k;
+                let name = format!("a{i}.{}", paths::neuron_name(k, per_network));
                 rec.log_static(
                     paths.spikes[n].as_str(),
                     &SeriesPoints::new()
@@ -508,90 +708,108 @@ impl Logger {
     }
 
     fn send_blueprint(&self) -> Result<(), VizError> {
-        self.rec.send_blueprint_opts(&BlueprintOpts {
-            blueprint: blueprint_with_matrices(&self.prefixes, self.evolution, &self.matrices),
-            activation: BlueprintActivation {
+        send_blueprint(
+            &self.rec,
+            blueprint_with_matrices(&self.prefixes, self.evolution, &self.matrices, &self.look),
+            BlueprintActivation {
                 make_active: true,
                 make_default: true,
             },
-        })?;
-        Ok(())
+        )
     }
 
-    fn frame(&mut self, frame: &Frame) -> Result<(), VizError> {
-        let Some(replay) = self.replays.get_mut(&frame.replay) else {
-            return Err(VizError::UnknownReplay(frame.replay.0));
+    fn frame(&mut self, block: &FrameBlock, frame: FrameRef<'_>) -> Result<(), VizError> {
+        let Some(replay) = self.replays.get_mut(&block.replay()) else {
+            return Err(VizError::UnknownReplay(block.replay().0));
         };
         let topology = &replay.topology;
-        let pos = &frame.pos[..topology.points];
-        for p in pos {
-            replay.min_x = replay.min_x.min(p[0]);
-            replay.max_x = replay.max_x.max(p[0]);
+        let points = topology.points;
+        let mean_x = if points == 0 {
+            0.0
+        } else {
+            (0..points).map(|p| f64::from(frame.pos(p)[0])).sum::<f64>() / points as f64
+        };
+        let (camera_y, marks) = match replay.camera_y {
+            Some(y) => (y, None),
+            None => {
+                let ground = ground_top(&replay.world, mean_x as f32).unwrap_or_else(|| {
+                    (0..points)
+                        .map(|p| frame.pos(p)[1])
+                        .fold(f32::INFINITY, f32::min)
+                });
+                let y = ground + self.look.camera_lift();
+                replay.camera_y = Some(y);
+                let marks = (!self.marks_logged).then(|| Arc::clone(&replay.world));
+                (y, marks)
+            }
+        };
+        if let Some(world) = marks {
+            // The first replay's start is every replay's start: they share the world.
+            self.marks_logged = true;
+            self.log_marks(&world, mean_x as f32)?;
         }
-        if !replay.ground_logged {
-            replay.ground_logged = true;
-            log_ground(
-                &self.rec,
-                &replay.paths.ground,
-                &replay.platform,
-                replay.min_x - GROUND_BEHIND,
-                replay.min_x + GROUND_AHEAD,
-            )?;
-        }
+        let replay = self
+            .replays
+            .get_mut(&block.replay())
+            .expect("looked up above");
+        let topology = &replay.topology;
 
-        let step = clamp_i64(frame.step);
-        if frame.step.is_multiple_of(replay.every) {
-            let flip = |p: usize| {
-                let [x, y] = frame.pos[p];
-                [x, -y]
-            };
-            for ((&v, strip), strip_color) in replay
-                .draw_order
+        let step = clamp_i64(frame.step());
+        if frame.step().is_multiple_of(replay.every) {
+            let target = frame.target();
+            let length = frame.length();
+            for ((voxel, quad), quad_colors) in topology
+                .voxels
                 .iter()
-                .zip(replay.strips.iter_mut())
-                .zip(replay.strip_colors.iter_mut())
+                .zip(replay.vertices.chunks_exact_mut(4))
+                .zip(replay.vertex_colors.chunks_exact_mut(4))
             {
-                let voxel = &topology.voxels[v];
-                // Physics order TL, TR, BL, BR; a closed outline goes TL, TR, BR, BL, TL.
-                let [tl, tr, bl, br] = voxel.corners.map(usize::from);
-                *strip = [flip(tl), flip(tr), flip(br), flip(bl), flip(tl)];
+                let corners = voxel.corners.map(|c| frame.pos(c as usize));
+                let cx = corners.iter().map(|c| c[0]).sum::<f32>() / 4.0;
+                let cy = corners.iter().map(|c| c[1]).sum::<f32>() / 4.0;
+                for (vertex, [x, y]) in quad.iter_mut().zip(corners) {
+                    *vertex = [
+                        x + (cx - x) * VOXEL_INSET,
+                        y + (cy - y) * VOXEL_INSET,
+                        ROBOT_Z,
+                    ];
+                }
                 if let Some(a) = voxel.actuator {
-                    let a = usize::from(a);
-                    let drive = match self.color_by {
-                        ColorBy::Length => colors::length_drive(frame.length[a]),
-                        ColorBy::Target => colors::target_drive(frame.target[a]),
+                    let a = a as usize;
+                    let drive = match self.look.color_by {
+                        ColorBy::Length => colors::length_drive(length[a]),
+                        ColorBy::Target => colors::target_drive(target[a]),
                     };
-                    *strip_color = color(colors::diverging(drive));
+                    quad_colors.fill(color(colors::tint(colors::material(voxel.kind), drive)));
                 }
             }
-            let mean_x = pos.iter().map(|p| f64::from(p[0])).sum::<f64>() / pos.len() as f64;
-            let actuators = topology.actuators;
+            let masses = (0..if self.look.masses { points } else { 0 }).map(|p| {
+                let [x, y] = frame.pos(p);
+                [x, y, OVERLAY_Z]
+            });
             replay.columns.push_drawn(
                 step,
-                &replay.strips,
-                &replay.strip_colors,
-                (0..pos.len()).map(flip),
-                (mean_x, frame.fitness),
-                (&frame.target[..actuators], &frame.length[..actuators]),
-                &frame.membrane[..actuators * NEURONS_PER_NETWORK],
+                DrawnRobot {
+                    vertices: &replay.vertices,
+                    colors: &replay.vertex_colors,
+                    camera: [mean_x as f32, camera_y, 0.0],
+                    masses,
+                },
+                (mean_x, frame.fitness()),
+                (target, length),
+                frame.membrane(),
             );
         }
 
         // Spikes and input samples are sparse events: always at their exact steps.
-        for n in 0..topology.actuators * NEURONS_PER_NETWORK {
+        for n in 0..topology.layout().neurons() {
             if frame.spiked(n) {
                 replay.columns.push_spike(n, step);
             }
         }
-        if let Some(inputs) = &frame.inputs {
-            let width = topology.inputs_per_network;
-            replay.columns.push_inputs(
-                step,
-                inputs
-                    .iter()
-                    .take(topology.actuators)
-                    .map(|values| &values[..width]),
-            );
+        if let Some(inputs) = frame.inputs() {
+            let width = topology.inputs_per_network.max(1);
+            replay.columns.push_inputs(step, inputs.chunks(width));
         }
         replay.columns.count_frame();
         let batch = if self.live {
@@ -600,9 +818,10 @@ impl Logger {
             FILE_BATCH_FRAMES
         };
         if replay.columns.frames() >= batch {
+            let generation = self.evolution.then(|| clamp_i64(replay.generation));
             replay
                 .columns
-                .send(&self.rec, &replay.paths, &row_style())?;
+                .send(&self.rec, &replay.paths, &row_style(), generation)?;
         }
         Ok(())
     }
@@ -610,9 +829,10 @@ impl Logger {
     /// Sends the buffered rows of every open replay (before an interruption or the end).
     pub(crate) fn send_pending_rows(&mut self) -> Result<(), VizError> {
         for replay in self.replays.values_mut() {
+            let generation = self.evolution.then(|| clamp_i64(replay.generation));
             replay
                 .columns
-                .send(&self.rec, &replay.paths, &row_style())?;
+                .send(&self.rec, &replay.paths, &row_style(), generation)?;
         }
         Ok(())
     }
@@ -628,17 +848,10 @@ impl Logger {
         let Some(mut state) = self.replays.remove(&replay) else {
             return Err(VizError::UnknownReplay(replay.0));
         };
-        state.columns.send(&self.rec, &state.paths, &row_style())?;
-        if state.min_x <= state.max_x {
-            // Static overwrites the start-time line: the default 2D bounds follow the robot.
-            log_ground(
-                &self.rec,
-                &state.paths.ground,
-                &state.platform,
-                state.min_x - GROUND_MARGIN,
-                state.max_x + GROUND_MARGIN,
-            )?;
-        }
+        let generation = self.evolution.then(|| clamp_i64(state.generation));
+        state
+            .columns
+            .send(&self.rec, &state.paths, &row_style(), generation)?;
         let name = paths::replay_short_name(&state.paths.prefix);
         let text = format!(
             "replay {name}: fitness {fitness:.2} (displacement {displacement:.2} voxels, {steps} steps)"
@@ -656,29 +869,34 @@ impl Logger {
     }
 }
 
-/// The top surfaces of the platform's blocks between `from` and `to`, one strip per block.
-fn log_ground(
-    rec: &RecordingStream,
-    path: &str,
-    platform: &[Rect],
-    from: f32,
-    to: f32,
-) -> Result<(), VizError> {
-    let strips: Vec<[[f32; 2]; 2]> = platform
-        .iter()
-        .filter(|r| r.x < to && r.x + r.w > from)
-        .map(|r| {
-            let top = -(r.y + r.h);
-            [[r.x.max(from), top], [(r.x + r.w).min(to), top]]
+/// Triangle indices of `quads` quads of four vertices each (TL, TR, BL, BR): two
+/// triangles per quad, counter-clockwise seen from +z.
+fn quad_triangles(quads: usize) -> Vec<[u32; 3]> {
+    (0..quads as u32)
+        .flat_map(|q| {
+            let [tl, tr, bl, br] = [0, 1, 2, 3].map(|i| 4 * q + i);
+            [[tl, bl, tr], [tr, bl, br]]
         })
-        .collect();
-    rec.log_static(
-        path,
-        &LineStrips2D::new(strips)
-            .with_colors([color(colors::PLATFORM)])
-            .with_radii([GROUND_RADIUS]),
-    )?;
-    Ok(())
+        .collect()
+}
+
+/// The top of the highest world voxel under `x`, if any voxel is under it.
+fn ground_top(world: &[WorldVoxel], x: f32) -> Option<f32> {
+    world
+        .iter()
+        .filter(|v| {
+            let (lo, hi) = v
+                .corners
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), c| {
+                    (lo.min(c[0]), hi.max(c[0]))
+                });
+            lo <= x && x <= hi
+        })
+        .flat_map(|v| v.corners.map(|c| c[1]))
+        .fold(None, |top: Option<f32>, y| {
+            Some(top.map_or(y, |t| t.max(y)))
+        })
 }
 
 /// A matrix as markdown: a title naming the axes, a table with the labels on both edges

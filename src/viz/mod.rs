@@ -24,6 +24,7 @@ pub mod colors;
 mod columns;
 pub mod frames;
 mod logger;
+pub mod look;
 pub mod messages;
 pub mod paths;
 mod recorder;
@@ -31,16 +32,19 @@ mod recorder;
 use std::path::PathBuf;
 
 pub use blueprint::blueprint;
-pub use frames::{platform, robot_topology, ControllerSample, ReplayRecorder};
-pub use logger::ColorBy;
+pub use frames::{
+    platform, robot_topology, world_voxels, ControllerSample, ReplayRecorder, FRAME_BLOCK,
+};
+pub use look::{ColorBy, Look};
 pub use messages::{
-    EventLevel, Frame, MatrixPlot, Rect, ReplayId, RobotTopology, RunInfo, VizMsg, VoxelQuad,
+    EventLevel, FrameBlock, FrameLayout, FrameMut, FrameRef, MatrixPlot, Rect, ReplayId,
+    RobotTopology, RunInfo, VizMsg, VoxelQuad, WorldVoxel,
 };
 #[cfg(test)]
 pub(crate) use recorder::capture;
 pub use recorder::{
     Finished, Live, Recorder, RecorderOptions, Sink, VizSender, CHANNEL_CAPACITY,
-    DEFAULT_CONNECT_URL,
+    DEFAULT_CONNECT_URL, FRAME_BLOCKS,
 };
 
 /// What can go wrong while recording.

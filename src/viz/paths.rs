@@ -1,6 +1,6 @@
 //! Every entity path, timeline and name the recording uses (spec §2), in one place.
 
-use super::messages::{MAX_ACTUATORS, MAX_INPUTS, MAX_NEURONS, NEURONS_PER_NETWORK};
+use super::messages::FrameLayout;
 
 /// Rerun application id: a saved `.rbl` layout applies to recordings with the same id.
 pub const APP_ID: &str = "spikewalk";
@@ -10,8 +10,14 @@ pub const GENERATION: &str = "generation";
 pub const STEP: &str = "step";
 /// Text log of the run.
 pub const EVENTS: &str = "events";
-/// The world's fixed blocks, static.
-pub const PLATFORM: &str = "world/platform";
+/// Every voxel of the world outside the robot (terrain, platform), filled, static.
+pub const TERRAIN: &str = "world/terrain";
+/// Distance marks on the ground every [`MARK_SPACING`] voxels from the robots' start, static.
+pub const MARKS: &str = "world/marks";
+/// Their labels (`0`, `10`, `20`, … voxels).
+pub const MARK_LABELS: &str = "world/marks/labels";
+/// Voxels between two distance marks.
+pub const MARK_SPACING: f32 = 10.0;
 /// Root of the evolution plots.
 pub const FITNESS: &str = "fitness";
 /// Minimum fitness over all populations and generations so far.
@@ -22,6 +28,22 @@ pub const BAND_Q25: &str = "fitness/populations/q25";
 pub const BAND_MEDIAN: &str = "fitness/populations/median";
 /// 75 % quantile of the populations' best fitness.
 pub const BAND_Q75: &str = "fitness/populations/q75";
+/// The lowest (best) of the populations' best fitness.
+pub const BAND_MIN: &str = "fitness/populations/min";
+/// The highest (worst) of the populations' best fitness.
+pub const BAND_MAX: &str = "fitness/populations/max";
+/// Every band path, as the fitness view lists them.
+pub const BAND_ROOT: &str = "fitness/populations";
+/// Root of CMA-ES's step sizes: one series per population and the spread across them.
+pub const SIGMA: &str = "sigma";
+/// The spread of the populations' step sizes per generation.
+pub const SIGMA_BAND_ROOT: &str = "sigma/populations";
+/// Smallest step size across populations.
+pub const SIGMA_MIN: &str = "sigma/populations/min";
+/// Median step size across populations.
+pub const SIGMA_MEDIAN: &str = "sigma/populations/median";
+/// Largest step size across populations.
+pub const SIGMA_MAX: &str = "sigma/populations/max";
 /// Name of the recording property that holds the run's settings (`/__properties/run`).
 pub const RUN_PROPERTY: &str = "run";
 /// Root of all replays.
@@ -64,6 +86,11 @@ impl PopStat {
 /// `fitness/pop03/best` and friends.
 pub fn population_series(pop: u32, stat: PopStat) -> String {
     format!("{FITNESS}/{}/{}", population(pop), stat.name())
+}
+
+/// `sigma/pop03`: population 3's step size per generation.
+pub fn population_sigma(pop: u32) -> String {
+    format!("{SIGMA}/{}", population(pop))
 }
 
 /// Prefix of the replay of the best-so-far genome after generation `generation`:
@@ -124,9 +151,14 @@ fn is_digits(s: &str) -> bool {
     !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit())
 }
 
-/// Name of neuron `k` of a network: `h0`, `h1`, `out`.
-pub fn neuron_name(k: usize) -> &'static str {
-    ["h0", "h1", "out"][k]
+/// Name of neuron `k` of a network of `per_network` neurons: the hidden neurons `h0`,
+/// `h1`, … and the last one, the output, `out`.
+pub fn neuron_name(k: usize, per_network: usize) -> String {
+    if k + 1 == per_network {
+        "out".to_owned()
+    } else {
+        format!("h{k}")
+    }
 }
 
 /// Every entity path of one replay, built once at replay start so frames format nothing.
@@ -134,11 +166,15 @@ pub fn neuron_name(k: usize) -> &'static str {
 pub struct ReplayPaths {
     /// The prefix `R`.
     pub prefix: String,
-    /// `R/ground`: the platform's top surface near the robot.
-    pub ground: String,
-    /// `R/robot/voxels`: one closed strip per voxel.
-    pub voxels: String,
-    /// `R/robot/masses`: the point masses.
+    /// `R/camera`: follows the robot; the robot view looks from it.
+    pub camera: String,
+    /// `R/camera/legend`: the material colours, fixed in the view.
+    pub legend: String,
+    /// `R/camera/legend/labels`: their names.
+    pub legend_labels: String,
+    /// `R/robot/body`: the robot's voxels, filled.
+    pub body: String,
+    /// `R/robot/masses`: the point masses (with `--masses`).
     pub masses: String,
     /// `R/robot/mean_x`: mean x of the point masses.
     pub mean_x: String,
@@ -148,47 +184,57 @@ pub struct ReplayPaths {
     pub target: Vec<String>,
     /// `R/actuators/a{i}/length`.
     pub length: Vec<String>,
-    /// `R/snn/a{i}/{h0,h1,out}`, by global neuron index.
+    /// `R/snn/a{i}/{h0,h1,…,out}`, by global neuron index.
     pub spikes: Vec<String>,
-    /// `R/membrane/a{i}/{h0,h1,out}`, by global neuron index.
+    /// `R/membrane/a{i}/{h0,h1,…,out}`, by global neuron index.
     pub membrane: Vec<String>,
     /// `R/inputs/a{i}/d{j}`, `[actuator][input]`.
     pub inputs: Vec<Vec<String>>,
 }
 
 impl ReplayPaths {
-    /// All paths under `prefix`.
-    pub fn new(prefix: &str) -> Self {
+    /// All paths under `prefix` for frames of `layout`.
+    pub fn new(prefix: &str, layout: FrameLayout) -> Self {
+        let per_network = layout.neurons_per_network;
         let neuron = |root: &str, n: usize| {
             format!(
                 "{prefix}/{root}/a{}/{}",
-                n / NEURONS_PER_NETWORK,
-                neuron_name(n % NEURONS_PER_NETWORK)
+                n / per_network,
+                neuron_name(n % per_network, per_network)
             )
         };
         ReplayPaths {
             prefix: prefix.to_owned(),
-            ground: format!("{prefix}/ground"),
-            voxels: format!("{prefix}/robot/voxels"),
+            camera: format!("{prefix}/camera"),
+            legend: format!("{prefix}/camera/legend"),
+            legend_labels: format!("{prefix}/camera/legend/labels"),
+            body: format!("{prefix}/robot/body"),
             masses: format!("{prefix}/robot/masses"),
             mean_x: format!("{prefix}/robot/mean_x"),
             fitness: format!("{prefix}/fitness"),
-            target: (0..MAX_ACTUATORS)
+            target: (0..layout.actuators)
                 .map(|i| format!("{prefix}/actuators/a{i}/target"))
                 .collect(),
-            length: (0..MAX_ACTUATORS)
+            length: (0..layout.actuators)
                 .map(|i| format!("{prefix}/actuators/a{i}/length"))
                 .collect(),
-            spikes: (0..MAX_NEURONS).map(|n| neuron("snn", n)).collect(),
-            membrane: (0..MAX_NEURONS).map(|n| neuron("membrane", n)).collect(),
-            inputs: (0..MAX_ACTUATORS)
+            spikes: (0..layout.neurons()).map(|n| neuron("snn", n)).collect(),
+            membrane: (0..layout.neurons())
+                .map(|n| neuron("membrane", n))
+                .collect(),
+            inputs: (0..layout.actuators)
                 .map(|i| {
-                    (0..MAX_INPUTS)
+                    (0..layout.inputs_per_network)
                         .map(|j| format!("{prefix}/inputs/a{i}/d{j}"))
                         .collect()
                 })
                 .collect(),
         }
+    }
+
+    /// Paths of a replay whose layout is not known (the blueprint's view origins).
+    pub fn roots(prefix: &str) -> Self {
+        Self::new(prefix, FrameLayout::default())
     }
 
     /// Origin of the spike raster view.
@@ -244,11 +290,35 @@ mod tests {
 
     #[test]
     fn neuron_paths_follow_the_global_index() {
-        let paths = ReplayPaths::new("replay/gen001");
+        let layout = FrameLayout {
+            points: 32,
+            actuators: 8,
+            neurons_per_network: 3,
+            inputs_per_network: 2,
+        };
+        let paths = ReplayPaths::new("replay/gen001", layout);
         assert_eq!(paths.spikes[0], "replay/gen001/snn/a0/h0");
         assert_eq!(paths.spikes[11], "replay/gen001/snn/a3/out");
         assert_eq!(paths.membrane[23], "replay/gen001/membrane/a7/out");
         assert_eq!(paths.inputs[2][1], "replay/gen001/inputs/a2/d1");
         assert_eq!(paths.target[5], "replay/gen001/actuators/a5/target");
+        assert_eq!(paths.spikes.len(), 24);
+    }
+
+    #[test]
+    fn any_network_shape_gets_one_path_per_neuron_and_input() {
+        let layout = FrameLayout {
+            points: 121,
+            actuators: 20,
+            neurons_per_network: 5,
+            inputs_per_network: 7,
+        };
+        let paths = ReplayPaths::new("replay/genome", layout);
+        assert_eq!(paths.spikes.len(), 100);
+        assert_eq!(paths.spikes[5], "replay/genome/snn/a1/h0");
+        assert_eq!(paths.spikes[8], "replay/genome/snn/a1/h3");
+        assert_eq!(paths.membrane[99], "replay/genome/membrane/a19/out");
+        assert_eq!(paths.inputs[19][6], "replay/genome/inputs/a19/d6");
+        assert_eq!(paths.length.len(), 20);
     }
 }

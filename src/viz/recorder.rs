@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU16, AtomicU64, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -16,11 +16,13 @@ use rerun::log::ChunkBatcherConfig;
 use rerun::sink::{FileSink, GrpcSink, LogSink, MemorySinkStorage};
 use rerun::{RecordingStream, RecordingStreamBuilder, SpawnError, SpawnOptions};
 
-use super::blueprint::blueprint;
-use super::logger::{ColorBy, Logger};
-use super::messages::{ReplayId, VizMsg};
+use super::blueprint::{blueprint, send_blueprint};
+use super::logger::Logger;
+use super::look::Look;
+use super::messages::{FrameBlock, FrameLayout, ReplayId, VizMsg};
 use super::paths;
 use super::VizError;
+use rerun::blueprint::BlueprintActivation;
 
 /// Where a viewer is reached by default: `rerun` started on this machine.
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
@@ -40,6 +42,11 @@ const REPRODUCIBLE_BATCHING: ChunkBatcherConfig = ChunkBatcherConfig {
     flush_num_rows: 1024,
     ..ChunkBatcherConfig::DEFAULT
 };
+/// Frame blocks a recorder owns: the simulation side fills them and the logger hands them
+/// back once logged. When all are on their way, a replay waits for one to come back (as
+/// it waits for room in the channel), so recording allocates nothing after the first
+/// blocks are sized.
+pub const FRAME_BLOCKS: usize = 8;
 /// How long a spawned viewer may take to listen before the connection check starts.
 const SPAWN_WAIT: Duration = Duration::from_secs(15);
 
@@ -100,8 +107,8 @@ pub struct RecorderOptions {
     pub replays: Vec<String>,
     /// The recording holds an evolution run (the blueprint gets the fitness plot).
     pub evolution: bool,
-    /// What actuator voxels are coloured by (`--color-by`).
-    pub color_by: ColorBy,
+    /// How replays are drawn: colours, camera, point masses.
+    pub look: Look,
     /// Capacity of the channel to the logger.
     pub channel_capacity: usize,
 }
@@ -113,7 +120,7 @@ impl RecorderOptions {
             recording_name: recording_name.into(),
             replays: Vec::new(),
             evolution,
-            color_by: ColorBy::default(),
+            look: Look::default(),
             channel_capacity: CHANNEL_CAPACITY,
         }
     }
@@ -141,6 +148,26 @@ pub struct VizSender {
     tx: Option<Sender<Envelope>>,
     dropped: Arc<AtomicU64>,
     next_replay: Arc<AtomicU16>,
+    blocks: Arc<BlockPool>,
+}
+
+/// The frame blocks of a recorder: those never used yet, and those the logger handed back.
+struct BlockPool {
+    /// Blocks not used yet, made when the recorder starts.
+    unused: Mutex<Vec<Box<FrameBlock>>>,
+    /// Blocks the logger has logged; `None` without a logger (tests, no recording), where a
+    /// fresh block is made whenever none is unused.
+    returned: Option<Receiver<Box<FrameBlock>>>,
+}
+
+impl BlockPool {
+    fn new(returned: Option<Receiver<Box<FrameBlock>>>) -> Self {
+        let blocks = if returned.is_some() { FRAME_BLOCKS } else { 0 };
+        BlockPool {
+            unused: Mutex::new((0..blocks).map(|_| Box::default()).collect()),
+            returned,
+        }
+    }
 }
 
 impl VizSender {
@@ -149,7 +176,31 @@ impl VizSender {
             tx: None,
             dropped: Arc::new(AtomicU64::new(0)),
             next_replay: Arc::new(AtomicU16::new(0)),
+            blocks: Arc::new(BlockPool::new(None)),
         }
+    }
+
+    /// An empty block for `capacity` frames of `layout` of `replay`: one never used, or one
+    /// the logger handed back (waiting for it when all are on their way).
+    pub fn frame_block(
+        &self,
+        replay: ReplayId,
+        layout: FrameLayout,
+        capacity: usize,
+    ) -> Result<Box<FrameBlock>, VizError> {
+        let unused = self
+            .blocks
+            .unused
+            .lock()
+            .map_err(|_| VizError::LoggerPanicked)?
+            .pop();
+        let mut block = match (unused, &self.blocks.returned) {
+            (Some(block), _) => block,
+            (None, Some(returned)) => returned.recv().map_err(|_| VizError::LoggerStopped)?,
+            (None, None) => Box::default(),
+        };
+        block.reset(replay, layout, capacity);
+        Ok(block)
     }
 
     /// False for [`Sink::None`]: callers can skip building frames altogether.
@@ -250,8 +301,7 @@ impl Recorder {
         let mut builder = RecordingStreamBuilder::new(paths::APP_ID)
             .recording_name(options.recording_name.clone())
             // Decided here, not by the RERUN environment variable.
-            .enabled(true)
-            .with_default_blueprint(blueprint(&options.replays, options.evolution));
+            .enabled(true);
         if live_url.is_none() {
             builder = builder.batcher_config(REPRODUCIBLE_BATCHING);
         }
@@ -276,14 +326,28 @@ impl Recorder {
             }
         };
 
+        // The layout of this kind of recording, active at once and the default: replays,
+        // evolution runs and lesion studies share one application id, so a layout kept
+        // from another kind of recording would not fit this one ("reset to default" in the
+        // viewer brings it back after a change).
+        send_blueprint(
+            &rec,
+            blueprint(&options.replays, options.evolution, &options.look),
+            BlueprintActivation {
+                make_active: true,
+                make_default: true,
+            },
+        )?;
         let viewer_lost = Arc::new(AtomicBool::new(false));
+        let (recycle, returned) = crossbeam_channel::bounded(FRAME_BLOCKS);
         let logger = Logger::new(
             rec,
-            options.color_by,
+            options.look.clone(),
             options.replays.clone(),
             options.evolution,
             live_url.is_some(),
             Arc::clone(&viewer_lost),
+            recycle,
         );
         let (tx, rx) = crossbeam_channel::bounded(options.channel_capacity.max(1));
         let thread = std::thread::Builder::new()
@@ -293,6 +357,7 @@ impl Recorder {
         Ok(Recorder {
             sender: VizSender {
                 tx: Some(tx),
+                blocks: Arc::new(BlockPool::new(Some(returned))),
                 ..VizSender::disabled()
             },
             thread: Some(thread),

@@ -9,7 +9,6 @@ use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::{StoreKind, TimelineName};
 use spikewalk::physics::Simulation;
-use spikewalk::viz::messages::{MAX_ACTUATORS, NEURONS_PER_NETWORK};
 use spikewalk::viz::{ControllerSample, ReplayRecorder, RunInfo, VizError, VizMsg, VizSender};
 use spikewalk::world::Scene;
 
@@ -27,6 +26,10 @@ pub fn ubot_sim() -> Simulation {
 
 /// Steps between the made-up controller's input samples (the paper's cadence).
 pub const SAMPLE_EVERY: u64 = 12;
+/// The Ubot's actuators, one network each.
+pub const MAX_ACTUATORS: usize = 8;
+/// Neurons of each made-up network: two hidden, one output (the paper's shape).
+pub const NEURONS_PER_NETWORK: usize = 3;
 
 /// What a synthetic replay produced, to compare with what was logged.
 #[derive(Debug, Default)]
@@ -112,7 +115,9 @@ pub fn synthetic_replay(
     let mut sim = ubot_sim();
     let n = sim.robot_point_count();
     let (mut xs, mut ys) = (vec![0.0; n], vec![0.0; n]);
-    let mut replay = ReplayRecorder::start(viz, prefix, generation, every, &sim, 2)?;
+    let mut replay =
+        ReplayRecorder::start(viz, prefix, generation, every, &sim, 2, NEURONS_PER_NETWORK)?;
+    let mut sample = ControllerSample::new(replay.layout());
     let mut toy = Toy::new();
     let mut truth = ReplayTruth {
         spikes: vec![0; MAX_ACTUATORS * NEURONS_PER_NETWORK],
@@ -123,7 +128,7 @@ pub fn synthetic_replay(
     let mean_x0 = xs.iter().sum::<f64>() / n as f64;
     let mut fitness = 100.0;
     for step in 0..=steps {
-        let mut sample = ControllerSample::default();
+        sample.clear();
         if step.is_multiple_of(SAMPLE_EVERY) {
             toy.sample(&sim, &mut xs, &mut ys);
             for (a, inputs) in toy.inputs.iter().enumerate() {
@@ -132,10 +137,8 @@ pub fn synthetic_replay(
             truth.samples.push(step);
         }
         toy.update(step, &mut sample, 2.0);
-        for (count, n) in truth.spikes.iter_mut().zip(0..) {
-            if sample.spikes & (1 << n) != 0 {
-                *count += 1;
-            }
+        for (count, &spiked) in truth.spikes.iter_mut().zip(&sample.spikes) {
+            *count += usize::from(spiked);
         }
         sim.robot_positions(&mut xs, &mut ys);
         fitness = 100.0 - (xs.iter().sum::<f64>() / n as f64 - mean_x0);
@@ -190,11 +193,25 @@ pub fn synthetic_evolution(
                 best: fitness,
                 mean: fitness + 1.5,
                 quantiles: None,
+                sigma: Some(1.0 / (1.0 + generation as f64)),
             })?;
             if fitness < best.0 {
                 best = (fitness, pop);
             }
         }
+        let bests: Vec<f64> = (0..populations)
+            .map(|pop| 99.0 - generation as f64 * 0.7 - f64::from(pop) * 0.3)
+            .collect();
+        let sigma = 1.0 / (1.0 + generation as f64);
+        viz.send(VizMsg::PopulationBand {
+            generation,
+            min: bests.iter().copied().fold(f64::INFINITY, f64::min),
+            q25: bests[bests.len() * 3 / 4],
+            median: bests[bests.len() / 2],
+            q75: bests[bests.len() / 4],
+            max: bests.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            sigma: Some([sigma, sigma, sigma]),
+        })?;
         best_so_far = best_so_far.min(best.0);
         history.push(best_so_far);
         viz.send(VizMsg::BestSoFar {
