@@ -227,19 +227,20 @@ pub fn evaluation_throughput(
 /// ("plain"), and the same replay sent to a recorder writing `recording` (.rrd) and closed.
 /// The two kinds of run alternate, so that a slower stretch of the machine hits both, and
 /// the overhead is the median of each pair's `recorded / plain - 1` (%). Returns the plain
-/// times, the recorded times and the overhead.
+/// times, the recorded times, the overhead and the size of the recorded file.
 #[cfg(feature = "viz")]
 pub fn replay_wall_times(
     evaluator: &Evaluator,
     recording: &std::path::Path,
     runs: usize,
-) -> Result<[Figure; 3], crate::replay::ReplayError> {
+) -> Result<[Figure; 4], crate::replay::ReplayError> {
     use crate::replay::{record_replay, ReplayRequest};
     use crate::viz::{Recorder, RecorderOptions, Sink};
     let genome = sample_genomes(1, evaluator.genome_len(), 13).remove(0);
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let mut plain = Vec::with_capacity(runs);
     let mut recorded = Vec::with_capacity(runs);
+    let mut sizes = Vec::with_capacity(runs);
     for _ in 0..runs {
         let start = Instant::now();
         evaluator.evaluate(&genome, true)?;
@@ -259,6 +260,9 @@ pub fn replay_wall_times(
         record_replay(&recorder.sender(), evaluator, &request, 1, &cancel)?;
         recorder.finish()?;
         recorded.push(start.elapsed().as_secs_f64() * 1e3);
+        // The file is closed: its size is final.
+        let bytes = std::fs::metadata(recording).map_or(0, |m| m.len());
+        sizes.push(bytes as f64 / 1e6);
     }
     let overhead = plain
         .iter()
@@ -273,5 +277,6 @@ pub fn replay_wall_times(
             "%",
             overhead,
         ),
+        Figure::new("recorded replay's .rrd file", "MB", sizes),
     ])
 }
