@@ -8,6 +8,7 @@ use clap::{Args, ValueEnum};
 
 use super::run::load_genome;
 use super::signals::StopRequests;
+use super::viz_args::LookArgs;
 use spikewalk::lesion::output::write_outputs;
 use spikewalk::lesion::record::{record_study, replay_prefixes, Recorded};
 use spikewalk::lesion::study::actuator_label;
@@ -58,6 +59,9 @@ pub struct LesionArgs {
     /// Start a Rerun viewer (`rerun` on PATH) and stream the recording to it.
     #[arg(long)]
     pub spawn: bool,
+    /// How the replays are drawn (with --save, --connect or --spawn).
+    #[command(flatten)]
+    pub look: LookArgs,
 }
 
 /// `--mode` values.
@@ -117,6 +121,7 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
             false,
         );
         options.replays = replay_prefixes(&labels);
+        options.look = args.look.look()?;
         Recorder::start(sink.clone(), options)?
     } else {
         Recorder::disabled()
