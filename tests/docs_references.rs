@@ -337,7 +337,7 @@ fn has_word(line: &str, word: &str) -> bool {
 }
 
 /// What in `path`'s commentary refers outside the repository's documents: the old notes'
-/// name or location, or a markdown file that is not one of `docs/`.
+/// name or location, or a markdown file that does not exist in the repository.
 fn outside_problems(path: &Path, text: &str, docs: &Documents) -> Vec<String> {
     let mut problems = Vec::new();
     for (line, comment) in commentary(path, text) {
@@ -352,13 +352,24 @@ fn outside_problems(path: &Path, text: &str, docs: &Documents) -> Vec<String> {
             problems.push(format!("{place}: names a path outside the repository"));
         }
         for cited in markdown_paths(&comment) {
-            let name = cited
+            let under_docs = cited
                 .trim_start_matches("../")
-                .strip_prefix(&format!("{DOCS}/"))
-                .and_then(|rest| rest.strip_suffix(MD));
-            if !name.is_some_and(|name| docs.contains_key(name)) {
+                .strip_prefix(&format!("{DOCS}/"));
+            let known = match under_docs {
+                Some(rest) => rest
+                    .strip_suffix(MD)
+                    .is_some_and(|name| docs.contains_key(name)),
+                // Another markdown file of the repository (tests/reference/README.md, a data
+                // set's notes), named from the root or from the citing file's folder.
+                None => {
+                    root().join(&cited).is_file()
+                        || path.parent().is_some_and(|dir| dir.join(&cited).is_file())
+                }
+            };
+            if !known {
                 problems.push(format!(
-                    "{place}: cites {cited}, which is not a document under {DOCS}/"
+                    "{place}: cites {cited}, which is neither a document under {DOCS}/ nor \
+                     a markdown file of the repository"
                 ));
             }
         }
@@ -528,5 +539,9 @@ fn a_missing_heading_a_lone_mark_and_an_outside_document_are_reported() {
     assert_eq!(problems.len(), 3, "{problems:?}");
     let fine = format!("// see `{DOCS}/physics{MD}` and ../../{DOCS}/control{MD}\n");
     assert_none(outside_problems(&fake, &fine, &docs), "a correct comment");
+    let data_notes = format!("// see tests/reference/README{MD}\n");
+    assert_none(outside_problems(&fake, &data_notes, &docs), "the data's notes");
+    let missing = format!("// see tests/reference/MISSING{MD}\n");
+    assert_eq!(outside_problems(&fake, &missing, &docs).len(), 1);
     assert!(!has_word("match_the_x", "x") && has_word("the X's", "x"));
 }
