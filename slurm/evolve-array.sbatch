@@ -3,8 +3,9 @@
 # run directory shared by all tasks, then `spikewalk merge DIR`. Submit it as it is, from the
 # project root (or wherever SPIKEWALK_BIN and the run directory are found):
 #
-#   sbatch --array=0-29 slurm/evolve-array.sbatch                       # the paper's 30 populations
+#   sbatch --array=0-29 slurm/evolve-array.sbatch        # the paper's 30 populations, seed 42
 #   SPIKEWALK_SEED=7 SPIKEWALK_OUT=runs/s7 sbatch --array=0-29 slurm/evolve-array.sbatch --no-viz
+#   sbatch --dependency=afterany:<jobid> --wrap "target/release/spikewalk merge runs/paper-seed42"
 #
 # Arguments after the file name are extra `spikewalk evolve` flags, the same for every task
 # (--populations, --generations, --steps, --no-viz, ...). Environment variables, read at
@@ -15,17 +16,20 @@
 #   SPIKEWALK_BIN     the spikewalk binary  [target/release/spikewalk if built, else target/debug/spikewalk]
 # Relative paths are taken from the directory sbatch was run in.
 #
-# A task whose population has a checkpoint continues it (--resume), so a requeued, preempted,
-# timed-out or cancelled task is submitted again with the same command and loses at most its
-# generation in flight. spikewalk runs as the job's own process (exec), so the SIGTERM that
-# Slurm sends at requeue, preemption, time limit or `scancel --full --signal=TERM` reaches it:
-# it drops the generation in flight, keeps the last complete one and exits with status 143.
+# A task whose population has a checkpoint continues it (--resume) and loses at most its
+# generation in flight: Slurm restarts a requeued task (node failure, preemption, scontrol
+# requeue) by itself; a timed-out, cancelled or failed one is submitted again with the same
+# command (a finished task returns at once). spikewalk runs as the job's own process (exec),
+# so the SIGTERM that Slurm sends on a requeue, a preemption, the time limit or
+# `scancel --full --signal=TERM` reaches it: it drops the generation in flight, keeps the last
+# complete one and exits with status 143.
 #
-# The time limit: one task evaluates generations x popsize episodes; `spikewalk bench` gives
-# the cost of one episode on a node (README, "Many machines").
+# The time limit: a task evaluates generations x popsize episodes; generations x popsize x
+# `spikewalk bench`'s "episode latency, one thread" on a node bounds it from above (README,
+# "Many machines: one population per task"). Override it with sbatch --time.
 #SBATCH --job-name=spikewalk
 #SBATCH --cpus-per-task=2
-#SBATCH --time=02:00:00
+#SBATCH --time=00:30:00
 #SBATCH --requeue
 #SBATCH --open-mode=append
 #SBATCH --output=slurm-%x-%A_%a.out

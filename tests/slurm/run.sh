@@ -51,9 +51,20 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null ||
     ! command -v sbatch >/dev/null || ! command -v munged >/dev/null; then
     say "installing Slurm (apt-get install slurmctld slurmd slurm-client munge)"
     export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq || fail "apt-get update failed"
-    apt-get install -y -qq --no-install-recommends slurmctld slurmd slurm-client munge >/dev/null ||
-        fail "apt-get install of Slurm failed"
+    # The packages would start system-wide daemons (which this script would then leave
+    # running, or whose failure to start without a slurm.conf fails the install): a
+    # policy-rc.d that forbids starting services, for the install only, as in containers.
+    policy=""
+    if [ ! -e /usr/sbin/policy-rc.d ]; then
+        policy=/usr/sbin/policy-rc.d
+        printf '#!/bin/sh\n# tests/slurm/run.sh: no service starts while it installs Slurm\nexit 101\n' >"$policy"
+        chmod 755 "$policy"
+    fi
+    installed=0
+    apt-get update -qq && apt-get install -y -qq --no-install-recommends \
+        slurmctld slurmd slurm-client munge >/dev/null && installed=1
+    [ -z "$policy" ] || rm -f "$policy"
+    [ "$installed" = 1 ] || fail "apt-get install of Slurm failed"
 fi
 id munge >/dev/null 2>&1 || fail "no munge user after installing munge"
 
@@ -152,7 +163,8 @@ sockets = [socket.socket() for _ in range(2)]
 for s in sockets:
     s.bind(("127.0.0.1", 0))
 print(*(s.getsockname()[1] for s in sockets))')
-host="$(hostname -s)"
+host="$(hostname -s 2>/dev/null || uname -n)"
+host="${host%%.*}"
 cat >"$conf" <<EOF
 ClusterName=spikewalk-test
 SlurmctldHost=$host(127.0.0.1)
@@ -338,9 +350,17 @@ say "run_0..$((populations - 1)).csv, summary.csv and best.json are byte-identic
 
 # The README's commands as they are: the whole array submitted again (finished tasks return
 # at once) and the merge as a job that depends on it.
-say "the whole array submitted again, and merge as a dependent job"
-all=$(submit --array=0-$((populations - 1)) -- "${flags[@]}")
-merge_job=$(sl sbatch --parsable --dependency=afterok:"$all" --output="$scratch/jobs/merge-%j.out" \
+# Where the job file finds spikewalk by itself, it is left to do so.
+default_bin=target/debug/spikewalk
+if [ -x target/release/spikewalk ]; then default_bin=target/release/spikewalk; fi
+if [ "$default_bin" -ef "$bin" ]; then
+    say "the whole array submitted again (the job file finds $default_bin), and merge as a dependent job"
+    all=$(SPIKEWALK_BIN="" submit --array=0-$((populations - 1)) -- "${flags[@]}")
+else
+    say "the whole array submitted again, and merge as a dependent job"
+    all=$(submit --array=0-$((populations - 1)) -- "${flags[@]}")
+fi
+merge_job=$(sl sbatch --parsable --dependency=afterany:"$all" --output="$scratch/jobs/merge-%j.out" \
     --wrap "$(printf '%q merge %q' "$bin" "$out")")
 wait_for 120 "the array submitted again and the merge job to end" job_gone "$merge_job"
 for task in $(seq 0 $((populations - 1))); do
