@@ -82,8 +82,11 @@ sl() { timeout 30 "$@"; }
 
 diagnostics() {
     [ -n "${scratch:-}" ] && [ -d "$scratch" ] || return 0
-    echo "--- queue"
-    timeout 10 squeue -a -o '%i %T %r %M' 2>&1 || true
+    if ctld_alive; then
+        echo "--- node and queue"
+        timeout 5 sinfo -N -o '%N %t %E' 2>&1 || true
+        timeout 5 squeue -a -o '%i %T %r %M' 2>&1 || true
+    fi
     for log in "$logs"/*.log "$scratch"/jobs/*.out; do
         [ -f "$log" ] || continue
         echo "--- $log (last 30 lines)"
@@ -94,6 +97,11 @@ diagnostics() {
 # Only what this script started: by the pids its daemons wrote, and job processes by the
 # SLURM_CONF of this cluster in their environment.
 daemon_pid() { [ -f "$1" ] && cat "$1" 2>/dev/null || true; }
+ctld_alive() {
+    local pid
+    pid="$(daemon_pid "$scratch/slurmctld.pid")"
+    [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null
+}
 ours() {
     local dir pid
     for dir in /proc/[0-9]*; do
@@ -118,8 +126,8 @@ cleanup() {
     local status=$? pid i
     trap - EXIT ERR
     set +e
-    if [ -f "$scratch/slurmctld.pid" ]; then
-        timeout 10 scancel --quiet --full --signal=KILL --user=root >/dev/null 2>&1
+    if ctld_alive; then
+        timeout 10 scancel --quiet --user=root >/dev/null 2>&1
         for ((i = 0; i < 50; i++)); do
             [ -z "$(timeout 5 squeue -h -o %i 2>/dev/null)" ] && break
             sleep 0.2
@@ -208,7 +216,7 @@ wait_for() {
     done
 }
 node_idle() { [ "$(timeout 10 sinfo -h -N -o %t 2>/dev/null)" = idle ]; }
-wait_for 60 "the node to be idle (sinfo: $(timeout 10 sinfo -h -N -o %t 2>&1))" node_idle
+wait_for 60 "the node to be idle" node_idle
 say "cluster up: node $host, controller port $ctld_port"
 
 # --- the job array --------------------------------------------------------------------------
