@@ -69,7 +69,7 @@ fi
 id munge >/dev/null 2>&1 || fail "no munge user after installing munge"
 
 # --- scratch directory and cleanup ----------------------------------------------------------
-scratch="$(mktemp -d /tmp/spikewalk-slurm.XXXXXX)"
+scratch="$(mktemp -d "${TMPDIR:-/tmp}/spikewalk-slurm.XXXXXX")"
 chmod 755 "$scratch" # the munge user must reach its socket directory
 conf="$scratch/slurm.conf"
 munge_dir="$scratch/munge"
@@ -294,7 +294,7 @@ again=$(submit --array=1 -- "${flags[@]}")
 # (BeginTime), which the test shortens as an administrator would.
 requeued() { [ "$(state_of "${array}_0")" = PENDING ]; }
 wait_for 120 "task 0 to be pending again after the requeue" requeued
-sl scontrol update JobId="${array}_0" StartTime=now
+sl scontrol update JobId="${array}_0" StartTime=now || [ "$(state_of "${array}_0")" != PENDING ]
 
 wait_for 240 "the resumed tasks to end" job_gone "$array"
 wait_for 240 "the resubmitted task 1 to end" job_gone "$again"
