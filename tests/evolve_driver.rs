@@ -225,7 +225,7 @@ fn merge_names_missing_populations_and_refuses_a_directory_without_tasks() {
     });
     let report = merge(&tasks).unwrap();
     assert_eq!(report.missing, [0, 2]);
-    assert_eq!(report.manifest.status, RunStatus::Running);
+    assert_eq!(report.manifest.status, RunStatus::Interrupted);
     assert_eq!(report.best.unwrap().population, 1);
     let empty = fresh_dir("driver-merge-empty");
     assert!(matches!(merge(&empty), Err(EvolveError::Invalid { .. })));

@@ -151,10 +151,12 @@ pub fn merge(dir: &Path) -> Result<MergeReport, EvolveError> {
         RunStatus::Complete
     } else if any(RunStatus::Failed) {
         RunStatus::Failed
-    } else if any(RunStatus::Interrupted) {
-        RunStatus::Interrupted
-    } else {
+    } else if any(RunStatus::Running) {
+        // A task that runs now (or was killed without a word) may still complete.
         RunStatus::Running
+    } else {
+        // Interrupted tasks, or populations that never started: nothing is running.
+        RunStatus::Interrupted
     };
     let least_advanced = if missing.is_empty() {
         manifests
