@@ -21,6 +21,11 @@ use crate::control::{
     SnnSettings,
 };
 use crate::episode::{EpisodeSettings, FallPenalty};
+use crate::limits::{
+    MAX_GENERATIONS, MAX_GENE_SCALE, MAX_HIDDEN_NEURONS, MAX_OPTIMIZER_MEMORY, MAX_STEPS,
+    MIN_POPSIZE,
+};
+use crate::numeric::{bytes, Readable};
 
 /// The `paper` preset, as shipped in `assets/presets/paper.json`.
 pub const PAPER_PRESET_JSON: &str = include_str!("../assets/presets/paper.json");
@@ -372,6 +377,16 @@ impl Config {
                 name: self.preset.clone(),
             });
         }
+        if self.steps == 0 || self.steps > MAX_STEPS {
+            return Err(invalid(
+                "steps",
+                format!(
+                    "must be at least 1 (an episode of 0 steps makes no control update) and at \
+                     most {MAX_STEPS} (limits::MAX_STEPS), found {}",
+                    self.steps
+                ),
+            ));
+        }
         if self.control_every == 0 {
             return Err(invalid("control_every", "must be at least 1".into()));
         }
@@ -381,11 +396,26 @@ impl Config {
                 format!("has an empty layer at index {layer}; sizes must be at least 1"),
             ));
         }
+        let hidden_neurons = self
+            .hidden_sizes
+            .iter()
+            .try_fold(0usize, |sum, &size| sum.checked_add(size))
+            .filter(|&sum| sum <= MAX_HIDDEN_NEURONS);
+        if hidden_neurons.is_none() {
+            return Err(invalid(
+                "hidden_sizes",
+                format!(
+                    "{:?} has more than {MAX_HIDDEN_NEURONS} hidden neurons per network \
+                     (limits::MAX_HIDDEN_NEURONS)",
+                    self.hidden_sizes
+                ),
+            ));
+        }
         let unit = |value: f64| (0.0..=1.0).contains(&value);
         if !unit(self.spike_decay) {
             return Err(invalid(
                 "spike_decay",
-                format!("must lie in [0, 1], found {}", self.spike_decay),
+                format!("must lie in [0, 1], found {}", Readable(self.spike_decay)),
             ));
         }
         if !unit(self.output_decay()) {
@@ -393,7 +423,7 @@ impl Config {
                 "output_spike_decay",
                 format!(
                     "must be \"same\" or lie in [0, 1], found {}",
-                    self.output_decay()
+                    Readable(self.output_decay())
                 ),
             ));
         }
@@ -408,7 +438,11 @@ impl Config {
         if !(unit(low) && unit(high) && low <= high) {
             return Err(invalid(
                 "homeostasis.band",
-                format!("must be [low, high] with 0 <= low <= high <= 1, found [{low}, {high}]"),
+                format!(
+                    "must be [low, high] with 0 <= low <= high <= 1, found [{}, {}]",
+                    Readable(low),
+                    Readable(high)
+                ),
             ));
         }
         if !(homeostasis.rate.is_finite() && homeostasis.rate >= 0.0) {
@@ -416,18 +450,37 @@ impl Config {
                 "homeostasis.rate",
                 format!(
                     "must be finite and non-negative, found {}",
-                    homeostasis.rate
+                    Readable(homeostasis.rate)
                 ),
             ));
         }
         let optimizer = &self.optimizer;
-        if optimizer.popsize == 0 {
-            return Err(invalid("optimizer.popsize", "must be at least 1".into()));
+        if optimizer.popsize < MIN_POPSIZE {
+            return Err(invalid(
+                "optimizer.popsize",
+                format!(
+                    "must be at least {MIN_POPSIZE} (CMA-ES ranks two candidates or more), found {}",
+                    optimizer.popsize
+                ),
+            ));
         }
-        if !(optimizer.sigma.is_finite() && optimizer.sigma > 0.0) {
+        if !(optimizer.sigma > 0.0 && optimizer.sigma <= MAX_GENE_SCALE) {
             return Err(invalid(
                 "optimizer.sigma",
-                format!("must be finite and positive, found {}", optimizer.sigma),
+                format!(
+                    "must be positive and at most {} (limits::MAX_GENE_SCALE), found {}",
+                    Readable(MAX_GENE_SCALE),
+                    Readable(optimizer.sigma)
+                ),
+            ));
+        }
+        if optimizer.generations > MAX_GENERATIONS {
+            return Err(invalid(
+                "optimizer.generations",
+                format!(
+                    "must be at most {MAX_GENERATIONS} (limits::MAX_GENERATIONS), found {}",
+                    optimizer.generations
+                ),
             ));
         }
         if optimizer.populations == 0 {
@@ -436,14 +489,65 @@ impl Config {
                 "must be at least 1".into(),
             ));
         }
-        let mean_finite = match &optimizer.initial_mean {
-            InitialMean::Uniform(value) => value.is_finite(),
-            InitialMean::PerGene(values) => values.iter().all(|value| value.is_finite()),
+        let in_range = |value: &f64| value.abs() <= MAX_GENE_SCALE;
+        let mean_in_range = match &optimizer.initial_mean {
+            InitialMean::Uniform(value) => in_range(value),
+            InitialMean::PerGene(values) => values.iter().all(in_range),
         };
-        if !mean_finite {
-            return Err(invalid("optimizer.initial_mean", "must be finite".into()));
+        if !mean_in_range {
+            return Err(invalid(
+                "optimizer.initial_mean",
+                format!(
+                    "must be finite and at most {} in magnitude (limits::MAX_GENE_SCALE)",
+                    Readable(MAX_GENE_SCALE)
+                ),
+            ));
         }
         Ok(())
+    }
+
+    /// Refuses, before any optimizer is built, a run whose `populations` optimizers on genomes
+    /// of `genome_len` genes would need more than [`MAX_OPTIMIZER_MEMORY`] by estimate.
+    pub fn check_optimizer_memory(
+        &self,
+        genome_len: usize,
+        populations: usize,
+    ) -> Result<(), ConfigError> {
+        let optimizer = &self.optimizer;
+        let one = |kind: OptimizerKind| match kind {
+            OptimizerKind::Cma => crate::optim::cma::memory_estimate(genome_len, optimizer.popsize),
+            OptimizerKind::SepCma => {
+                crate::optim::sep_cma::memory_estimate(genome_len, optimizer.popsize)
+            }
+            // The parent, its mutant and their copies.
+            OptimizerKind::Rmhc => (genome_len as u64).saturating_mul(4 * 8),
+        };
+        let total = |kind| one(kind).saturating_mul(populations as u64);
+        let needed = total(optimizer.kind);
+        if needed <= MAX_OPTIMIZER_MEMORY {
+            return Ok(());
+        }
+        let hint = if optimizer.kind == OptimizerKind::Cma {
+            format!(
+                "; separable CMA-ES keeps no n x n matrix and would need about {} \
+                 (--optimizer sep-cma)",
+                bytes(total(OptimizerKind::SepCma))
+            )
+        } else {
+            String::new()
+        };
+        Err(ConfigError::Invalid {
+            origin: "config".into(),
+            field: "optimizer.kind",
+            reason: format!(
+                "= {}: {populations} optimizer(s) on {genome_len} genes with popsize {} would \
+                 need about {}, more than the limit of {} (limits::MAX_OPTIMIZER_MEMORY){hint}",
+                optimizer.kind.name(),
+                optimizer.popsize,
+                bytes(needed),
+                bytes(MAX_OPTIMIZER_MEMORY)
+            ),
+        })
     }
 
     /// The output neuron's spike decay, `same` resolved.
@@ -573,6 +677,17 @@ impl Config {
                 found: values.len(),
                 determined_by: self.genome_length_basis(actuator_count)?,
             }),
+        }
+    }
+}
+
+impl OptimizerKind {
+    /// The name `--optimizer` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            OptimizerKind::Cma => "cma",
+            OptimizerKind::SepCma => "sep-cma",
+            OptimizerKind::Rmhc => "rmhc",
         }
     }
 }

@@ -9,7 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::telemetry::{self, ActuatorAxis};
 use crate::control::{clip_action, ControlError, ControlProbe, Controller};
-use crate::numeric::numpy_mean;
+use crate::limits::MAX_RECORD_MEMORY;
+use crate::numeric::{bytes, numpy_mean};
+use crate::step_ranges::StepRanges;
 
 /// What the runner needs from a simulated robot. Points are the robot's own point masses
 /// (robot-local indices), positions are in voxel units.
@@ -71,6 +73,59 @@ impl EpisodeSettings {
     pub fn control_updates(&self) -> usize {
         self.steps.div_ceil(self.control_every.max(1))
     }
+
+    /// Bytes the per-step [`EpisodeRecord`] of a full episode takes, for a body of
+    /// `point_count` points and `actuator_count` actuators whose networks have `inputs` inputs
+    /// and `neurons` neurons each (0 for open-loop controllers). Saturates instead of
+    /// overflowing.
+    pub fn record_bytes(
+        &self,
+        point_count: usize,
+        actuator_count: usize,
+        inputs: usize,
+        neurons: usize,
+    ) -> u64 {
+        let n = |value: usize| value as u64;
+        // Positions and lengths per row, an action and a flag per step; per control update
+        // its step, raw and fed inputs, and spikes, levels and thresholds.
+        let per_row = 8 * (2 * n(point_count) + n(actuator_count));
+        let per_step = 8 * n(actuator_count) + 1;
+        let per_update = n(actuator_count)
+            .saturating_mul(n(inputs).saturating_mul(2) + n(neurons).saturating_mul(3))
+            .saturating_mul(8)
+            .saturating_add(8);
+        let rows = n(self.steps).saturating_add(1);
+        rows.saturating_mul(per_row)
+            .saturating_add(n(self.steps).saturating_mul(per_step))
+            .saturating_add(n(self.control_updates()).saturating_mul(per_update))
+    }
+
+    /// Refuses, before anything is allocated, to keep `episodes` per-step records of this
+    /// episode at once when they would need more than [`MAX_RECORD_MEMORY`] (arguments as
+    /// for [`EpisodeSettings::record_bytes`]).
+    pub fn check_record_memory(
+        &self,
+        episodes: usize,
+        point_count: usize,
+        actuator_count: usize,
+        inputs: usize,
+        neurons: usize,
+    ) -> Result<(), EpisodeError> {
+        let one = self.record_bytes(point_count, actuator_count, inputs, neurons);
+        let total = one.saturating_mul(episodes as u64);
+        if total <= MAX_RECORD_MEMORY {
+            return Ok(());
+        }
+        let per_step = one / (self.steps as u64).max(1);
+        let budget = MAX_RECORD_MEMORY / (episodes as u64).max(1);
+        Err(EpisodeError::RecordTooLarge {
+            episodes,
+            steps: self.steps,
+            bytes: total,
+            max_steps: usize::try_from((budget / per_step.max(1)).saturating_sub(1))
+                .unwrap_or(usize::MAX),
+        })
+    }
 }
 
 /// How an episode ended.
@@ -113,9 +168,10 @@ pub struct EpisodeOutcome {
     pub steps_taken: usize,
     /// Control updates made.
     pub control_updates: usize,
-    /// Steps in which the body reported EvoGym's self-collision abort. The published loop
-    /// ignores it, and so does the runner; it is reported so it can be noticed.
-    pub self_collision_steps: usize,
+    /// The steps (t -> t + 1) in which the body reported EvoGym's self-collision abort: the
+    /// robot does not move in them. The published loop ignores it, and so does the runner;
+    /// it is reported so it can be noticed.
+    pub self_collisions: StepRanges,
     /// The per-step record, if requested.
     pub record: Option<EpisodeRecord>,
 }
@@ -306,9 +362,35 @@ pub enum EpisodeError {
     /// A robot without points has no position to score.
     #[error("the body has no point masses")]
     NoPoints,
+    /// The per-step records asked for would not fit in [`MAX_RECORD_MEMORY`].
+    #[error("{}", record_limit_message(*.episodes, *.steps, *.bytes, *.max_steps))]
+    RecordTooLarge {
+        /// Records kept at once.
+        episodes: usize,
+        /// Steps of each.
+        steps: usize,
+        /// Their estimated size.
+        bytes: u64,
+        /// The longest episode whose records would fit.
+        max_steps: usize,
+    },
     /// The controller rejected the genome or the body.
     #[error(transparent)]
     Control(#[from] ControlError),
+}
+
+fn record_limit_message(episodes: usize, steps: usize, needed: u64, max_steps: usize) -> String {
+    let records = if episodes == 1 {
+        "a per-step episode record".to_owned()
+    } else {
+        format!("{episodes} per-step episode records")
+    };
+    format!(
+        "{records} of {steps} steps would need about {}, more than the limit of {} \
+         (limits::MAX_RECORD_MEMORY); at most {max_steps} steps fit for this robot",
+        bytes(needed),
+        bytes(MAX_RECORD_MEMORY)
+    )
 }
 
 /// Runs one episode of `genome` (§6) and scores it (§9).
@@ -360,6 +442,16 @@ where
             controller: controller.actuator_count(),
         });
     }
+    if settings.record {
+        let probe = controller.probe();
+        settings.check_record_memory(
+            1,
+            point_count,
+            actuator_count,
+            probe.inputs_per_actuator,
+            probe.neurons_per_actuator,
+        )?;
+    }
     let (corners, axes) = if settings.record {
         let corners = body.actuator_corners();
         let axes = body.actuator_axes();
@@ -385,7 +477,7 @@ where
         if let Some(record) = &record {
             observer(record, 1);
         }
-        return Ok(non_finite_outcome(0, point, 0, 0, record));
+        return Ok(non_finite_outcome(0, point, 0, StepRanges::new(), record));
     }
 
     controller.reset(genome, &xs, &ys)?;
@@ -397,7 +489,7 @@ where
 
     let mut actions = vec![0.0; actuator_count];
     let mut control_updates = 0;
-    let mut self_collision_steps = 0;
+    let mut self_collisions = StepRanges::new();
     for step in 0..settings.steps {
         if step.is_multiple_of(settings.control_every) {
             controller.act(step, &xs, &ys, &mut actions)?;
@@ -416,7 +508,9 @@ where
             observer(record, step + 1);
         }
         let self_collided = body.step();
-        self_collision_steps += usize::from(self_collided);
+        if self_collided {
+            self_collisions.push(step);
+        }
         body.read_positions(&mut xs, &mut ys);
         if let Some(record) = &mut record {
             record.self_collision.push(self_collided);
@@ -430,7 +524,7 @@ where
                 step + 1,
                 point,
                 control_updates,
-                self_collision_steps,
+                self_collisions,
                 record,
             ));
         }
@@ -453,7 +547,7 @@ where
         termination: Termination::Completed,
         steps_taken: settings.steps,
         control_updates,
-        self_collision_steps,
+        self_collisions,
         record,
     })
 }
@@ -514,7 +608,7 @@ pub(crate) fn non_finite_outcome(
     after_steps: usize,
     point: usize,
     control_updates: usize,
-    self_collision_steps: usize,
+    self_collisions: StepRanges,
     record: Option<EpisodeRecord>,
 ) -> EpisodeOutcome {
     EpisodeOutcome {
@@ -524,7 +618,7 @@ pub(crate) fn non_finite_outcome(
         termination: Termination::NonFinitePosition { after_steps, point },
         steps_taken: after_steps,
         control_updates,
-        self_collision_steps,
+        self_collisions,
         record,
     }
 }

@@ -15,7 +15,9 @@ use crate::episode::{
     EpisodeOutcome, EpisodeRecord, Termination,
 };
 use crate::genome::{check_genome_length, GenomeError};
+use crate::limits::MAX_GENOME_LEN;
 use crate::physics::{Batch, Simulation};
+use crate::step_ranges::StepRanges;
 use crate::world::{Model, Scene, VoxelType, WorldError};
 
 /// Why a genome could not be evaluated.
@@ -45,6 +47,17 @@ pub enum EvaluateError {
         /// The robot file.
         path: PathBuf,
     },
+    /// The configuration asks for a genome longer than [`MAX_GENOME_LEN`].
+    #[error(
+        "the genome would have {genes} genes ({determined_by}), more than the limit of \
+         {MAX_GENOME_LEN} (limits::MAX_GENOME_LEN)"
+    )]
+    GenomeTooLong {
+        /// Genes the configuration needs for this robot.
+        genes: usize,
+        /// Which settings determine that length.
+        determined_by: String,
+    },
 }
 
 /// A configuration ready to evaluate genomes: the world is built once and shared.
@@ -67,10 +80,20 @@ impl Evaluator {
 
     /// As [`Evaluator::new`], with the scene already loaded.
     pub fn from_scene(config: &Config, scene: &Scene) -> Result<Self, EvaluateError> {
+        config.validate("config")?;
         let sim = Simulation::from_scene(scene);
         if sim.actuators().is_empty() {
             return Err(EvaluateError::NoActuators {
                 path: config.robot.clone(),
+            });
+        }
+        let actuators = sim.actuators().len();
+        let genome_len = config.genome_len(actuators)?;
+        // Before a controller of that size is built.
+        if genome_len > MAX_GENOME_LEN {
+            return Err(EvaluateError::GenomeTooLong {
+                genes: genome_len,
+                determined_by: config.genome_length_basis(actuators)?,
             });
         }
         let corners = sim.actuators().iter().map(|a| a.corners).collect();
@@ -79,7 +102,7 @@ impl Evaluator {
             model: sim.shared_model(),
             corners,
             point_count: sim.robot_point_count(),
-            genome_len: config.genome_len(sim.actuators().len())?,
+            genome_len,
         };
         evaluator.controller()?;
         Ok(evaluator)
@@ -120,6 +143,21 @@ impl Evaluator {
         Ok(self
             .config
             .build_controller(&self.corners, self.point_count)?)
+    }
+
+    /// Refuses, before any episode runs, to keep `episodes` per-step records of this
+    /// configuration's episodes at once when they would not fit in
+    /// [`crate::limits::MAX_RECORD_MEMORY`].
+    pub fn check_record_memory(&self, episodes: usize) -> Result<(), EvaluateError> {
+        let controller = self.controller()?;
+        let probe = controller.probe();
+        Ok(self.config.episode_settings(true).check_record_memory(
+            episodes,
+            self.point_count,
+            self.actuator_count(),
+            probe.inputs_per_actuator,
+            probe.neurons_per_actuator,
+        )?)
     }
 
     /// Checks a genome's length against the configuration (the error says which settings
@@ -277,12 +315,12 @@ impl Evaluator {
         for lane in 0..L {
             let (x, y) = (&xs[lane * n..(lane + 1) * n], &ys[lane * n..(lane + 1) * n]);
             if let Some(point) = first_non_finite(x, y) {
-                outcomes[lane] = Some(non_finite_outcome(0, point, 0, 0, None));
+                outcomes[lane] = Some(non_finite_outcome(0, point, 0, StepRanges::new(), None));
             }
         }
         let mut actions = vec![0.0; self.actuator_count()];
         let mut control_updates = 0;
-        let mut self_collisions = [0usize; L];
+        let mut self_collisions: [StepRanges; L] = std::array::from_fn(|_| StepRanges::new());
         for step in 0..settings.steps {
             if outcomes.iter().all(Option::is_some) {
                 break;
@@ -309,7 +347,9 @@ impl Evaluator {
                 if outcomes[lane].is_some() {
                     continue;
                 }
-                self_collisions[lane] += usize::from(collided[lane]);
+                if collided[lane] {
+                    self_collisions[lane].push(step);
+                }
                 let (x, y) = (
                     &mut xs[lane * n..(lane + 1) * n],
                     &mut ys[lane * n..(lane + 1) * n],
@@ -320,7 +360,7 @@ impl Evaluator {
                         step + 1,
                         point,
                         control_updates,
-                        self_collisions[lane],
+                        std::mem::take(&mut self_collisions[lane]),
                         None,
                     ));
                 }
@@ -350,7 +390,7 @@ impl Evaluator {
                             termination: Termination::Completed,
                             steps_taken: settings.steps,
                             control_updates,
-                            self_collision_steps: self_collisions[lane],
+                            self_collisions: std::mem::take(&mut self_collisions[lane]),
                             record: None,
                         }
                     })

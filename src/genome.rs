@@ -98,6 +98,31 @@ pub enum GenomeError {
         /// The parser's message.
         source: serde_json::Error,
     },
+    /// A number outside the genes is written `NaN` or `Infinity`, which JSON does not have.
+    #[error(
+        "{path}: {literal} at line {line} column {column} is not a JSON number (JSON has no \
+         NaN or infinity; write null for an unknown fitness)"
+    )]
+    NonFiniteNumber {
+        /// The file.
+        path: PathBuf,
+        /// The value as written.
+        literal: String,
+        /// Its line, from 1.
+        line: usize,
+        /// Its column (byte), from 1.
+        column: usize,
+    },
+    /// A gene is NaN or infinite (JSON has no such numbers, but Python writes `NaN`).
+    #[error("{path}: {where_}: {literal} is not a valid gene; genes must be finite numbers")]
+    NonFiniteGene {
+        /// The file.
+        path: PathBuf,
+        /// Which gene: `gene 3`, or `data row 2 (generation 1), weight3` in a CSV.
+        where_: String,
+        /// The value as written (`NaN`, `inf`, `-Infinity`).
+        literal: String,
+    },
     /// The file was written by an incompatible version.
     #[error("{path}: genome file format version {found} is not supported (expected {GENOME_FORMAT_VERSION})")]
     FormatVersion {
@@ -170,11 +195,12 @@ impl GenomeFile {
 
     /// Parses genome file text; `path` names it in errors.
     pub fn from_json_str(text: &str, path: &Path) -> Result<Self, GenomeError> {
-        let stored: StoredGenome =
-            serde_json::from_str(text).map_err(|source| GenomeError::Json {
+        let stored: StoredGenome = serde_json::from_str(text).map_err(|source| {
+            non_finite_gene(text, path).unwrap_or_else(|| GenomeError::Json {
                 path: path.to_path_buf(),
                 source,
-            })?;
+            })
+        })?;
         if stored.format_version != GENOME_FORMAT_VERSION {
             return Err(GenomeError::FormatVersion {
                 path: path.to_path_buf(),
@@ -245,10 +271,82 @@ pub fn check_genome_length(
     }))
 }
 
+/// Python's spellings of the non-finite floats, as its `json` module writes them.
+const NON_FINITE_LITERALS: [&str; 3] = ["NaN", "-Infinity", "Infinity"];
+
+/// When `text` fails to parse because a gene is written `NaN` or `Infinity` (as Python
+/// writes them), the error that says so and names the gene.
+fn non_finite_gene(text: &str, path: &Path) -> Option<GenomeError> {
+    // Outside strings, replace each non-finite literal by a marker string, so the text
+    // parses and the marker's place in `genome` names the gene.
+    let mut patched = String::with_capacity(text.len());
+    let mut rest = text;
+    let mut in_string = false;
+    let mut first: Option<(usize, &str)> = None;
+    while let Some(c) = rest.chars().next() {
+        if in_string {
+            if c == '\\' {
+                let escaped = rest.chars().nth(1).map_or(0, char::len_utf8);
+                patched.push_str(&rest[..1 + escaped]);
+                rest = &rest[1 + escaped..];
+                continue;
+            }
+            in_string = c != '"';
+        } else if c == '"' {
+            in_string = true;
+        } else if let Some(literal) = NON_FINITE_LITERALS.iter().find(|l| rest.starts_with(**l)) {
+            patched.push_str(&format!("\"\\u0000{literal}\""));
+            first.get_or_insert((text.len() - rest.len(), literal));
+            rest = &rest[literal.len()..];
+            continue;
+        }
+        patched.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    let (offset, literal) = first?;
+    let value: Option<Value> = serde_json::from_str(&patched).ok();
+    let genes = value.as_ref().and_then(|v| v.get("genome")?.as_array());
+    let gene = genes.and_then(|genes| {
+        genes.iter().enumerate().find_map(|(gene, value)| {
+            let literal = value.as_str()?.strip_prefix('\u{0}')?;
+            Some((gene, literal))
+        })
+    });
+    if let Some((gene, literal)) = gene {
+        return Some(GenomeError::NonFiniteGene {
+            path: path.to_path_buf(),
+            where_: format!("gene {gene}"),
+            literal: literal.to_owned(),
+        });
+    }
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |newline| newline + 1) + 1;
+    Some(GenomeError::NonFiniteNumber {
+        path: path.to_path_buf(),
+        literal: literal.to_owned(),
+        line,
+        column,
+    })
+}
+
 /// Reads one genome from a CSV in the published layout:
 /// `generation, best_fitness, best_so_far, weight0, weight1, …` (an unnamed leading index
 /// column, as pandas writes it, is ignored).
 pub fn read_published_csv(path: &Path, row: CsvRow) -> Result<CsvGenome, GenomeError> {
+    let file = std::fs::File::open(path).map_err(|source| GenomeError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_published_csv(file, path, row)
+}
+
+/// [`read_published_csv`] from any reader; `path` names it in errors.
+pub fn parse_published_csv(
+    input: impl std::io::Read,
+    path: &Path,
+    row: CsvRow,
+) -> Result<CsvGenome, GenomeError> {
     let csv_error = |source| GenomeError::Csv {
         path: path.to_path_buf(),
         source,
@@ -259,37 +357,58 @@ pub fn read_published_csv(path: &Path, row: CsvRow) -> Result<CsvGenome, GenomeE
     };
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(csv_error)?;
+        .from_reader(input);
     let columns =
         CsvColumns::from_header(reader.headers().map_err(csv_error)?).map_err(layout_error)?;
-    let mut chosen: Option<CsvGenome> = None;
+    let mut chosen: Option<(usize, CsvGenome)> = None;
     for (line, record) in reader.records().enumerate() {
         let record = record.map_err(csv_error)?;
+        let data_row = line + 1;
         let parsed = columns
             .parse(&record)
-            .map_err(|reason| layout_error(format!("data row {}: {reason}", line + 1)))?;
+            .map_err(|reason| layout_error(format!("data row {data_row}: {reason}")))?;
         match row {
-            CsvRow::Generation(generation) if parsed.generation == generation => return Ok(parsed),
+            CsvRow::Generation(generation) if parsed.generation == generation => {
+                return finite_genes(path, data_row, parsed)
+            }
             CsvRow::Generation(_) => {}
             CsvRow::Best => {
                 // Strictly lower: the earliest of equally good rows is kept; NaN never wins.
                 let better = chosen
                     .as_ref()
-                    .is_none_or(|best| parsed.best_fitness < best.best_fitness);
+                    .is_none_or(|(_, best)| parsed.best_fitness < best.best_fitness);
                 if better && !parsed.best_fitness.is_nan() {
-                    chosen = Some(parsed);
+                    chosen = Some((data_row, parsed));
                 }
             }
         }
     }
-    chosen.ok_or_else(|| GenomeError::NoSuchRow {
+    if let Some((data_row, parsed)) = chosen {
+        return finite_genes(path, data_row, parsed);
+    }
+    Err(GenomeError::NoSuchRow {
         path: path.to_path_buf(),
         reason: match row {
             CsvRow::Generation(generation) => format!("no row for generation {generation}"),
             CsvRow::Best => "no row with a numeric best_fitness".into(),
         },
     })
+}
+
+/// The chosen row, unless one of its genes is NaN or infinite (the error names the file, the
+/// row and the gene). Only the row used is checked: others may hold anything numeric.
+fn finite_genes(path: &Path, data_row: usize, row: CsvGenome) -> Result<CsvGenome, GenomeError> {
+    match row.genome.iter().position(|gene| !gene.is_finite()) {
+        None => Ok(row),
+        Some(gene) => Err(GenomeError::NonFiniteGene {
+            path: path.to_path_buf(),
+            where_: format!(
+                "data row {data_row} (generation {}), weight{gene}",
+                row.generation
+            ),
+            literal: row.genome[gene].to_string(),
+        }),
+    }
 }
 
 /// Column positions of the published CSV layout.

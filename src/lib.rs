@@ -17,11 +17,13 @@ pub mod evaluate;
 pub mod evolve;
 pub mod genome;
 pub mod lesion;
+pub mod limits;
 pub mod numeric;
 pub mod optim;
 pub mod physics;
 #[cfg(feature = "viz")]
 pub mod replay;
+pub mod step_ranges;
 pub mod trace;
 #[cfg(feature = "viz")]
 pub mod viz;

@@ -4,7 +4,9 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::physics::Simulation;
+use crate::limits::MAX_STEPS;
+use crate::physics::{PhysicsError, Simulation};
+use crate::step_ranges::StepRanges;
 use crate::world::Model;
 
 /// Problems with an actions table or an output file.
@@ -26,18 +28,36 @@ pub enum TraceError {
         /// What is wrong (row, column).
         message: String,
     },
+    /// More steps than [`MAX_STEPS`].
+    #[error("{steps} steps is more than the limit of {MAX_STEPS} (limits::MAX_STEPS)")]
+    TooManySteps {
+        /// The steps asked for.
+        steps: usize,
+    },
+    /// The simulation refused an action.
+    #[error(transparent)]
+    Physics(#[from] PhysicsError),
 }
 
 /// Reads an actions table: header `t,a0..a{n-1}`, row t = the action before step t -> t+1.
 pub fn read_actions(path: &Path, actuator_count: usize) -> Result<Vec<Vec<f64>>, TraceError> {
-    let bad = |message: String| TraceError::Actions {
-        path: path.to_path_buf(),
-        message,
-    };
     let text = std::fs::read_to_string(path).map_err(|source| TraceError::Io {
         path: path.to_path_buf(),
         source,
     })?;
+    parse_actions(&text, path, actuator_count)
+}
+
+/// Parses an actions table's text (see [`read_actions`]); `path` names it in errors.
+pub fn parse_actions(
+    text: &str,
+    path: &Path,
+    actuator_count: usize,
+) -> Result<Vec<Vec<f64>>, TraceError> {
+    let bad = |message: String| TraceError::Actions {
+        path: path.to_path_buf(),
+        message,
+    };
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
         .trim(csv::Trim::All)
@@ -51,8 +71,9 @@ pub fn read_actions(path: &Path, actuator_count: usize) -> Result<Vec<Vec<f64>>,
         .collect();
     if header.iter().collect::<Vec<_>>() != expected {
         return Err(bad(format!(
-            "the header is `{}` but the robot has {actuator_count} actuators, so it must be `{}`",
+            "the header is `{}` but the robot has {}, so it must be `{}`",
             header.iter().collect::<Vec<_>>().join(","),
+            actuators(actuator_count),
             expected.join(",")
         )));
     }
@@ -88,56 +109,93 @@ pub fn read_actions(path: &Path, actuator_count: usize) -> Result<Vec<Vec<f64>>,
             .collect::<Result<Vec<f64>, _>>()?;
         rows.push(values);
     }
+    if rows.is_empty() {
+        return Err(bad(
+            "the table has a header but no rows; give one row of actions per step".into(),
+        ));
+    }
     Ok(rows)
 }
 
-/// One recorded state: the robot's x and y (voxel units), in point order.
-pub type PositionRow = (Vec<f64>, Vec<f64>);
+/// "1 actuator", "8 actuators".
+pub fn actuators(count: usize) -> String {
+    match count {
+        1 => "1 actuator".to_owned(),
+        _ => format!("{count} actuators"),
+    }
+}
+
+/// The header an actions table for `actuator_count` actuators needs: `t,a0..a7`, `t,a0`.
+pub fn actions_header(actuator_count: usize) -> String {
+    match actuator_count {
+        0 => "t".to_owned(),
+        1 => "t,a0".to_owned(),
+        n => format!("t,a0..a{}", n - 1),
+    }
+}
+
+/// Refuses a trace longer than [`MAX_STEPS`].
+pub fn check_steps(steps: usize) -> Result<(), TraceError> {
+    if steps > MAX_STEPS {
+        return Err(TraceError::TooManySteps { steps });
+    }
+    Ok(())
+}
 
 /// Runs `steps` steps with `actions[t]` set before step t (no actions for a passive robot)
-/// and returns the robot's positions for t = 0..=steps, as `(xs, ys)` per row.
+/// and hands the robot's positions after t steps to `row(t, xs, ys)` (voxel units, point
+/// order), for t = 0..=steps, as they are computed: nothing is kept, however long the
+/// trace. Returns the steps (t -> t + 1) that EvoGym's self-collision test aborted, in which
+/// the robot does not move.
 pub fn trace(
     sim: &mut Simulation,
     actions: &[Vec<f64>],
     steps: usize,
-) -> Result<Vec<PositionRow>, crate::physics::PhysicsError> {
+    mut row: impl FnMut(usize, &[f64], &[f64]) -> Result<(), TraceError>,
+) -> Result<StepRanges, TraceError> {
+    check_steps(steps)?;
     let n = sim.robot_point_count();
-    let mut rows = Vec::with_capacity(steps + 1);
-    let record = |sim: &Simulation| {
-        let (mut xs, mut ys) = (vec![0.0; n], vec![0.0; n]);
-        sim.robot_positions(&mut xs, &mut ys);
-        (xs, ys)
-    };
-    rows.push(record(sim));
+    let (mut xs, mut ys) = (vec![0.0; n], vec![0.0; n]);
+    sim.robot_positions(&mut xs, &mut ys);
+    row(0, &xs, &ys)?;
+    let mut self_collisions = StepRanges::new();
     for t in 0..steps {
         if let Some(action) = actions.get(t).filter(|_| !sim.actuators().is_empty()) {
             sim.set_action(action)?;
         }
-        sim.step();
-        rows.push(record(sim));
+        if sim.step().self_collision {
+            self_collisions.push(t);
+        }
+        sim.robot_positions(&mut xs, &mut ys);
+        row(t + 1, &xs, &ys)?;
     }
-    Ok(rows)
+    Ok(self_collisions)
 }
 
-/// Writes a trajectory as CSV: `t,x0..x{N-1},y0..y{N-1}`, floats round-trip exact.
-pub fn write_trajectory(out: &mut impl Write, rows: &[PositionRow]) -> std::io::Result<()> {
-    let n = rows.first().map(|r| r.0.len()).unwrap_or(0);
+/// Writes the header of a trajectory CSV for `point_count` points: `t,x0..x{N-1},y0..y{N-1}`.
+pub fn write_trajectory_header(out: &mut impl Write, point_count: usize) -> std::io::Result<()> {
     let mut header = String::from("t");
     for axis in ["x", "y"] {
-        for i in 0..n {
+        for i in 0..point_count {
             header.push_str(&format!(",{axis}{i}"));
         }
     }
-    writeln!(out, "{header}")?;
-    for (t, (xs, ys)) in rows.iter().enumerate() {
-        let mut line = t.to_string();
-        for v in xs.iter().chain(ys) {
-            line.push(',');
-            line.push_str(&format!("{v:?}"));
-        }
-        writeln!(out, "{line}")?;
+    writeln!(out, "{header}")
+}
+
+/// Writes one trajectory row, `t` then the xs and ys, floats round-trip exact.
+pub fn write_trajectory_row(
+    out: &mut impl Write,
+    t: usize,
+    xs: &[f64],
+    ys: &[f64],
+) -> std::io::Result<()> {
+    let mut line = t.to_string();
+    for v in xs.iter().chain(ys) {
+        line.push(',');
+        line.push_str(&format!("{v:?}"));
     }
-    Ok(())
+    writeln!(out, "{line}")
 }
 
 /// Writes the whole world's edge table in the layout of EvoGym's reference

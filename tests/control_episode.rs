@@ -334,11 +334,46 @@ fn self_collision_abort_is_counted_and_the_episode_goes_on() {
     body.self_collision_at = vec![5, 17];
     let (mut controller, genome) = swinging_sine();
     let outcome = run_episode(&mut body, &mut controller, &genome, &settings(12, true)).unwrap();
-    assert_eq!(outcome.self_collision_steps, 2);
+    assert_eq!(outcome.self_collisions.count(), 2);
+    assert_eq!(outcome.self_collisions.ranges(), &[(5, 5), (17, 17)]);
+    assert_eq!(outcome.self_collisions.to_string(), "5, 17");
     assert_eq!(outcome.steps_taken, STEPS);
     let record = outcome.record.unwrap();
     let flagged: Vec<usize> = (0..STEPS).filter(|&s| record.self_collision[s]).collect();
     assert_eq!(flagged, vec![5, 17]);
+}
+
+#[test]
+fn a_record_too_large_for_memory_is_refused_before_the_episode_runs() {
+    let mut body = InchwormBody::new(VOXELS);
+    let (mut controller, genome) = swinging_sine();
+    let long = EpisodeSettings {
+        steps: 100_000_000,
+        ..settings(12, true)
+    };
+    let error = run_episode(&mut body, &mut controller, &genome, &long).unwrap_err();
+    assert!(
+        matches!(
+            error,
+            EpisodeError::RecordTooLarge {
+                steps: 100_000_000,
+                ..
+            }
+        ),
+        "{error:?}"
+    );
+    let message = error.to_string();
+    assert!(
+        message.contains("4.00 GiB") && message.contains("MAX_RECORD_MEMORY"),
+        "{message}"
+    );
+    assert_eq!(body.steps_taken(), 0, "no step ran");
+    // The same episode without a record streams and is not limited.
+    let short_unrecorded = EpisodeSettings {
+        steps: 2_000,
+        ..settings(12, false)
+    };
+    assert!(run_episode(&mut body, &mut controller, &genome, &short_unrecorded).is_ok());
 }
 
 #[test]

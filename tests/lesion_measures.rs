@@ -75,6 +75,24 @@ fn one_unmatched_spike_has_the_closed_form_van_rossum_distance() {
 }
 
 #[test]
+fn a_huge_time_constant_gives_the_long_time_limit_not_nan() {
+    let spikes = random_train(50, 3);
+    let silent = vec![false; 50];
+    let count = spikes.iter().filter(|&&s| s).count() as f64;
+    for tau in [1e300, f64::MAX] {
+        assert_eq!(van_rossum_distance(&spikes, &spikes, tau), 0.0, "tau {tau}");
+        // The filtered trains never decay: the difference ends at the spike count and its
+        // tail gives D^2 = count^2 / 2.
+        let far = van_rossum_distance(&spikes, &silent, tau);
+        let limit = count / 2.0_f64.sqrt();
+        assert!(
+            (far - limit).abs() < 1e-12 * limit,
+            "tau {tau}: {far} vs {limit}"
+        );
+    }
+}
+
+#[test]
 fn a_shifted_spike_is_closer_than_a_missing_one() {
     let original = train("0001000000");
     let shifted = train("0000100000");

@@ -330,6 +330,31 @@ fn condition_cov_stops_when_cond_c_exceeds_1e28() {
 }
 
 #[test]
+fn a_huge_step_size_or_an_oversized_covariance_is_refused_before_allocation() {
+    assert!(matches!(
+        Cma::new(&[0.0; 3], 1e300, 1, CmaOptions::default()),
+        Err(OptimError::InvalidSigma { .. })
+    ));
+    let error = Cma::new(&vec![0.0; 100_000], 1.0, 1, CmaOptions::default()).unwrap_err();
+    assert!(
+        matches!(error, OptimError::TooLarge { dim: 100_000, .. }),
+        "{error:?}"
+    );
+    assert!(error.to_string().contains("sep-cma"), "{error}");
+    // Separable CMA-ES keeps vectors only: the same dimension fits.
+    assert!(SepCma::new(&vec![0.0; 100_000], 1.0, 1, CmaOptions::default()).is_ok());
+    // The population is part of the estimate: a huge one is refused, not allocated.
+    let huge = CmaOptions {
+        population_size: Some(usize::MAX),
+        ..CmaOptions::default()
+    };
+    assert!(matches!(
+        SepCma::new(&[0.0; 3], 1.0, 1, huge),
+        Err(OptimError::TooLarge { .. })
+    ));
+}
+
+#[test]
 fn construction_rejects_bad_input_with_errors() {
     let new =
         |mean: &[f64], sigma: f64, options: CmaOptions| Cma::new(mean, sigma, 1, options).map(drop);

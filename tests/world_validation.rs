@@ -189,3 +189,33 @@ fn a_missing_file_is_named() {
         "{message}"
     );
 }
+
+#[test]
+fn an_object_whose_voxels_are_all_empty_is_rejected_as_having_none() {
+    let message = parse_error(
+        r#"{"grid_width": 5, "grid_height": 5, "objects": {"ghost": {
+        "indices": [0, 1], "types": [0, 0], "neighbors": {"0": [], "1": []}}}}"#,
+    );
+    assert!(
+        message.contains("object \"ghost\"") && message.contains("has no voxels"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_world_larger_than_the_limit_is_rejected() {
+    let message = parse_error(
+        r#"{"grid_width": 10000000000, "grid_height": 10000000000, "objects": {"a": {
+        "indices": [0], "types": [5], "neighbors": {"0": []}}}}"#,
+    );
+    assert!(
+        message.contains("at most 10000") && message.contains("MAX_WORLD_SIDE"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_robot_placed_beyond_the_world_limit_is_rejected() {
+    let message = load_error(FLOOR, ONE_VOXEL, (i64::MAX, 0));
+    assert!(message.contains("MAX_WORLD_SIDE"), "{message}");
+}

@@ -15,6 +15,7 @@ use spikewalk::config::{Config, OptimizerKind};
 use spikewalk::evolve::outputs::{utc_dir_name, BEST_FILE};
 use spikewalk::evolve::recording::RecordingObserver;
 use spikewalk::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
+use spikewalk::numeric::Readable;
 use spikewalk::viz::{Recorder, RecorderOptions, Sink};
 
 /// Populations of the bare `spikewalk evolve` (the paper: 30).
@@ -43,27 +44,32 @@ pub struct EvolveArgs {
     /// Independent populations N, each seeded from (seed, population index).
     #[arg(long, value_name = "N")]
     pub populations: Option<usize>,
-    /// Generations per population. With --resume it may differ from the run's, to extend it.
+    /// Generations per population, at most 1000000. With --resume it may be more than the
+    /// run's, to extend it.
     #[arg(long, value_name = "G")]
     pub generations: Option<usize>,
     /// Candidates per generation (CMA-ES popsize, at least 2; the hill climber evaluates
     /// one per generation).
     #[arg(long, value_name = "L")]
     pub popsize: Option<usize>,
-    /// Initial step size sigma (> 0); for the hill climber, the spread of initial and
-    /// resampled genes.
+    /// Initial step size sigma (> 0, at most 1e30); for the hill climber, the spread of
+    /// initial and resampled genes.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub sigma: Option<f64>,
-    /// Optimizer [default: the preset's; paper: cma].
+    /// Optimizer [default: the preset's; paper: cma]. Full CMA-ES keeps n x n matrices for
+    /// n genes: a run whose optimizers would need more than 4 GiB is refused before it
+    /// starts (sep-cma keeps vectors only).
     #[arg(long, value_enum, value_name = "NAME")]
     pub optimizer: Option<OptimizerArg>,
     /// Base seed of the run [default: the preset's, 42].
     #[arg(long, value_name = "S")]
     pub seed: Option<u64>,
-    /// Episode length in physics steps [default: the preset's, 1000].
+    /// Episode length in physics steps, 1 to 1000000000 [default: the preset's, 1000].
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
-    /// Threads evaluating candidates [default: all cores]. Results do not depend on it.
+    /// Threads evaluating candidates [default: all cores]; more than the cores or than the
+    /// candidates of a generation are not started, since they could not run at once.
+    /// Results do not depend on it.
     #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
     /// Run directory [default: runs/<UTC date-time>, with runs/latest pointing at it; with
@@ -148,10 +154,15 @@ impl EvolveArgs {
 
 /// Runs the command.
 pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = match args.threads {
         Some(0) => bail!("--threads must be at least 1"),
+        Some(threads) if threads > cores => {
+            eprintln!("note: --threads {threads} is more than the {cores} cores; using {cores}");
+            cores
+        }
         Some(threads) => threads,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        None => cores,
     };
     if args.replay_every == Some(0) {
         bail!("--replay-every must be at least 1");
@@ -370,8 +381,8 @@ fn report(outcome: &RunOutcome, stop: &StopRequests) -> anyhow::Result<()> {
     if let Some(best) = &outcome.best {
         println!(
             "best fitness {} (displacement {} voxels), population {}, generation {}",
-            best.fitness,
-            100.0 - best.fitness,
+            Readable(best.fitness),
+            Readable(100.0 - best.fitness),
             best.population,
             best.generation
         );

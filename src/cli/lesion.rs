@@ -3,19 +3,20 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 
-use super::run::{load_genome, LoadedGenome};
+use super::run::{load_genome, set_steps, LoadedGenome};
 use super::signals::StopRequests;
 use spikewalk::evaluate::Evaluator;
 use spikewalk::lesion::output::write_outputs;
 use spikewalk::lesion::record::{record_study, replay_prefixes, Recorded};
 use spikewalk::lesion::study::actuator_label;
 use spikewalk::lesion::{
-    run_lesion_study, LabelledMatrix, LesionMode, LesionSettings, LesionStudy,
+    check_study, run_lesion_study, LabelledMatrix, LesionMode, LesionSettings, LesionStudy,
     DEFAULT_VAN_ROSSUM_TAU,
 };
+use spikewalk::numeric::Readable;
 use spikewalk::viz::{Recorder, RecorderOptions, Sink};
 
 /// Arguments of `spikewalk lesion`.
@@ -37,10 +38,14 @@ pub struct LesionArgs {
     /// first control update (step 0), neutral = 1.0, no-spike = 0.6 (never spiking).
     #[arg(long, value_enum, default_value_t = ModeArg::Hold)]
     pub mode: ModeArg,
-    /// Episode length in steps [default: the config's, 1000].
+    /// Episode length in steps, 1 to 1000000000 [default: the config's, 1000]. The study keeps
+    /// the per-step record of every episode (the intact one and one per actuator), which may
+    /// take at most 4 GiB together (about 670000 steps of the Ubot); longer ones are
+    /// refused before any episode runs.
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
-    /// Time constant of the van Rossum spike distance, in control updates.
+    /// Time constant of the van Rossum spike distance, in control updates (any positive
+    /// number; a huge one gives the long-time limit).
     #[arg(long, value_name = "UPDATES", default_value_t = DEFAULT_VAN_ROSSUM_TAU)]
     pub tau: f64,
     /// Output directory [default: runs/lesion-STEM-MODE, STEM the genome file name without
@@ -94,17 +99,25 @@ pub fn default_out_dir(genome: &Path, mode: LesionMode) -> PathBuf {
 pub fn run(args: LesionArgs) -> anyhow::Result<()> {
     let LoadedGenome { mut config, genome } =
         load_genome(&args.genome, args.preset.as_deref(), args.generation)?;
-    if let Some(steps) = args.steps {
-        config.steps = steps;
-    }
+    set_steps(&mut config, args.steps)?;
     let mode = LesionMode::from(args.mode);
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| default_out_dir(&args.genome, mode));
+    let evaluator = Evaluator::new(&config)?;
+    let settings = LesionSettings {
+        mode,
+        van_rossum_tau: args.tau,
+        keep_records: false,
+    };
+    // Everything the study would refuse is refused before anything is created.
+    check_study(&evaluator, &genome, &settings)?;
+    if out.exists() && !out.is_dir() {
+        bail!("--out {} is a file, not a directory", out.display());
+    }
     // Fail before the episodes run if the directory cannot be made.
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let evaluator = Evaluator::new(&config)?;
     // Recording is opt-in. The recorder starts before the episodes run, so that an
     // unreachable viewer or an unwritable file is reported before any work.
     let sink = Sink::from_options(args.save.clone(), args.connect.clone(), args.spawn);
@@ -130,9 +143,8 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
     let cancel = stop.flag();
 
     let settings = LesionSettings {
-        mode,
-        van_rossum_tau: args.tau,
         keep_records: recording,
+        ..settings
     };
     let study = run_lesion_study(&evaluator, &genome, &settings)?;
     let written = write_outputs(&study, &out, &args.genome.display().to_string())?;
@@ -188,7 +200,9 @@ fn print_summary(study: &LesionStudy) {
     let intact = &study.intact;
     println!(
         "intact: fitness {:.4} (displacement {:.4} voxels, {} control updates)",
-        intact.fitness, intact.displacement, intact.control_updates
+        Readable(intact.fitness),
+        Readable(intact.displacement),
+        intact.control_updates
     );
     if let Some(counts) = &intact.output_spike_counts {
         let silent: Vec<&str> = study
@@ -239,11 +253,11 @@ fn print_summary(study: &LesionStudy) {
             "{:<8} {:>6} {:>12.4} {:>+10.4} {:>16.6} {:>16.4}{}{}",
             study.labels[index],
             run.held_action
-                .map_or_else(String::new, |a| format!("{a:.3}")),
-            run.fitness,
-            run.fitness_change,
-            input_effect[index],
-            others,
+                .map_or_else(String::new, |a| format!("{:.3}", Readable(a))),
+            Readable(run.fitness),
+            Readable(run.fitness_change),
+            Readable(input_effect[index]),
+            Readable(others),
             if run.identical_to_intact {
                 "  (bit-identical to intact)"
             } else {
@@ -267,7 +281,10 @@ fn print_summary(study: &LesionStudy) {
             format!("output spike at {:.1}% of control updates", value * 100.0)
         }),
         None => (&matrices.input_mad, input_effect.clone(), |value| {
-            format!("inputs by {value:.4} (mean absolute difference)")
+            format!(
+                "inputs by {:.4} (mean absolute difference)",
+                Readable(value)
+            )
         }),
     };
     let most_influential = effect
@@ -307,8 +324,9 @@ fn print_summary(study: &LesionStudy) {
         .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
         .unwrap_or((0, f64::NAN));
     println!(
-        "largest fitness change: silencing {} ({change:+.4})",
-        study.labels[worst]
+        "largest fitness change: silencing {} ({:+.4})",
+        study.labels[worst],
+        Readable(change)
     );
     if let Some(entropy) = &study.transfer_entropy {
         let pairs: Vec<String> = entropy
@@ -318,8 +336,10 @@ fn print_summary(study: &LesionStudy) {
             .take(3)
             .map(|&(source, target, bits)| {
                 format!(
-                    "{} -> {} {bits:.4}",
-                    study.labels[source], study.labels[target]
+                    "{} -> {} {:.4}",
+                    study.labels[source],
+                    study.labels[target],
+                    Readable(bits)
                 )
             })
             .collect();

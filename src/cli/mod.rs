@@ -3,6 +3,8 @@
 
 use clap::{Parser, Subcommand};
 
+use spikewalk::step_ranges::StepRanges;
+
 pub mod bench;
 pub mod evolve;
 pub mod lesion;
@@ -79,7 +81,9 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
 }
 
 /// The one line printed for a failed command: the error and those of its causes that its
-/// message does not already include (library errors often quote their source).
+/// message does not already include (library errors often quote their source). Control
+/// characters a file put into a message (a NUL, a line break) are shown escaped, so the
+/// line stays one printable line.
 pub fn error_line(error: &anyhow::Error) -> String {
     let mut line = error.to_string();
     for cause in error.chain().skip(1) {
@@ -89,7 +93,32 @@ pub fn error_line(error: &anyhow::Error) -> String {
             line.push_str(&cause);
         }
     }
-    line
+    printable(&line)
+}
+
+/// `text` with its control characters escaped (`\0`, `\n`, `\u{1b}`).
+pub fn printable(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// The note for stderr when EvoGym's self-collision test aborted some of an episode's
+/// `steps` steps, naming them; `None` when it never did.
+pub fn self_collision_note(aborted: &StepRanges, steps: usize) -> Option<String> {
+    (!aborted.is_empty()).then(|| {
+        format!(
+            "note: EvoGym's self-collision test aborted {} of {steps} steps (t -> t + 1 for \
+             t = {aborted}); the robot does not move in such a step, as in EvoGym",
+            aborted.count()
+        )
+    })
 }
 
 #[cfg(test)]
@@ -97,6 +126,15 @@ mod tests {
     use clap::CommandFactory;
 
     use super::Cli;
+
+    #[test]
+    fn error_lines_escape_control_characters() {
+        let error = anyhow::anyhow!("bad header `t,a\0b`\nsecond line");
+        assert_eq!(
+            super::error_line(&error),
+            "bad header `t,a\\0b`\\nsecond line"
+        );
+    }
 
     #[test]
     fn the_command_line_definition_is_consistent() {

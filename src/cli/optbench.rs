@@ -4,6 +4,7 @@
 use anyhow::Context;
 use clap::ValueEnum;
 
+use spikewalk::numeric::Readable;
 use spikewalk::optim::bench::{self, BenchConfig, BenchReport, RunEnd};
 use spikewalk::optim::functions::TestFunction;
 use spikewalk::optim::EsKind;
@@ -15,7 +16,8 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub function: FunctionArg,
 
-    /// Problem dimension n (at least 1; at least 2 for sep-cma).
+    /// Problem dimension n (at least 1; at least 2 for sep-cma). Full CMA-ES keeps n x n
+    /// matrices: a dimension whose optimizer would need more than 4 GiB is refused.
     #[arg(long)]
     pub dim: usize,
 
@@ -23,7 +25,7 @@ pub struct Args {
     #[arg(long)]
     pub popsize: Option<usize>,
 
-    /// Initial step size σ₀ (> 0).
+    /// Initial step size σ₀ (> 0, at most 1e30).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub sigma: f64,
 
@@ -114,7 +116,7 @@ fn print_table(report: &BenchReport) {
         c.optimizer,
         c.function,
         c.dim,
-        c.sigma,
+        Readable(c.sigma),
         if c.ipop { ", IPOP" } else { "" },
         c.budget,
         c.target
@@ -143,7 +145,7 @@ fn print_table(report: &BenchReport) {
         );
     }
     let s = &report.summary;
-    let show = |v: Option<f64>| v.map_or_else(|| "inf".to_string(), |v| format!("{v}"));
+    let show = |v: Option<f64>| v.map_or_else(|| "inf".to_string(), |v| Readable(v).to_string());
     println!(
         "median evaluations to target: {} [p25 {}, p75 {}], successes {}/{}, median of successes {}",
         show(s.median_evaluations),

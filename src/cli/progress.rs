@@ -9,6 +9,7 @@ use indicatif::{ProgressBar, ProgressState, ProgressStyle};
 use spikewalk::evolve::{
     EvaluationProgress, EvolutionObserver, GenerationReport, RunEvent, RunOutcome, RunStart,
 };
+use spikewalk::numeric::Readable;
 
 /// The observer for this process's stderr: a bar on a terminal, plain lines otherwise.
 pub fn stderr_observer() -> Box<dyn EvolutionObserver> {
@@ -28,7 +29,9 @@ fn remaining_evaluations(report: &GenerationReport, per_population: usize) -> u6
         .filter(|p| p.stopped.is_none())
         .count();
     let generations_left = report.generations.saturating_sub(report.generation + 1);
-    (running * per_population * generations_left) as u64
+    (running as u64)
+        .saturating_mul(per_population as u64)
+        .saturating_mul(generations_left as u64)
 }
 
 fn generation_message(report: &GenerationReport) -> String {
@@ -36,8 +39,8 @@ fn generation_message(report: &GenerationReport) -> String {
         "gen {}/{} best {:.3} (so far {:.3})",
         report.generation + 1,
         report.generations,
-        report.best.fitness,
-        report.best_so_far.fitness
+        Readable(report.best.fitness),
+        Readable(report.best_so_far.fitness)
     )
 }
 
@@ -53,7 +56,8 @@ impl EvolutionObserver for BarProgress {
     fn on_start(&mut self, start: &RunStart) {
         self.per_population = start.evaluations_per_population;
         let generations_left = start.generations.saturating_sub(start.first_generation);
-        let total = (start.evaluations_per_generation() * generations_left) as u64;
+        let total =
+            (start.evaluations_per_generation() as u64).saturating_mul(generations_left as u64);
         let style =
             ProgressStyle::with_template("{msg} [{bar:20}] {pos}/{len} evals {rate} ETA {eta}")
                 .expect("a valid template")
@@ -88,9 +92,12 @@ impl EvolutionObserver for BarProgress {
                 "gen {}/{} best {:.3}",
                 (report.generation + 2).min(report.generations),
                 report.generations,
-                report.best_so_far.fitness
+                Readable(report.best_so_far.fitness)
             ));
-            bar.set_length(bar.position() + remaining_evaluations(report, self.per_population));
+            bar.set_length(
+                bar.position()
+                    .saturating_add(remaining_evaluations(report, self.per_population)),
+            );
         }
     }
 

@@ -6,12 +6,13 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::Args;
 
-use super::run::load_genome;
+use super::run::{load_genome, set_steps};
 use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
 use spikewalk::evaluate::Evaluator;
 use spikewalk::evolve::outputs::{run_csv_name, Manifest, BEST_FILE, MANIFEST_FILE};
 use spikewalk::genome::{read_published_csv, CsvRow, GenomeFile};
+use spikewalk::numeric::Readable;
 use spikewalk::replay::{record_replay, ReplayRequest};
 use spikewalk::viz::{paths, Recorder, RecorderOptions, VizMsg};
 
@@ -40,7 +41,9 @@ pub struct ReplayArgs {
     /// Preset name or config file [default: the genome file's or the run's config].
     #[arg(long, value_name = "NAME|FILE")]
     pub preset: Option<String>,
-    /// Episode length in steps [default: the config's].
+    /// Episode length in steps, 1 to 1000000000 [default: the config's]. A replay keeps the
+    /// episode's per-step record, which may take at most 4 GiB (about 6 million steps of
+    /// the Ubot); longer ones are refused before anything is recorded.
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
     /// Log the per-step rows every K-th step only (spikes are always logged).
@@ -69,13 +72,13 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         (None, Some(run)) => select_from_run(run, &args.generations, args.preset.as_deref())?,
         _ => bail!("give either --genome FILE or --run DIR"),
     };
-    if let Some(steps) = args.steps {
-        config.steps = steps;
-    }
+    set_steps(&mut config, args.steps)?;
     let evaluator = Evaluator::new(&config)?;
     for replay in &selected {
         evaluator.check_genome(&replay.genome)?;
     }
+    // The replays run one after the other, each with its record.
+    evaluator.check_record_memory(1)?;
     // A changed episode length cannot reproduce the evaluated fitness: do not check it.
     let check_fitness = args.steps.is_none();
 
@@ -107,8 +110,15 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
                 };
                 println!(
                     "{}: fitness {} (displacement {} voxels){check}",
-                    replay.prefix, outcome.fitness, outcome.displacement
+                    replay.prefix,
+                    Readable(outcome.fitness),
+                    Readable(outcome.displacement)
                 );
+                let note =
+                    super::self_collision_note(&outcome.self_collisions, outcome.steps_taken);
+                if let Some(note) = note {
+                    eprintln!("{}: {note}", replay.prefix);
+                }
             }
             Ok(None) => {
                 interrupted = Some(replay.generation);

@@ -9,6 +9,7 @@ use spikewalk::config::Config;
 use spikewalk::episode::Termination;
 use spikewalk::evaluate::Evaluator;
 use spikewalk::genome::{read_published_csv, CsvRow, GenomeFile};
+use spikewalk::numeric::Readable;
 
 /// Arguments of `spikewalk run`.
 #[derive(Debug, Args)]
@@ -25,10 +26,12 @@ pub struct RunArgs {
     /// best_fitness].
     #[arg(long, value_name = "G")]
     pub generation: Option<usize>,
-    /// Episode length in steps [default: the config's, 1000].
+    /// Episode length in steps, 1 to 1000000000 [default: the config's, 1000].
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
-    /// Write every neuron's level, spike and duty-cycle log (SNN,layer,neuron,log,step0..).
+    /// Write every neuron's level, spike and duty-cycle log in the published layout
+    /// (SNN,layer,neuron,log,step0..), whose column stepN is the N-th control update, not
+    /// the N-th physics step.
     #[arg(long, value_name = "FILE.csv")]
     pub log_csv: Option<PathBuf>,
 }
@@ -77,13 +80,20 @@ pub fn load_genome(
     })
 }
 
+/// Lays `--steps` over `config` and checks it against the limits.
+pub fn set_steps(config: &mut Config, steps: Option<usize>) -> anyhow::Result<()> {
+    if let Some(steps) = steps {
+        config.steps = steps;
+        config.validate("--steps")?;
+    }
+    Ok(())
+}
+
 /// Runs the command.
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
     let LoadedGenome { mut config, genome } =
         load_genome(&args.genome, args.preset.as_deref(), args.generation)?;
-    if let Some(steps) = args.steps {
-        config.steps = steps;
-    }
+    set_steps(&mut config, args.steps)?;
     let evaluator = Evaluator::new(&config)?;
     evaluator.check_genome(&genome)?;
     let outcome = match &args.log_csv {
@@ -101,10 +111,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         }
         None => evaluator.evaluate(&genome, false)?,
     };
-    println!("fitness {}", outcome.fitness);
+    println!("fitness {}", Readable(outcome.fitness));
     println!(
         "displacement {} voxels over {} steps ({} control updates{})",
-        outcome.displacement,
+        Readable(outcome.displacement),
         outcome.steps_taken,
         outcome.control_updates,
         if outcome.fall_penalty_applied {
@@ -113,11 +123,8 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             ""
         }
     );
-    if outcome.self_collision_steps > 0 {
-        println!(
-            "note: EvoGym's self-collision abort fired in {} steps",
-            outcome.self_collision_steps
-        );
+    if let Some(note) = super::self_collision_note(&outcome.self_collisions, outcome.steps_taken) {
+        eprintln!("{note}");
     }
     if let Termination::NonFinitePosition { after_steps, point } = outcome.termination {
         println!(

@@ -27,7 +27,8 @@ pub struct TraceArgs {
     /// in EvoGym's actuator order. May be omitted for a robot without actuators.
     #[arg(long, value_name = "FILE.csv")]
     pub actions: Option<PathBuf>,
-    /// Number of steps (30 substeps each) [default: the number of action rows].
+    /// Number of steps (30 substeps each), at most 1000000000 [default: the number of action
+    /// rows]. Rows are written as they are computed, so any length fits in memory.
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
     /// Output CSV: t,x0..x{N-1},y0..y{N-1} for t = 0..steps, robot points in voxel units.
@@ -60,9 +61,9 @@ pub fn run(args: TraceArgs) -> anyhow::Result<()> {
         (Some(path), _) => trace::read_actions(path, actuators)?,
         (None, 0) => Vec::new(),
         (None, n) => bail!(
-            "the robot has {n} actuators: give their actions with --actions FILE.csv \
-             (header t,a0..a{})",
-            n - 1
+            "the robot has {}: give their actions with --actions FILE.csv (header {})",
+            trace::actuators(n),
+            trace::actions_header(n)
         ),
     };
     let steps = match (args.steps, actuators) {
@@ -81,11 +82,26 @@ pub fn run(args: TraceArgs) -> anyhow::Result<()> {
         (Some(steps), _) => steps,
         (None, _) => actions.len(),
     };
+    trace::check_steps(steps).context("--steps")?;
     if let Some(path) = &args.edges {
         write_file(path, |out| trace::write_edges(out, sim.model()))?;
     }
-    let rows = trace::trace(&mut sim, &actions, steps)?;
-    write_file(&args.out, |out| trace::write_trajectory(out, &rows))?;
+    let file =
+        File::create(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    let mut out = BufWriter::new(file);
+    let write_error = |source| trace::TraceError::Io {
+        path: args.out.clone(),
+        source,
+    };
+    trace::write_trajectory_header(&mut out, sim.robot_point_count()).map_err(write_error)?;
+    // Rows go out as they are computed, so memory does not grow with --steps.
+    let self_collisions = trace::trace(&mut sim, &actions, steps, |t, xs, ys| {
+        trace::write_trajectory_row(&mut out, t, xs, ys).map_err(write_error)
+    })?;
+    out.flush().map_err(write_error)?;
+    if let Some(note) = super::self_collision_note(&self_collisions, steps) {
+        eprintln!("{note}");
+    }
     Ok(())
 }
 

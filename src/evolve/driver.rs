@@ -59,12 +59,32 @@ impl EvolutionSettings {
         }
     }
 
+    /// No more threads than candidates in a generation: more could never run at once.
+    fn with_threads_capped(self, populations: &[Population]) -> Self {
+        let candidates: usize = populations
+            .iter()
+            .map(|p| p.optimizer.get().population_size())
+            .sum();
+        Self {
+            threads: self.threads.min(candidates.max(1)),
+            ..self
+        }
+    }
+
     fn check(&self) -> Result<(), EvolveError> {
         self.config.validate("config")?;
         let optimizer = &self.config.optimizer;
         if optimizer.generations == 0 {
             return Err(EvolveError::Invalid {
                 what: "optimizer.generations (--generations) must be at least 1".into(),
+            });
+        }
+        if self.out_dir.exists() && !self.out_dir.is_dir() {
+            return Err(EvolveError::Invalid {
+                what: format!(
+                    "the run directory {} (--out) is a file, not a directory",
+                    self.out_dir.display()
+                ),
             });
         }
         if self.threads == 0 {
@@ -277,6 +297,10 @@ impl Evolution {
         let layout = settings.layout();
         check_fresh(&layout, settings.config.optimizer.populations)?;
         let evaluator = Evaluator::new(&settings.config)?;
+        let population_count = settings.population_indices().len();
+        settings
+            .config
+            .check_optimizer_memory(evaluator.genome_len(), population_count)?;
         let config = settings.config.clone();
         let actuators = evaluator.actuator_count();
         let mean = config.initial_mean(actuators)?;
@@ -305,6 +329,7 @@ impl Evolution {
             });
         }
         // Everything that can fail without touching the disk comes first.
+        let settings = settings.with_threads_capped(&populations);
         let pool = thread_pool(settings.threads)?;
         let state_dir = layout.state_dir();
         std::fs::create_dir_all(&state_dir).map_err(io_error(&state_dir))?;
@@ -373,6 +398,17 @@ impl Evolution {
         settings.check()?;
         let layout = settings.layout();
         let checkpoint = read_checkpoint(&layout)?;
+        if settings.config.optimizer.generations < checkpoint.completed_generations {
+            return Err(EvolveError::Invalid {
+                what: format!(
+                    "--generations {} is fewer than the {} generations already complete in {}; \
+                     a run can be extended, not shortened",
+                    settings.config.optimizer.generations,
+                    checkpoint.completed_generations,
+                    layout.dir.display()
+                ),
+            });
+        }
         let differences = resume_differences(&checkpoint.config, &settings.config);
         if !differences.is_empty() {
             return Err(EvolveError::ConfigMismatch {
@@ -398,6 +434,7 @@ impl Evolution {
         }
         let config = settings.config.clone();
         let evaluator = Evaluator::new(&config)?;
+        config.check_optimizer_memory(evaluator.genome_len(), expected.len())?;
         let actuators = evaluator.actuator_count();
         let clip = match config.optimizer.kind {
             OptimizerKind::Rmhc => bounds_of(&config, actuators)?,
@@ -426,6 +463,7 @@ impl Evolution {
                 stopped: state.stopped,
             });
         }
+        let settings = settings.with_threads_capped(&populations);
         let pool = thread_pool(settings.threads)?;
         let completed = checkpoint.completed_generations;
         let header = run_csv_header(evaluator.genome_len());

@@ -40,6 +40,10 @@ pub fn spike_difference_fraction(a: &[bool], b: &[bool]) -> f64 {
 /// near the end counts as much as one at the start. One unmatched spike gives
 /// `D² = 1 / (τ (1 − e^(−2/τ)))`, which tends to the continuous value 1/2 for large τ.
 /// Identical trains give exactly 0. Trains of unequal length are compared over the shorter.
+///
+/// The tail's denominator `τ (1 − r)` is computed as `−τ · expm1(−2/τ)`, which tends to 2
+/// for a huge τ where `1 − r` rounds to 0 (and the tail to 0/0): a huge τ gives the
+/// continuous limit, and identical trains give 0 for every positive τ.
 pub fn van_rossum_distance(a: &[bool], b: &[bool], tau: f64) -> f64 {
     let decay = (-1.0 / tau).exp();
     let mut filtered_a = 0.0;
@@ -53,6 +57,6 @@ pub fn van_rossum_distance(a: &[bool], b: &[bool], tau: f64) -> f64 {
     }
     let last = filtered_a - filtered_b;
     let ratio = decay * decay;
-    let tail = last * last * ratio / (1.0 - ratio);
-    ((sum + tail) / tau).sqrt()
+    let tail = last * last * ratio / (-tau * (-2.0 / tau).exp_m1());
+    (sum / tau + tail).sqrt()
 }

@@ -28,8 +28,8 @@ use std::path::PathBuf;
 pub use matrix::LabelledMatrix;
 pub use silence::{LesionMode, Lesioned, NEUTRAL_ACTION};
 pub use study::{
-    run_lesion_study, LesionMatrices, LesionSettings, LesionStudy, RunSummary, StudyRecords,
-    DEFAULT_VAN_ROSSUM_TAU,
+    check_study, run_lesion_study, LesionMatrices, LesionSettings, LesionStudy, RunSummary,
+    StudyRecords, DEFAULT_VAN_ROSSUM_TAU,
 };
 
 use crate::control::ControlError;
@@ -49,7 +49,10 @@ pub enum LesionError {
         actuator_count: usize,
     },
     /// The van Rossum time constant must be a positive, finite number of control updates.
-    #[error("the van Rossum time constant must be positive and finite, found {0}")]
+    #[error(
+        "the van Rossum time constant must be positive and finite, found {}",
+        crate::numeric::Readable(*.0)
+    )]
     VanRossumTau(f64),
     /// Spike trains and transfer entropy need at least two control updates.
     #[error(

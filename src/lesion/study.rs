@@ -160,15 +160,14 @@ pub fn actuator_label(index: usize) -> String {
     format!("a{index}")
 }
 
-/// Runs the intact episode and one episode per actuator with that actuator silenced, and
-/// compares them. The episodes run in parallel on the current rayon pool; each is
-/// deterministic and the results are gathered in actuator order, so nothing depends on
-/// scheduling.
-pub fn run_lesion_study(
+/// Checks everything [`run_lesion_study`] would refuse, without running an episode: the
+/// time constant, the episode length, the genome, and the memory of the episode records the
+/// study keeps at once (the intact one and one per actuator).
+pub fn check_study(
     evaluator: &Evaluator,
     genome: &[f64],
     settings: &LesionSettings,
-) -> Result<LesionStudy, LesionError> {
+) -> Result<(), LesionError> {
     let tau = settings.van_rossum_tau;
     if !(tau.is_finite() && tau > 0.0) {
         return Err(LesionError::VanRossumTau(tau));
@@ -183,6 +182,23 @@ pub fn run_lesion_study(
         });
     }
     evaluator.check_genome(genome)?;
+    evaluator.check_record_memory(1 + evaluator.actuator_count())?;
+    Ok(())
+}
+
+/// Runs the intact episode and one episode per actuator with that actuator silenced, and
+/// compares them. The episodes run in parallel on the current rayon pool; each is
+/// deterministic and the results are gathered in actuator order, so nothing depends on
+/// scheduling.
+pub fn run_lesion_study(
+    evaluator: &Evaluator,
+    genome: &[f64],
+    settings: &LesionSettings,
+) -> Result<LesionStudy, LesionError> {
+    check_study(evaluator, genome, settings)?;
+    let tau = settings.van_rossum_tau;
+    let config = evaluator.config();
+    let control_updates = config.episode_settings(false).control_updates();
 
     let actuator_count = evaluator.actuator_count();
     let jobs: Vec<Option<usize>> = std::iter::once(None)

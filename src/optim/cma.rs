@@ -8,6 +8,16 @@ use super::strategy::{chi_n, CmaOptions, EsCore, StrategyParameters, EPS};
 use super::termination::StopReason;
 use super::{OptimError, Optimizer, OptimizerState};
 
+/// Estimated peak memory of one full CMA-ES on `dim` coordinates with `population_size`
+/// candidates, in bytes: C, its eigenvectors B and the n x n temporaries of an update and a
+/// decomposition (five n x n matrices), plus the vectors and the candidates. Saturates.
+pub fn memory_estimate(dim: usize, population_size: usize) -> u64 {
+    let n = dim as u64;
+    n.saturating_mul(n)
+        .saturating_mul(5 * 8)
+        .saturating_add(super::sep_cma::memory_estimate(dim, population_size))
+}
+
 /// The constants of full CMA-ES for dimension `dim` and population `population_size`
 /// (spec §2.1, the positive weights summing to 1 and the negative ones scaled by α⁻).
 pub fn parameters(dim: usize, population_size: usize) -> Result<StrategyParameters, OptimError> {
@@ -111,7 +121,16 @@ impl Cma {
         seed: u64,
         options: CmaOptions,
     ) -> Result<Self, OptimError> {
-        let core = EsCore::new("cma", 1, mean, sigma, seed, options, parameters)?;
+        let core = EsCore::new(
+            "cma",
+            1,
+            mean,
+            sigma,
+            seed,
+            options,
+            parameters,
+            memory_estimate,
+        )?;
         let n = core.dim();
         Ok(Self {
             core,

@@ -2,10 +2,17 @@
 
 use thiserror::Error;
 
+use crate::limits::{MAX_GENE_SCALE, MAX_OPTIMIZER_MEMORY};
+use crate::numeric::{bytes, Readable};
+
 /// Everything that can go wrong when building, driving or restoring an optimizer.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum OptimError {
-    #[error("sigma must be a finite number > 0, found {sigma}")]
+    #[error(
+        "sigma must be a number > 0 and at most {} (limits::MAX_GENE_SCALE), found {}",
+        Readable(MAX_GENE_SCALE),
+        Readable(*.sigma)
+    )]
     InvalidSigma { sigma: f64 },
 
     #[error("{optimizer} needs a dimension of at least {min}, found {found}")]
@@ -18,20 +25,30 @@ pub enum OptimError {
     #[error("population size must be at least 2, found {found}")]
     PopulationTooSmall { found: usize },
 
-    #[error("mean[{index}] = {value}: every |mean_i| must be < 1e32")]
+    #[error("mean[{index}] = {}: every |mean_i| must be < 1e32", Readable(*.value))]
     MeanOutOfRange { index: usize, value: f64 },
 
     #[error("bounds have {found} coordinates, the mean has {expected}")]
     BoundsDimension { expected: usize, found: usize },
 
-    #[error("bounds of coordinate {index} are invalid: lower {lower}, upper {upper} (need lower <= upper, no NaN)")]
+    #[error(
+        "bounds of coordinate {index} are invalid: lower {}, upper {} (need lower <= upper, \
+         no NaN)",
+        Readable(*.lower),
+        Readable(*.upper)
+    )]
     InvalidBounds {
         index: usize,
         lower: f64,
         upper: f64,
     },
 
-    #[error("mean[{index}] = {value} lies outside its bounds [{lower}, {upper}]")]
+    #[error(
+        "mean[{index}] = {} lies outside its bounds [{}, {}]",
+        Readable(*.value),
+        Readable(*.lower),
+        Readable(*.upper)
+    )]
     MeanOutsideBounds {
         index: usize,
         value: f64,
@@ -49,7 +66,10 @@ pub enum OptimError {
         found: usize,
     },
 
-    #[error("solution {index}, coordinate {coordinate} = {value}: every |x_i| must be < 1e32")]
+    #[error(
+        "solution {index}, coordinate {coordinate} = {}: every |x_i| must be < 1e32",
+        Readable(*.value)
+    )]
     SolutionOutOfRange {
         index: usize,
         coordinate: usize,
@@ -67,9 +87,34 @@ pub enum OptimError {
     #[error("unknown optimizer \"{name}\" (expected cma or sep-cma)")]
     UnknownOptimizer { name: String },
 
+    #[error("{}", too_large_message(.optimizer, *.dim, *.population_size, *.bytes))]
+    TooLarge {
+        optimizer: &'static str,
+        dim: usize,
+        population_size: usize,
+        bytes: u64,
+    },
+
     #[error("invalid configuration: {what}")]
     InvalidConfig { what: String },
 
     #[error("invalid optimizer state: {what}")]
     InvalidState { what: String },
+}
+
+fn too_large_message(optimizer: &str, dim: usize, population_size: usize, needed: u64) -> String {
+    let hint = if optimizer == "cma" {
+        format!(
+            "; sep-cma keeps no n x n matrix and would need about {}",
+            bytes(super::sep_cma::memory_estimate(dim, population_size))
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        "{optimizer} on {dim} coordinates with population {population_size} would need about \
+         {}, more than the limit of {} (limits::MAX_OPTIMIZER_MEMORY){hint}",
+        bytes(needed),
+        bytes(MAX_OPTIMIZER_MEMORY)
+    )
 }

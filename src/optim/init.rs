@@ -72,7 +72,8 @@ impl Initializer {
                 if !(sigma.is_finite() && *sigma >= 0.0) || mean.iter().any(|v| !v.is_finite()) =>
             {
                 bad(format!(
-                    "gaussian initialiser needs finite mean and sigma >= 0, found sigma {sigma}"
+                    "gaussian initialiser needs finite mean and sigma >= 0, found sigma {}",
+                    crate::numeric::Readable(*sigma)
                 ))
             }
             _ => Ok(()),

@@ -95,7 +95,7 @@ impl Rmhc {
             });
         }
         if let Mutation::Gaussian { sigma } = options.mutation {
-            if !(sigma > 0.0 && sigma.is_finite()) {
+            if !(sigma > 0.0 && sigma <= crate::limits::MAX_GENE_SCALE) {
                 return Err(OptimError::InvalidSigma { sigma });
             }
         }

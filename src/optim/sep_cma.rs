@@ -8,6 +8,19 @@ use super::strategy::{chi_n, CmaOptions, EsCore, StrategyParameters, EPS};
 use super::termination::StopReason;
 use super::{OptimError, Optimizer, OptimizerState};
 
+/// Estimated peak memory of one separable CMA-ES on `dim` coordinates with
+/// `population_size` candidates, in bytes: its vectors (mean, paths, diagonal, steps) and
+/// the candidates with their ranked copies. Saturates.
+pub fn memory_estimate(dim: usize, population_size: usize) -> u64 {
+    let (n, lambda) = (dim as u64, population_size as u64);
+    lambda
+        .saturating_mul(2)
+        .saturating_add(8)
+        .saturating_mul(n)
+        .saturating_add(lambda.saturating_mul(2))
+        .saturating_mul(8)
+}
+
 /// The constants of separable CMA-ES (spec §3.1): μ positive weights only, and a rank-μ
 /// rate scaled up by (n + 2)/3 because a diagonal has only n entries to learn.
 pub fn parameters(dim: usize, population_size: usize) -> Result<StrategyParameters, OptimError> {
@@ -80,7 +93,16 @@ impl SepCma {
         seed: u64,
         options: CmaOptions,
     ) -> Result<Self, OptimError> {
-        let core = EsCore::new("sep_cma", 2, mean, sigma, seed, options, parameters)?;
+        let core = EsCore::new(
+            "sep_cma",
+            2,
+            mean,
+            sigma,
+            seed,
+            options,
+            parameters,
+            memory_estimate,
+        )?;
         let n = core.dim();
         Ok(Self {
             core,

@@ -8,6 +8,7 @@ use super::bounds::Bounds;
 use super::rng::{OptimRng, RngMode};
 use super::termination::{self, FunHistory, Snapshot, StopReason, TOLX_FACTOR};
 use super::OptimError;
+use crate::limits::{MAX_GENE_SCALE, MAX_OPTIMIZER_MEMORY};
 
 /// Means and told solutions must stay below this in absolute value.
 pub(crate) const MEAN_MAX: f64 = 1e32;
@@ -105,6 +106,7 @@ impl EsCore {
         seed: u64,
         options: CmaOptions,
         parameters: fn(usize, usize) -> Result<StrategyParameters, OptimError>,
+        memory: fn(usize, usize) -> u64,
     ) -> Result<Self, OptimError> {
         let dim = mean.len();
         if dim < min_dim {
@@ -114,7 +116,7 @@ impl EsCore {
                 found: dim,
             });
         }
-        if !(sigma > 0.0 && sigma.is_finite()) {
+        if !(sigma > 0.0 && sigma <= MAX_GENE_SCALE) {
             return Err(OptimError::InvalidSigma { sigma });
         }
         if let Some((index, &value)) = mean.iter().enumerate().find(|(_, v)| !below_mean_max(**v)) {
@@ -126,6 +128,16 @@ impl EsCore {
         let population_size = options
             .population_size
             .unwrap_or_else(|| default_population_size(dim));
+        // Before anything of that size is allocated.
+        let bytes = memory(dim, population_size);
+        if bytes > MAX_OPTIMIZER_MEMORY {
+            return Err(OptimError::TooLarge {
+                optimizer,
+                dim,
+                population_size,
+                bytes,
+            });
+        }
         let params = parameters(dim, population_size)?;
         Ok(Self {
             params,

@@ -6,6 +6,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::{VoxelType, WorldError};
+use crate::limits::MAX_WORLD_SIDE;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -82,11 +83,13 @@ pub fn parse_str(text: &str, path: &Path) -> Result<Vec<ObjectShape>, WorldError
         object: object.map(str::to_owned),
         message,
     };
-    if file.grid_width <= 0 || file.grid_height <= 0 {
+    let side = 1..=MAX_WORLD_SIDE;
+    if !side.contains(&file.grid_width) || !side.contains(&file.grid_height) {
         return Err(bad(
             None,
             format!(
-                "grid_width and grid_height must be positive, found {} x {}",
+                "grid_width and grid_height must be positive and at most {MAX_WORLD_SIDE} \
+                 (limits::MAX_WORLD_SIDE), found {} x {}",
                 file.grid_width, file.grid_height
             ),
         ));
@@ -144,6 +147,9 @@ fn parse_object(
                 "voxel {index} (x {x}, y {y}) is listed twice in `indices`"
             ));
         }
+    }
+    if kinds.values().all(|&kind| kind == VoxelType::Empty) {
+        return Err("the object has no voxels: every voxel it lists is empty (type 0)".into());
     }
     let min_x = object
         .indices

@@ -11,6 +11,8 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 pub use build::{Model, ObjectModel, Voxel};
+
+use crate::limits::MAX_WORLD_SIDE;
 pub use json::ObjectShape;
 
 /// The name EvoGym's paper code gives the robot object (`add_from_array("robot", ...)`).
@@ -180,6 +182,13 @@ impl Scene {
         if at.0 < 0 || at.1 < 0 {
             return Err(WorldError::Placement(format!(
                 "the robot placed at ({}, {}) is outside the world: positions start at (0, 0)",
+                at.0, at.1
+            )));
+        }
+        if at.0 > MAX_WORLD_SIDE || at.1 > MAX_WORLD_SIDE {
+            return Err(WorldError::Placement(format!(
+                "the robot placed at ({}, {}) is too far out: positions go up to \
+                 {MAX_WORLD_SIDE} (limits::MAX_WORLD_SIDE)",
                 at.0, at.1
             )));
         }
