@@ -60,7 +60,7 @@ fn run_ok(args: &[&str]) -> Output {
 }
 
 /// Flags of a tiny evolution run of the shipped Ubot.
-fn tiny_run<'a>(out: &'a str) -> Vec<&'a str> {
+fn tiny_run(out: &str) -> Vec<&str> {
     vec![
         "evolve",
         "--steps",

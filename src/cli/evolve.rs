@@ -12,11 +12,11 @@ use super::progress::stderr_observer;
 use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
 use spikewalk::config::{Config, OptimizerKind};
-use spikewalk::evolve::outputs::{utc_dir_name, BEST_FILE};
+use spikewalk::evolve::outputs::{utc_dir_name, BEST_FILE, MANIFEST_FILE, RECORDING_FILE};
 use spikewalk::evolve::recording::RecordingObserver;
 use spikewalk::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
 use spikewalk::numeric::Readable;
-use spikewalk::viz::{Recorder, RecorderOptions, Sink};
+use spikewalk::viz::{Look, Recorder, RecorderOptions, Sink};
 
 /// Populations of the bare `spikewalk evolve` (the paper: 30).
 pub const QUICK_POPULATIONS: usize = 2;
@@ -167,12 +167,16 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
     if args.replay_every == Some(0) {
         bail!("--replay-every must be at least 1");
     }
+    let look = args.viz.look.look()?;
     let stop = StopRequests::install("dropping the generation in flight")?;
     // A viewer that cannot be reached is an error before any work; a file needs the run
     // directory, so it is opened once the run exists.
     let wants_viewer = args.viz.connect.is_some() || args.viz.spawn;
     let recorder = if wants_viewer {
-        Some(start_recorder(args.viz.sink(Path::new("unused.rrd")))?)
+        Some(start_recorder(
+            args.viz.sink(Path::new("unused.rrd")),
+            &look,
+        )?)
     } else {
         None
     };
@@ -181,15 +185,26 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
     } else {
         create(&args, threads)?
     };
+    for change in evolution.scene_changes() {
+        eprintln!(
+            "note: {change} since the run started; it continues with the copy kept in its \
+             checkpoint"
+        );
+    }
     let sink = args
         .viz
-        .sink(&recording_path(evolution.out_dir(), args.resume));
-    let recorder = match recorder {
-        Some(recorder) => recorder,
-        None => start_recorder(sink.clone())?,
-    };
+        .sink(&recording_path(&evolution.state_dir(), args.resume));
     let cancel = stop.flag();
     let mut progress = stderr_observer();
+    if matches!(sink, Sink::None) {
+        // Nothing is recorded: no replays to compute, nothing to warn about.
+        let outcome = evolution.run(progress.as_mut(), &cancel)?;
+        return report(&outcome, &stop);
+    }
+    let recorder = match recorder {
+        Some(recorder) => recorder,
+        None => start_recorder(sink.clone(), &look)?,
+    };
     let mut observer = RecordingObserver::new(
         progress.as_mut(),
         recorder.sender(),
@@ -212,24 +227,21 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
         Ok(_) => {}
         Err(error) => eprintln!("warning: the recording could not be finished: {error}"),
     }
-    if !matches!(sink, Sink::None) {
-        println!("{}", describe_sink(&sink));
-    }
+    println!("{}", describe_sink(&sink));
     report(&outcome, &stop)
 }
 
-/// Starts the recorder of an evolution run.
-fn start_recorder(sink: Sink) -> anyhow::Result<Recorder> {
-    Ok(Recorder::start(
-        sink,
-        RecorderOptions::new("spikewalk evolve", true),
-    )?)
+/// Starts the recorder of an evolution run, its replays drawn with `look`.
+fn start_recorder(sink: Sink, look: &Look) -> anyhow::Result<Recorder> {
+    let mut options = RecorderOptions::new("spikewalk evolve", true);
+    options.look = look.clone();
+    Ok(Recorder::start(sink, options)?)
 }
 
-/// `DIR/recording.rrd`, or for a resumed run a new `DIR/recording-resumed-N.rrd` so the
-/// earlier session's recording is kept.
+/// `DIR/recording.rrd` (a task's in its `population_<i>/`), or for a resumed run a new
+/// `DIR/recording-resumed-N.rrd` so the earlier session's recording is kept.
 fn recording_path(dir: &Path, resumed: bool) -> PathBuf {
-    let first = dir.join("recording.rrd");
+    let first = dir.join(RECORDING_FILE);
     if !resumed || !first.exists() {
         return first;
     }
@@ -275,16 +287,41 @@ fn create(args: &EvolveArgs, threads: usize) -> anyhow::Result<Evolution> {
         ),
         None => new_run_dir(Path::new(RUNS_DIR)),
     };
-    let evolution = Evolution::create(EvolutionSettings {
+    let settings = EvolutionSettings {
         config,
         out_dir: out_dir.clone(),
         population_index: args.population_index,
         threads,
-    })?;
+    };
+    refuse_to_overwrite_a_recording(args, &settings)?;
+    let evolution = Evolution::create(settings)?;
     if default_out {
         link_latest(Path::new(RUNS_DIR), &out_dir);
     }
     Ok(evolution)
+}
+
+/// A new run must not overwrite a recording that a directory without a run holds (a
+/// directory with a run is refused by `Evolution::create`, naming the run).
+fn refuse_to_overwrite_a_recording(
+    args: &EvolveArgs,
+    settings: &EvolutionSettings,
+) -> anyhow::Result<()> {
+    let state_dir = settings.layout().state_dir();
+    let recording = recording_path(&state_dir, false);
+    let writes_file = matches!(
+        args.viz.sink(&recording),
+        Sink::File(_) | Sink::LiveAndFile(..)
+    );
+    if writes_file && recording.exists() && !state_dir.join(MANIFEST_FILE).exists() {
+        bail!(
+            "{} already exists and {} holds no run that it records; a new run would overwrite \
+             it: move it away or choose another --out",
+            recording.display(),
+            state_dir.display()
+        );
+    }
+    Ok(())
 }
 
 /// A resumed run: the checkpoint's config (or `--preset`'s) with the flags laid over it.

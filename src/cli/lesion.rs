@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 
-use super::run::{load_genome, set_steps, LoadedGenome};
+use super::run::{load_genome, set_steps};
 use super::signals::StopRequests;
-use spikewalk::evaluate::Evaluator;
+use super::viz_args::LookArgs;
 use spikewalk::lesion::output::write_outputs;
 use spikewalk::lesion::record::{record_study, replay_prefixes, Recorded};
 use spikewalk::lesion::study::actuator_label;
@@ -64,6 +64,9 @@ pub struct LesionArgs {
     /// Start a Rerun viewer (`rerun` on PATH) and stream the recording to it.
     #[arg(long)]
     pub spawn: bool,
+    /// How the replays are drawn (with --save, --connect or --spawn).
+    #[command(flatten)]
+    pub look: LookArgs,
 }
 
 /// `--mode` values.
@@ -97,15 +100,15 @@ pub fn default_out_dir(genome: &Path, mode: LesionMode) -> PathBuf {
 
 /// Runs the command.
 pub fn run(args: LesionArgs) -> anyhow::Result<()> {
-    let LoadedGenome { mut config, genome } =
-        load_genome(&args.genome, args.preset.as_deref(), args.generation)?;
-    set_steps(&mut config, args.steps)?;
+    let mut loaded = load_genome(&args.genome, args.preset.as_deref(), args.generation)?;
+    set_steps(&mut loaded.config, args.steps)?;
     let mode = LesionMode::from(args.mode);
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| default_out_dir(&args.genome, mode));
-    let evaluator = Evaluator::new(&config)?;
+    let evaluator = loaded.evaluator()?;
+    let genome = loaded.genome;
     let settings = LesionSettings {
         mode,
         van_rossum_tau: args.tau,
@@ -131,6 +134,7 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
             false,
         );
         options.replays = replay_prefixes(&labels);
+        options.look = args.look.look()?;
         Recorder::start(sink.clone(), options)?
     } else {
         Recorder::disabled()
@@ -147,6 +151,12 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
         ..settings
     };
     let study = run_lesion_study(&evaluator, &genome, &settings)?;
+    if cancel.load(std::sync::atomic::Ordering::SeqCst) {
+        return Err(stop.interrupted(format!(
+            "interrupted before the study's files were written to {}",
+            out.display()
+        )));
+    }
     let written = write_outputs(&study, &out, &args.genome.display().to_string())?;
     print_summary(&study);
     println!("wrote {} files to {}", written.len(), out.display());

@@ -1,5 +1,6 @@
 //! What the two CMA-ES variants share: options, learning rates, and the parts of the
-//! state and of `tell` that do not depend on the shape of the covariance (spec §2, §3).
+//! state and of `tell` that do not depend on the shape of the covariance
+//! (docs/optimizer.md §2, §3).
 
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
@@ -52,7 +53,7 @@ pub(crate) fn chi_n(dim: usize) -> f64 {
     n.sqrt() * (1.0 - (1.0 / (4.0 * n)) + 1.0 / (21.0 * (n * n)))
 }
 
-/// The constants of one (variant, n, λ) (tables of spec §2.1 and §3.1).
+/// The constants of one (variant, n, λ) (tables of docs/optimizer.md §2.1 and §3.1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StrategyParameters {
     pub dim: usize,
@@ -96,18 +97,34 @@ pub(crate) struct EsCore {
     pub rng: OptimRng,
 }
 
+/// What distinguishes one evolution strategy built on [`EsCore`] from another.
+pub(crate) struct EsVariant {
+    /// Its name in errors.
+    pub optimizer: &'static str,
+    /// The fewest coordinates it works on.
+    pub min_dim: usize,
+    /// Its constants for `n` coordinates and `λ` candidates.
+    pub parameters: fn(usize, usize) -> Result<StrategyParameters, OptimError>,
+    /// Its estimated peak memory in bytes for `n` coordinates and `λ` candidates.
+    pub memory: fn(usize, usize) -> u64,
+}
+
 impl EsCore {
-    /// Validates the start point (spec §1) and builds the state with `parameters(n, λ)`.
+    /// Validates the start point (docs/optimizer.md §1) and builds the state with
+    /// `variant.parameters(n, λ)`.
     pub(crate) fn new(
-        optimizer: &'static str,
-        min_dim: usize,
+        variant: EsVariant,
         mean: &[f64],
         sigma: f64,
         seed: u64,
         options: CmaOptions,
-        parameters: fn(usize, usize) -> Result<StrategyParameters, OptimError>,
-        memory: fn(usize, usize) -> u64,
     ) -> Result<Self, OptimError> {
+        let EsVariant {
+            optimizer,
+            min_dim,
+            parameters,
+            memory,
+        } = variant;
         let dim = mean.len();
         if dim < min_dim {
             return Err(OptimError::DimensionTooSmall {
@@ -159,7 +176,8 @@ impl EsCore {
     }
 
     /// One candidate x = m + σy with y from `direction` (~N(0, C)); with bounds, the first
-    /// feasible of `n_max_resampling` samples, else one more sample clipped (§2.3).
+    /// feasible of `n_max_resampling` samples, else one more sample clipped
+    /// (docs/optimizer.md §2.3).
     pub(crate) fn ask_with(
         &mut self,
         mut direction: impl FnMut(&mut OptimRng) -> DVector<f64>,
@@ -283,8 +301,8 @@ impl EsCore {
         1.0 + p.c1 * delta - p.c1 - p.c_mu * p.sum_weights
     }
 
-    /// The §4 criteria given the variant's view of C: its diagonal, D, and coordinate k of
-    /// principal axis i as `axis(k, i)`.
+    /// The criteria of docs/optimizer.md §4 given the variant's view of C: its diagonal, D,
+    /// and coordinate k of principal axis i as `axis(k, i)`.
     pub(crate) fn stop_reason(
         &self,
         cov_diagonal: &[f64],

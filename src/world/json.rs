@@ -1,4 +1,5 @@
-//! EvoGym design-tool JSON: parsing and validation of one file's objects (spec §2.1).
+//! EvoGym design-tool JSON: parsing and validation of one file's objects
+//! (docs/physics.md §2.1).
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -52,7 +53,8 @@ impl ObjectShape {
         self.cells[y * self.width + x]
     }
 
-    /// True if any voxel is an actuator: such an object is a robot for EvoGym (§2.3).
+    /// True if any voxel is an actuator: such an object is a robot for EvoGym
+    /// (docs/physics.md §2.3).
     pub fn has_actuators(&self) -> bool {
         self.cells.iter().any(|c| c.is_actuator())
     }
@@ -63,7 +65,9 @@ impl ObjectShape {
     }
 }
 
-/// Reads and validates an EvoGym JSON file. Objects come back sorted by name.
+/// Reads and validates an EvoGym JSON file. Objects come back sorted by name. A file may
+/// list no objects (`"objects": {}`): as a world, EvoGym simulates the robot alone above its
+/// ground line y = 0, which every world has (`tests/reference/README.md`, bare ground).
 pub fn read_file(path: &Path) -> Result<Vec<ObjectShape>, WorldError> {
     let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
         path: path.to_path_buf(),
@@ -93,9 +97,6 @@ pub fn parse_str(text: &str, path: &Path) -> Result<Vec<ObjectShape>, WorldError
                 file.grid_width, file.grid_height
             ),
         ));
-    }
-    if file.objects.is_empty() {
-        return Err(bad(None, "the file lists no objects".into()));
     }
     file.objects
         .iter()
