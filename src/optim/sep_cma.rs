@@ -4,9 +4,22 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::strategy::{chi_n, CmaOptions, EsCore, StrategyParameters, EPS};
+use super::strategy::{chi_n, CmaOptions, EsCore, EsVariant, StrategyParameters, EPS};
 use super::termination::StopReason;
 use super::{OptimError, Optimizer, OptimizerState};
+
+/// Estimated peak memory of one separable CMA-ES on `dim` coordinates with
+/// `population_size` candidates, in bytes: its vectors (mean, paths, diagonal, steps) and
+/// the candidates with their ranked copies. Saturates.
+pub fn memory_estimate(dim: usize, population_size: usize) -> u64 {
+    let (n, lambda) = (dim as u64, population_size as u64);
+    lambda
+        .saturating_mul(2)
+        .saturating_add(8)
+        .saturating_mul(n)
+        .saturating_add(lambda.saturating_mul(2))
+        .saturating_mul(8)
+}
 
 /// The constants of separable CMA-ES (docs/optimizer.md §3.1): μ positive weights only, and
 /// a rank-μ rate scaled up by (n + 2)/3 because a diagonal has only n entries to learn.
@@ -80,7 +93,13 @@ impl SepCma {
         seed: u64,
         options: CmaOptions,
     ) -> Result<Self, OptimError> {
-        let core = EsCore::new("sep_cma", 2, mean, sigma, seed, options, parameters)?;
+        let variant = EsVariant {
+            optimizer: "sep_cma",
+            min_dim: 2,
+            parameters,
+            memory: memory_estimate,
+        };
+        let core = EsCore::new(variant, mean, sigma, seed, options)?;
         let n = core.dim();
         Ok(Self {
             core,
