@@ -540,7 +540,10 @@ fn a_missing_heading_a_lone_mark_and_an_outside_document_are_reported() {
     let fine = format!("// see `{DOCS}/physics{MD}` and ../../{DOCS}/control{MD}\n");
     assert_none(outside_problems(&fake, &fine, &docs), "a correct comment");
     let data_notes = format!("// see tests/reference/README{MD}\n");
-    assert_none(outside_problems(&fake, &data_notes, &docs), "the data's notes");
+    assert_none(
+        outside_problems(&fake, &data_notes, &docs),
+        "the data's notes",
+    );
     let missing = format!("// see tests/reference/MISSING{MD}\n");
     assert_eq!(outside_problems(&fake, &missing, &docs).len(), 1);
     assert!(!has_word("match_the_x", "x") && has_word("the X's", "x"));
