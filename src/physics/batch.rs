@@ -423,6 +423,34 @@ impl<const L: usize> Batch<L> {
         &self.rest
     }
 
+    /// Puts lane `lane` back into a saved state, as EvoGym's `revert(t)` does from its
+    /// snapshot of time `time`: positions `x`, `y` and velocities `vx`, `vy` of every point
+    /// (internal units, load order), which become the reported positions and the contact
+    /// pass's previous positions too. Goals stay what the last action made them; rest
+    /// lengths, boxes and contact forces are recomputed from the positions every substep, so
+    /// nothing else carries over (docs/physics.md §8). The caller checks the lengths.
+    pub fn restore_lane(
+        &mut self,
+        lane: usize,
+        time: u64,
+        (x, y): (&[f64], &[f64]),
+        (vx, vy): (&[f64], &[f64]),
+    ) {
+        let n = self.model.point_count();
+        debug_assert!(x.len() == n && y.len() == n && vx.len() == n && vy.len() == n);
+        for p in 0..n {
+            self.state.x[p][lane] = x[p];
+            self.state.y[p][lane] = y[p];
+            self.state.vx[p][lane] = vx[p];
+            self.state.vy[p][lane] = vy[p];
+            self.last_x[p][lane] = x[p];
+            self.last_y[p][lane] = y[p];
+            self.snapshot_x[p][lane] = x[p];
+            self.snapshot_y[p][lane] = y[p];
+        }
+        self.time[lane] = time;
+    }
+
     /// Lane `lane`'s tree-node boxes from the last substep's contact pass, per object.
     pub fn lane_tree_boxes(&self, lane: usize) -> Vec<Vec<crate::world::bbtree::BoundingBox>> {
         self.boxes

@@ -53,6 +53,14 @@ pub enum PhysicsError {
         /// Length given.
         found: usize,
     },
+    /// A restored state does not have one value per point.
+    #[error("the state has {found} values per coordinate but the world has {expected} points")]
+    StateLength {
+        /// Points of the world.
+        expected: usize,
+        /// Values given.
+        found: usize,
+    },
     /// The world has no object with actuators to drive.
     #[error("the world has no robot named {0:?}")]
     NoRobot(String),
@@ -192,6 +200,27 @@ impl Simulation {
     /// Bounding boxes of every object's tree nodes from the last substep's contact pass.
     pub fn tree_boxes(&self) -> Vec<Vec<crate::world::bbtree::BoundingBox>> {
         self.batch.lane_tree_boxes(0)
+    }
+
+    /// EvoGym's `revert(t)` from a snapshot the caller kept: sets the clock to `time` and
+    /// every point's position and velocity (internal units, load order, as
+    /// [`Self::current_positions`] and [`Self::current_velocities`] give them after a
+    /// completed step), which become the reported positions. Goals are kept
+    /// ([`Batch::restore_lane`]).
+    pub fn restore(
+        &mut self,
+        time: u64,
+        positions: (&[f64], &[f64]),
+        velocities: (&[f64], &[f64]),
+    ) -> Result<(), PhysicsError> {
+        let expected = self.model().point_count();
+        for found in [positions.0, positions.1, velocities.0, velocities.1].map(<[f64]>::len) {
+            if found != expected {
+                return Err(PhysicsError::StateLength { expected, found });
+            }
+        }
+        self.batch.restore_lane(0, time, positions, velocities);
+        Ok(())
     }
 
     /// Current rest length of every edge.
