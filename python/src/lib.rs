@@ -1,0 +1,21 @@
+//! The Python module `spikewalk._native`: EvoGym's simulator on spikewalk's engine. The
+//! Python package `spikewalk` wraps it in EvoGym's classes (`EvoWorld`, `EvoSim`, ...).
+//! Every error is a Python exception; nothing here panics on user input.
+
+mod batch;
+mod scene;
+mod sim;
+mod tasks;
+
+use pyo3::prelude::*;
+
+/// The native half of the `spikewalk` package.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<sim::Sim>()?;
+    m.add_class::<batch::SimBatch>()?;
+    m.add_class::<tasks::PaperTask>()?;
+    m.add_function(wrap_pyfunction!(tasks::evaluate_genome, m)?)?;
+    m.add("ENGINE_VERSION", spikewalk::VERSION)?;
+    Ok(())
+}

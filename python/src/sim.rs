@@ -1,0 +1,271 @@
+//! `EvoSim`'s native half: one world stepped by the engine, with EvoGym's history of
+//! snapshots (positions and velocities after every completed step) so that every reader
+//! takes any past time and `revert` can go back to it.
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use spikewalk::physics::Simulation;
+use spikewalk::world::build::VOXEL_SIZE;
+
+use crate::scene::{BuiltWorld, ObjectSpec};
+
+/// Positions and velocities of every point after a completed step, internal units.
+#[derive(Debug, Clone)]
+struct Snapshot {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    vx: Vec<f64>,
+    vy: Vec<f64>,
+}
+
+impl Snapshot {
+    fn of(sim: &Simulation) -> Self {
+        let (x, y) = sim.current_positions();
+        let (vx, vy) = sim.current_velocities();
+        Snapshot {
+            x: x.to_vec(),
+            y: y.to_vec(),
+            vx: vx.to_vec(),
+            vy: vy.to_vec(),
+        }
+    }
+}
+
+/// A (2, n) Fortran-ordered array of `xs / 0.1` and `ys / 0.1`: EvoGym's readers return
+/// that layout, and numpy's reductions over it (the environments' means) sum in its order.
+pub fn voxel_array<'py>(py: Python<'py>, xs: &[f64], ys: &[f64]) -> Bound<'py, PyArray2<f64>> {
+    let n = xs.len();
+    let mut out = Array2::<f64>::zeros((2, n).f());
+    for (i, (&x, &y)) in xs.iter().zip(ys).enumerate() {
+        out[(0, i)] = x / VOXEL_SIZE;
+        out[(1, i)] = y / VOXEL_SIZE;
+    }
+    out.into_pyarray(py)
+}
+
+use numpy::ndarray::ShapeBuilder;
+
+/// Checks an action: one finite value per actuator.
+pub fn check_action(action: &[f64], expected: usize, robot: &str) -> PyResult<()> {
+    if action.len() != expected {
+        return Err(PyValueError::new_err(format!(
+            "expected action with {expected} values but got action with {} values for {robot}",
+            action.len()
+        )));
+    }
+    if let Some(i) = action.iter().position(|v| !v.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "action value {i} for {robot} is {}; actions must be finite",
+            action[i]
+        )));
+    }
+    Ok(())
+}
+
+/// The native simulator behind `spikewalk.EvoSim`.
+#[pyclass(module = "spikewalk._native")]
+pub struct Sim {
+    world: BuiltWorld,
+    sim: Simulation,
+    history: Vec<Snapshot>,
+}
+
+impl Sim {
+    fn snapshot(&self, time: i64) -> PyResult<&Snapshot> {
+        let last = self.history.len() as i64 - 1;
+        if time < 0 || time > last {
+            return Err(PyValueError::new_err(format!(
+                "time {time} is outside valid range [0, {last}]"
+            )));
+        }
+        Ok(&self.history[time as usize])
+    }
+
+    fn range(&self, name: &str) -> PyResult<std::ops::Range<usize>> {
+        let object = self.world.object(name)?;
+        Ok(self.sim.model().objects[object].points.clone())
+    }
+}
+
+#[pymethods]
+impl Sim {
+    /// Builds the world from `(name, x, y, structure, connections)` tuples.
+    #[new]
+    fn new(objects: Vec<ObjectSpec<'_>>) -> PyResult<Self> {
+        let world = BuiltWorld::from_specs(objects)?;
+        let sim = Simulation::new(world.model.clone());
+        let history = vec![Snapshot::of(&sim)];
+        Ok(Sim {
+            world,
+            sim,
+            history,
+        })
+    }
+
+    /// Object names in load order (robot first, then the others by name).
+    fn object_names(&self) -> Vec<String> {
+        self.world.names.clone()
+    }
+
+    /// Number of points of the whole world.
+    fn point_count(&self) -> usize {
+        self.sim.model().point_count()
+    }
+
+    /// Completed steps.
+    fn get_time(&self) -> i64 {
+        self.history.len() as i64 - 1
+    }
+
+    /// The robot's actuator voxels as flat indices of its structure (row 0 at the top).
+    fn get_actuator_indices<'py>(
+        &self,
+        py: Python<'py>,
+        robot_name: &str,
+    ) -> PyResult<Bound<'py, PyArray1<i32>>> {
+        self.world.robot_named(robot_name)?;
+        let indices: Vec<i32> = self
+            .sim
+            .actuators()
+            .iter()
+            .map(|a| a.grid_index as i32)
+            .collect();
+        Ok(indices.into_pyarray(py))
+    }
+
+    /// Number of actuators of the robot.
+    fn get_dim_action_space(&self, robot_name: &str) -> PyResult<usize> {
+        self.world.robot_named(robot_name)?;
+        Ok(self.sim.actuators().len())
+    }
+
+    /// Sets the robot's actuator targets until the next call (no clipping).
+    fn set_action(&mut self, robot_name: &str, action: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        self.world.robot_named(robot_name)?;
+        let action = action.as_slice()?;
+        check_action(action, self.sim.actuators().len(), robot_name)?;
+        self.sim
+            .set_action(action)
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// One step (30 substeps); true if the self-collision abort fired, in which case the
+    /// time does not advance and no snapshot is taken.
+    fn step(&mut self, py: Python<'_>) -> bool {
+        let sim = &mut self.sim;
+        let outcome = py.allow_threads(|| sim.step());
+        if !outcome.self_collision {
+            self.history.push(Snapshot::of(&self.sim));
+        }
+        outcome.self_collision
+    }
+
+    /// Goes back to the snapshot of time `time`; false (and nothing changes) without one.
+    fn revert(&mut self, time: i64) -> PyResult<bool> {
+        if time < 0 || time as usize >= self.history.len() {
+            return Ok(false);
+        }
+        let t = time as usize;
+        self.history.truncate(t + 1);
+        let s = &self.history[t];
+        self.sim
+            .restore(t as u64, (&s.x, &s.y), (&s.vx, &s.vy))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(true)
+    }
+
+    /// Positions of every point at time `time`, (2, N), voxel units.
+    fn pos_at_time<'py>(&self, py: Python<'py>, time: i64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = self.snapshot(time)?;
+        Ok(voxel_array(py, &s.x, &s.y))
+    }
+
+    /// Velocities of every point at time `time`, (2, N), voxel units per second.
+    fn vel_at_time<'py>(&self, py: Python<'py>, time: i64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = self.snapshot(time)?;
+        Ok(voxel_array(py, &s.vx, &s.vy))
+    }
+
+    /// Positions of one object's points at time `time`, (2, n), voxel units.
+    fn object_pos_at_time<'py>(
+        &self,
+        py: Python<'py>,
+        time: i64,
+        object_name: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = self.snapshot(time)?;
+        let r = self.range(object_name)?;
+        Ok(voxel_array(py, &s.x[r.clone()], &s.y[r]))
+    }
+
+    /// Velocities of one object's points at time `time`, (2, n), voxel units per second.
+    fn object_vel_at_time<'py>(
+        &self,
+        py: Python<'py>,
+        time: i64,
+        object_name: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = self.snapshot(time)?;
+        let r = self.range(object_name)?;
+        Ok(voxel_array(py, &s.vx[r.clone()], &s.vy[r]))
+    }
+
+    /// The object's rotation since time 0 at time `time`, radians in [0, 2π).
+    fn object_orientation_at_time(&self, time: i64, object_name: &str) -> PyResult<f64> {
+        let s = self.snapshot(time)?;
+        let r = self.range(object_name)?;
+        let first = &self.history[0];
+        Ok(orientation(
+            (&s.x[r.clone()], &s.y[r.clone()]),
+            (&first.x[r.clone()], &first.y[r]),
+        ))
+    }
+}
+
+/// Sum from the first value to the last.
+fn sequential_sum(values: impl Iterator<Item = f64>) -> f64 {
+    values.fold(0.0, |total, v| total + v)
+}
+
+/// EvoGym's `object_orientation_at_time` (simulator 2.2.5), from the object's points now and
+/// at time 0 (internal units): both sets centred on their means, per point the angle between
+/// the two unit vectors weighted by its distance from the first set's centre, mirrored to
+/// `2 · 3.1415926 − angle` when the summed cross products are positive
+/// (tests/reference/walker_v0.md).
+pub fn orientation((nx, ny): (&[f64], &[f64]), (ox, oy): (&[f64], &[f64])) -> f64 {
+    let n = nx.len() as f64;
+    let (cnx, cny) = (
+        sequential_sum(nx.iter().copied()) / n,
+        sequential_sum(ny.iter().copied()) / n,
+    );
+    let (cox, coy) = (
+        sequential_sum(ox.iter().copied()) / n,
+        sequential_sum(oy.iter().copied()) / n,
+    );
+    let (mut angles, mut weights, mut crosses) = (0.0, 0.0, 0.0);
+    for i in 0..nx.len() {
+        let (ax, ay) = (nx[i] - cnx, ny[i] - cny);
+        let (bx, by) = (ox[i] - cox, oy[i] - coy);
+        let (ma, mb) = ((ax * ax + ay * ay).sqrt(), (bx * bx + by * by).sqrt());
+        let (ax, ay, bx, by) = (ax / ma, ay / ma, bx / mb, by / mb);
+        let mut dot = ax * bx + ay * by;
+        if ma * mb < 1e-7 || dot > 1.0 {
+            dot = 0.99999;
+        }
+        if dot < -1.0 {
+            dot = -0.99999;
+        }
+        angles += dot.acos() * mb;
+        weights += mb;
+        crosses += ax * by - ay * bx;
+    }
+    let angle = angles / weights;
+    if crosses > 0.0 {
+        2.0 * 3.1415926 - angle
+    } else {
+        angle
+    }
+}

@@ -1,0 +1,116 @@
+"""The gymnasium environments: spikewalk/Walker-v0 equal to EvoGym's Walker-v0 to the bit
+over the recorded 500-step episodes (tests/reference/walker_v0_*.csv), the paper's task
+against the reference Ubot runs, and gymnasium's checker on both."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import spikewalk  # noqa: F401 - registers the environments
+
+from conftest import assert_bits_equal, read_json, read_rows, read_table
+
+BODIES = read_json("walker_v0_bodies.json")["bodies"]
+
+
+@pytest.mark.parametrize("body", ["ubot", "sampled"])
+def test_walker_v0_equals_evogyms_episode(body):
+    spec = BODIES[body]
+    structure = np.array(spec["structure_row0_top"])
+    connections = np.array(spec["connections"])
+    env = gym.make("spikewalk/Walker-v0", body=structure, connections=connections)
+    header, rows = read_rows(spec["actions_file"])
+    k = sum(1 for h in header if h.startswith("a"))
+    obs_cols = [i for i, h in enumerate(header) if h.startswith("o")]
+    reward_col = header.index("reward")
+    assert env.action_space.shape == (k,) and env.action_space.dtype == np.float64
+    assert env.observation_space.shape == (spec["observation_size"],)
+    observation, info = env.reset(seed=42)
+    assert info == {}
+    expected = lambda row: np.array([float(row[i]) for i in obs_cols])  # noqa: E731
+    assert_bits_equal(observation, expected(rows[0]), "reset observation")
+    total = 0.0
+    for row in rows[1:]:
+        t = int(row[0])
+        action = np.array([float(v) for v in row[1 : 1 + k]])
+        observation, reward, terminated, truncated, info = env.step(action)
+        assert_bits_equal(observation, expected(row), f"observation {t}")
+        assert_bits_equal(reward, float(row[reward_col]), f"reward {t}")
+        assert int(terminated) == int(row[reward_col + 1]), t
+        assert int(truncated) == int(row[reward_col + 2]), t
+        assert isinstance(terminated, bool)
+        total += reward
+    assert truncated and t == 500
+    assert repr(float(total)) == spec["total_reward"]
+
+
+def test_walker_v0_second_episode_repeats_the_first():
+    spec = BODIES["ubot"]
+    env = gym.make(
+        "spikewalk/Walker-v0",
+        body=np.array(spec["structure_row0_top"]),
+        connections=np.array(spec["connections"]),
+    )
+    rng = np.random.default_rng(1)
+    actions = rng.uniform(0.6, 1.6, size=(40, 8))
+    runs = []
+    for _ in range(2):
+        first, _ = env.reset()
+        runs.append([first] + [env.step(a)[0] for a in actions])
+    for t, (a, b) in enumerate(zip(*runs)):
+        assert_bits_equal(a, b, f"observation {t}")
+
+
+def test_ubot_platform_follows_the_reference_run():
+    env = gym.make("spikewalk/UbotPlatform-v0")
+    observation, info = env.reset(seed=0)
+    assert observation.shape == (16,) and info == {"displacement": 0.0}
+    actions = read_table("ubot_square_actions.csv")
+    positions = read_table("ubot_square_pos.csv")
+    rewards = 0.0
+    for t in range(1000):
+        observation, reward, terminated, truncated, info = env.step(actions[t])
+        rewards += reward
+        assert not terminated
+        assert truncated == (t == 999)
+        if t + 1 in positions:
+            assert_bits_equal(
+                env.unwrapped.robot_positions().ravel(), positions[t + 1], f"positions {t + 1}"
+            )
+    fitness = read_json("ubot_fitness.json")["scenarios"]["square"]
+    assert info["displacement"] == fitness["fitness_mean_dx_voxels"]
+    assert abs(rewards - info["displacement"]) < 1e-12
+
+
+def test_ubot_platform_observation_is_the_controllers_telemetry():
+    # The paper's `corners` input at time 0 (docs/control.md §5): per actuator, the distances
+    # of its centre to the robot's top-left and bottom-right points, voxel units.
+    env = gym.make("spikewalk/UbotPlatform-v0")
+    observation, _ = env.reset()
+    actuators = read_json("control_ubot_geometry.json")["actuators"]
+    expected = np.array([[a["d_tl"], a["d_br"]] for a in actuators]).ravel()
+    assert observation.shape == expected.shape
+    assert np.allclose(observation, expected, atol=1e-6)  # the reference rounds to 6 places
+
+
+def test_ubot_platform_clips_and_checks_actions():
+    env = gym.make("spikewalk/UbotPlatform-v0").unwrapped
+    env.reset()
+    a, *_ = env.step(np.full(8, 5.0))
+    env.reset()
+    b, *_ = env.step(np.full(8, 1.6))
+    assert_bits_equal(a, b, "clipped to 1.6")
+    with pytest.raises(ValueError, match="expected action with 8 values"):
+        env.step(np.ones(3))
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.full(8, np.nan))
+
+
+@pytest.mark.parametrize("env_id", ["spikewalk/Walker-v0", "spikewalk/UbotPlatform-v0"])
+def test_gymnasium_check_env(env_id):
+    kwargs = {}
+    if env_id == "spikewalk/Walker-v0":
+        kwargs = {"body": np.array(BODIES["ubot"]["structure_row0_top"])}
+    env = gym.make(env_id, **kwargs)
+    check_env(env.unwrapped, skip_render_check=True)
