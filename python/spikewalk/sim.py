@@ -64,6 +64,18 @@ class EvoSim:
         fired: the step then ended early and the time did not advance."""
         return self._sim.step()
 
+    def step_many(self, robot_name: str, actions: np.ndarray) -> np.ndarray:
+        """Not in EvoGym: ``set_action(robot_name, actions[t]); step()`` for every row of a
+        (T, k) array in one call (no Python per step, the GIL released). Returns the T
+        self-collision flags; the history grows as with single steps."""
+        try:
+            values = np.asarray(actions, dtype=np.float64)
+        except (TypeError, ValueError) as error:
+            raise ValueError(f"actions must be an array of numbers: {error}") from None
+        if values.ndim != 2:
+            raise ValueError(f"expected a (T, k) array of actions, got shape {values.shape}")
+        return self._sim.step_many(robot_name, np.ascontiguousarray(values))
+
     def get_time(self) -> int:
         """Completed steps."""
         return self._sim.get_time()

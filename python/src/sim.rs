@@ -3,7 +3,7 @@
 //! takes any past time and `revert` can go back to it.
 
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -163,6 +163,45 @@ impl Sim {
         outcome.self_collision
     }
 
+    /// `set_action(robot_name, actions[t])` then `step()` for every row t of a (T, k)
+    /// array, in one call without the GIL; returns the T self-collision flags. The history
+    /// grows as with single steps.
+    fn step_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        robot_name: &str,
+        actions: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        self.world.robot_named(robot_name)?;
+        let k = self.sim.actuators().len();
+        let actions = actions.as_array();
+        let (rows, cols) = actions.dim();
+        if cols != k {
+            return Err(PyValueError::new_err(format!(
+                "expected actions of shape (T, {k}) for {robot_name} but got ({rows}, {cols})"
+            )));
+        }
+        let rows_of_values: Vec<Vec<f64>> = actions.outer_iter().map(|r| r.to_vec()).collect();
+        for (t, row) in rows_of_values.iter().enumerate() {
+            check_action(row, k, &format!("{robot_name} (row {t})"))?;
+        }
+        let (sim, history) = (&mut self.sim, &mut self.history);
+        let flags = py.allow_threads(|| {
+            let mut flags = Vec::with_capacity(rows);
+            for row in &rows_of_values {
+                sim.set_action(row)
+                    .expect("checked: one value per actuator");
+                let collided = sim.step().self_collision;
+                if !collided {
+                    history.push(Snapshot::of(sim));
+                }
+                flags.push(collided);
+            }
+            flags
+        });
+        Ok(flags.into_pyarray(py))
+    }
+
     /// Goes back to the snapshot of time `time`; false (and nothing changes) without one.
     fn revert(&mut self, time: i64) -> PyResult<bool> {
         if time < 0 || time as usize >= self.history.len() {
@@ -225,6 +264,10 @@ impl Sim {
     }
 }
 
+/// π as EvoGym's orientation code writes it, truncated: its results depend on this value.
+#[allow(clippy::approx_constant)]
+const EVOGYM_PI: f64 = 3.1415926;
+
 /// Sum from the first value to the last.
 fn sequential_sum(values: impl Iterator<Item = f64>) -> f64 {
     values.fold(0.0, |total, v| total + v)
@@ -264,7 +307,7 @@ pub fn orientation((nx, ny): (&[f64], &[f64]), (ox, oy): (&[f64], &[f64])) -> f6
     }
     let angle = angles / weights;
     if crosses > 0.0 {
-        2.0 * 3.1415926 - angle
+        2.0 * EVOGYM_PI - angle
     } else {
         angle
     }

@@ -212,3 +212,26 @@ def test_shipped_files_are_the_engines():
     for name in ("ubot.json", "platform.json"):
         with open(data_path(name)) as a, open(repo("robots", name)) as b:
             assert a.read() == b.read(), name
+
+
+def test_step_many_equals_single_steps():
+    actions = np.array([square_action(t) for t in range(80)])
+    one = EvoSim(probe_world())
+    for a in actions:
+        one.set_action("robot", a)
+        one.step()
+    many = EvoSim(probe_world())
+    flags = many.step_many("robot", actions[:50])
+    assert flags.shape == (50,) and not flags.any()
+    many.step_many("robot", actions[50:])
+    assert many.get_time() == 80
+    for t in (1, 50, 80):
+        assert_bits_equal(many.object_pos_at_time(t, "robot"), one.object_pos_at_time(t, "robot"), t)
+        assert_bits_equal(many.object_vel_at_time(t, "robot"), one.object_vel_at_time(t, "robot"), t)
+    with pytest.raises(ValueError, match=r"shape \(T, 8\)"):
+        many.step_many("robot", np.ones((3, 7)))
+    bad = np.ones((3, 8))
+    bad[1, 1] = np.nan
+    with pytest.raises(ValueError, match="row 1"):
+        many.step_many("robot", bad)
+    assert many.get_time() == 80
