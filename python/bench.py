@@ -34,7 +34,11 @@ import time
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+# The script's folder holds the package's sources (without the compiled module): import
+# the installed package instead.
+sys.path = [p for p in sys.path if os.path.abspath(p or os.curdir) != HERE]
 PLATFORM = os.path.join(ROOT, "robots", "platform.json")
 UBOT = os.path.join(ROOT, "robots", "ubot.json")
 STEPS = 1000

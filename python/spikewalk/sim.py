@@ -3,6 +3,7 @@ together) on spikewalk's engine, which computes EvoGym's trajectories bit for bi
 
 from __future__ import annotations
 
+import operator
 from typing import Optional
 
 import numpy as np
@@ -84,7 +85,7 @@ class EvoSim:
         """Goes back to the state after step ``time`` (positions and velocities; actions
         stay) and forgets the later snapshots. Without a snapshot of that time it prints
         EvoGym's message and changes nothing."""
-        if not self._sim.revert(int(time)):
+        if not self._sim.revert(operator.index(time)):
             print("Error: Could not revert simulation - no save found for time argument.")
 
     def reset(self) -> None:

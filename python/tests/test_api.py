@@ -151,6 +151,8 @@ def test_revert_restores_and_forgets(capsys):
         assert_bits_equal(sim.object_pos_at_time(t + 1, "robot"), first[t + 1], f"replay {t + 1}")
     sim.reset()
     assert sim.get_time() == 0
+    with pytest.raises(TypeError):
+        sim.revert(2.5)
     sim.revert(50)  # no snapshot of 50 any more: EvoGym prints and changes nothing
     assert sim.get_time() == 0
     assert "Could not revert simulation" in capsys.readouterr().out
