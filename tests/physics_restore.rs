@@ -9,7 +9,7 @@ use spikewalk::physics::{Batch, PhysicsError, Simulation};
 
 /// The square schedule of `tests/reference/`: 1.6 for 12 steps, 0.6 for 12, ...
 fn square(t: usize) -> [f64; 8] {
-    [if (t / 12) % 2 == 0 { 1.6 } else { 0.6 }; 8]
+    [if (t / 12).is_multiple_of(2) { 1.6 } else { 0.6 }; 8]
 }
 
 type State = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);

@@ -86,14 +86,9 @@ def test_orientation_matches_evogym(stepped):
     for t, value in reads["object_orientation_at_time_robot"].items():
         ours = sim.object_orientation_at_time(int(t), "robot")
         assert 0.0 <= ours < 2 * math.pi
-        if t == "0":
-            # At time 0 EvoGym's value depends on which dot products round above 1 in its
-            # Eigen summation order; the restatement gives a value within 2e-3 of it.
-            assert abs(ours - float(value)) < 2e-3
-        else:
-            assert abs(ours - float(value)) < 1e-12, f"orientation at {t}"
+        assert_bits_equal(ours, float(value), f"orientation at {t}")
     platform = sim.object_orientation_at_time(200, "new_object_1")
-    assert abs(platform - float(reads["platform_orientation_at_200"])) < 2e-3
+    assert_bits_equal(platform, float(reads["platform_orientation_at_200"]), "platform at 200")
 
 
 def test_bad_times_raise_evogym_errors(stepped):
