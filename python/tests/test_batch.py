@@ -80,3 +80,30 @@ def test_bad_batch_input_raises():
         batch.set_action("nobody", np.ones((4, 8)))
     with pytest.raises(ValueError, match="nobody is not a valid object name"):
         batch.object_pos("nobody")
+
+
+def test_lone_simulations_step_in_parallel_python_threads():
+    """EvoSim releases the GIL while it steps: simulations in several Python threads run
+    at once and still give the lone results."""
+    import threading
+
+    world = ubot_world()
+    actions = np.random.default_rng(5).uniform(0.6, 1.6, size=(2, 40, 8))
+    results = [None, None]
+
+    def run(i):
+        sim = EvoSim(world)
+        for a in actions[i]:
+            sim.set_action("robot", a)
+            sim.step()
+        results[i] = sim.object_pos_at_time(40, "robot")
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for i in range(2):
+        sim = EvoSim(world)
+        sim.step_many("robot", actions[i])
+        assert_bits_equal(results[i], sim.object_pos_at_time(40, "robot"), f"thread {i}")
