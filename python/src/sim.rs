@@ -1,0 +1,359 @@
+//! `EvoSim`'s native half: one world stepped by the engine, with EvoGym's history of
+//! snapshots (positions and velocities after every completed step) so that every reader
+//! takes any past time and `revert` can go back to it.
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use spikewalk::physics::Simulation;
+use spikewalk::world::build::VOXEL_SIZE;
+
+use crate::scene::{BuiltWorld, ObjectSpec};
+
+/// Positions and velocities of every point after a completed step, internal units.
+#[derive(Debug, Clone)]
+struct Snapshot {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    vx: Vec<f64>,
+    vy: Vec<f64>,
+}
+
+impl Snapshot {
+    fn of(sim: &Simulation) -> Self {
+        let (x, y) = sim.current_positions();
+        let (vx, vy) = sim.current_velocities();
+        Snapshot {
+            x: x.to_vec(),
+            y: y.to_vec(),
+            vx: vx.to_vec(),
+            vy: vy.to_vec(),
+        }
+    }
+}
+
+/// A (2, n) Fortran-ordered array of `xs / 0.1` and `ys / 0.1`: EvoGym's readers return
+/// that layout, and numpy's reductions over it (the environments' means) sum in its order.
+pub fn voxel_array<'py>(py: Python<'py>, xs: &[f64], ys: &[f64]) -> Bound<'py, PyArray2<f64>> {
+    let n = xs.len();
+    let mut out = Array2::<f64>::zeros((2, n).f());
+    for (i, (&x, &y)) in xs.iter().zip(ys).enumerate() {
+        out[(0, i)] = x / VOXEL_SIZE;
+        out[(1, i)] = y / VOXEL_SIZE;
+    }
+    out.into_pyarray(py)
+}
+
+use numpy::ndarray::ShapeBuilder;
+
+/// Checks an action: one finite value per actuator.
+pub fn check_action(action: &[f64], expected: usize, robot: &str) -> PyResult<()> {
+    if action.len() != expected {
+        return Err(PyValueError::new_err(format!(
+            "expected action with {expected} values but got action with {} values for {robot}",
+            action.len()
+        )));
+    }
+    if let Some(i) = action.iter().position(|v| !v.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "action value {i} for {robot} is {}; actions must be finite",
+            action[i]
+        )));
+    }
+    Ok(())
+}
+
+/// The native simulator behind `spikewalk.EvoSim`.
+#[pyclass(module = "spikewalk._native")]
+pub struct Sim {
+    world: BuiltWorld,
+    sim: Simulation,
+    history: Vec<Snapshot>,
+}
+
+impl Sim {
+    fn snapshot(&self, time: i64) -> PyResult<&Snapshot> {
+        let last = self.history.len() as i64 - 1;
+        if time < 0 || time > last {
+            return Err(PyValueError::new_err(format!(
+                "time {time} is outside valid range [0, {last}]"
+            )));
+        }
+        Ok(&self.history[time as usize])
+    }
+
+    fn range(&self, name: &str) -> PyResult<std::ops::Range<usize>> {
+        let object = self.world.object(name)?;
+        Ok(self.sim.model().objects[object].points.clone())
+    }
+}
+
+#[pymethods]
+impl Sim {
+    /// Builds the world from `(name, x, y, structure, connections)` tuples.
+    #[new]
+    fn new(objects: Vec<ObjectSpec<'_>>) -> PyResult<Self> {
+        let world = BuiltWorld::from_specs(objects)?;
+        let sim = Simulation::new(world.model.clone());
+        let history = vec![Snapshot::of(&sim)];
+        Ok(Sim {
+            world,
+            sim,
+            history,
+        })
+    }
+
+    /// Object names in load order (robot first, then the others by name).
+    fn object_names(&self) -> Vec<String> {
+        self.world.names.clone()
+    }
+
+    /// Number of points of the whole world.
+    fn point_count(&self) -> usize {
+        self.sim.model().point_count()
+    }
+
+    /// Completed steps.
+    fn get_time(&self) -> i64 {
+        self.history.len() as i64 - 1
+    }
+
+    /// The robot's actuator voxels as flat indices of its structure (row 0 at the top).
+    fn get_actuator_indices<'py>(
+        &self,
+        py: Python<'py>,
+        robot_name: &str,
+    ) -> PyResult<Bound<'py, PyArray1<i32>>> {
+        self.world.robot_named(robot_name)?;
+        let indices: Vec<i32> = self
+            .sim
+            .actuators()
+            .iter()
+            .map(|a| a.grid_index as i32)
+            .collect();
+        Ok(indices.into_pyarray(py))
+    }
+
+    /// Number of actuators of the robot.
+    fn get_dim_action_space(&self, robot_name: &str) -> PyResult<usize> {
+        self.world.robot_named(robot_name)?;
+        Ok(self.sim.actuators().len())
+    }
+
+    /// Sets the robot's actuator targets until the next call (no clipping).
+    fn set_action(&mut self, robot_name: &str, action: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        self.world.robot_named(robot_name)?;
+        let action = action.as_slice()?;
+        check_action(action, self.sim.actuators().len(), robot_name)?;
+        self.sim
+            .set_action(action)
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// One step (30 substeps); true if the self-collision abort fired, in which case the
+    /// time does not advance and no snapshot is taken.
+    fn step(&mut self, py: Python<'_>) -> bool {
+        let sim = &mut self.sim;
+        let outcome = py.allow_threads(|| sim.step());
+        if !outcome.self_collision {
+            self.history.push(Snapshot::of(&self.sim));
+        }
+        outcome.self_collision
+    }
+
+    /// `set_action(robot_name, actions[t])` then `step()` for every row t of a (T, k)
+    /// array, in one call without the GIL; returns the T self-collision flags. The history
+    /// grows as with single steps.
+    fn step_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        robot_name: &str,
+        actions: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        self.world.robot_named(robot_name)?;
+        let k = self.sim.actuators().len();
+        let actions = actions.as_array();
+        let (rows, cols) = actions.dim();
+        if cols != k {
+            return Err(PyValueError::new_err(format!(
+                "expected actions of shape (T, {k}) for {robot_name} but got ({rows}, {cols})"
+            )));
+        }
+        let rows_of_values: Vec<Vec<f64>> = actions.outer_iter().map(|r| r.to_vec()).collect();
+        for (t, row) in rows_of_values.iter().enumerate() {
+            check_action(row, k, &format!("{robot_name} (row {t})"))?;
+        }
+        let (sim, history) = (&mut self.sim, &mut self.history);
+        let flags = py.allow_threads(|| {
+            let mut flags = Vec::with_capacity(rows);
+            for row in &rows_of_values {
+                sim.set_action(row)
+                    .expect("checked: one value per actuator");
+                let collided = sim.step().self_collision;
+                if !collided {
+                    history.push(Snapshot::of(sim));
+                }
+                flags.push(collided);
+            }
+            flags
+        });
+        Ok(flags.into_pyarray(py))
+    }
+
+    /// Goes back to the snapshot of time `time`; false (and nothing changes) without one.
+    fn revert(&mut self, time: i64) -> PyResult<bool> {
+        if time < 0 || time as usize >= self.history.len() {
+            return Ok(false);
+        }
+        let t = time as usize;
+        self.history.truncate(t + 1);
+        let s = &self.history[t];
+        self.sim
+            .restore(t as u64, (&s.x, &s.y), (&s.vx, &s.vy))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(true)
+    }
+
+    /// Positions of every point at time `time`, (2, N), voxel units.
+    fn pos_at_time<'py>(&self, py: Python<'py>, time: i64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = self.snapshot(time)?;
+        Ok(voxel_array(py, &s.x, &s.y))
+    }
+
+    /// Velocities of every point at time `time`, (2, N), voxel units per second.
+    fn vel_at_time<'py>(&self, py: Python<'py>, time: i64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = self.snapshot(time)?;
+        Ok(voxel_array(py, &s.vx, &s.vy))
+    }
+
+    /// Positions of one object's points at time `time`, (2, n), voxel units.
+    fn object_pos_at_time<'py>(
+        &self,
+        py: Python<'py>,
+        time: i64,
+        object_name: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = self.snapshot(time)?;
+        let r = self.range(object_name)?;
+        Ok(voxel_array(py, &s.x[r.clone()], &s.y[r]))
+    }
+
+    /// Velocities of one object's points at time `time`, (2, n), voxel units per second.
+    fn object_vel_at_time<'py>(
+        &self,
+        py: Python<'py>,
+        time: i64,
+        object_name: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = self.snapshot(time)?;
+        let r = self.range(object_name)?;
+        Ok(voxel_array(py, &s.vx[r.clone()], &s.vy[r]))
+    }
+
+    /// The object's rotation since time 0 at time `time`, radians in [0, 2π).
+    fn object_orientation_at_time(&self, time: i64, object_name: &str) -> PyResult<f64> {
+        let s = self.snapshot(time)?;
+        let r = self.range(object_name)?;
+        let first = &self.history[0];
+        Ok(orientation(
+            (&s.x[r.clone()], &s.y[r.clone()]),
+            (&first.x[r.clone()], &first.y[r]),
+        ))
+    }
+}
+
+/// π as EvoGym's orientation code writes it, truncated: its results depend on this value.
+#[allow(clippy::approx_constant)]
+const EVOGYM_PI: f64 = 3.1415926;
+
+/// The sum of a row of a 2 x n matrix in the order Eigen's row-wise reduction takes
+/// (the centres of `object_orientation_at_time`): the first value, then blocks of four
+/// added as `(a + b) + (c + d)`, then the rest one by one.
+fn row_sum(values: &[f64]) -> f64 {
+    let Some((&first, _)) = values.split_first() else {
+        return 0.0;
+    };
+    let n = values.len();
+    let blocks_end = (n - 1) & !3;
+    let mut total = first;
+    let mut i = 1;
+    while i < blocks_end {
+        total += (values[i] + values[i + 1]) + (values[i + 2] + values[i + 3]);
+        i += 4;
+    }
+    for &v in &values[i..] {
+        total += v;
+    }
+    total
+}
+
+/// The sum of a vector in the order Eigen's vectorized reduction takes with SSE2 (two
+/// packets of two lanes, as the compiled simulator does): lanes `j mod 4` summed apart,
+/// the packets added, a last whole packet added, the two lanes added, then the remainder.
+fn vector_sum(values: &[f64]) -> f64 {
+    let n = values.len();
+    if n < 4 {
+        return values.iter().fold(0.0, |total, v| total + v);
+    }
+    let (mut a, mut b) = ([values[0], values[1]], [values[2], values[3]]);
+    let pairs_end = n / 4 * 4;
+    let packets_end = n / 2 * 2;
+    let mut i = 4;
+    while i < pairs_end {
+        a = [a[0] + values[i], a[1] + values[i + 1]];
+        b = [b[0] + values[i + 2], b[1] + values[i + 3]];
+        i += 4;
+    }
+    a = [a[0] + b[0], a[1] + b[1]];
+    if packets_end > pairs_end {
+        a = [a[0] + values[pairs_end], a[1] + values[pairs_end + 1]];
+    }
+    let mut total = a[0] + a[1];
+    for &v in &values[packets_end..] {
+        total += v;
+    }
+    total
+}
+
+/// EvoGym's `object_orientation_at_time` (simulator 2.2.5), from the object's points now and
+/// at time 0 (internal units): both sets centred on their means, per point the angle between
+/// the two unit vectors weighted by its distance from the first set's centre, mirrored to
+/// `2 · 3.1415926 − angle` when the summed cross products are positive
+/// (tests/reference/walker_v0.md). The sums are taken in Eigen's orders ([`row_sum`],
+/// [`vector_sum`]), which makes the result EvoGym's to the bit, also at time 0, where the
+/// rounding decides which dot products exceed 1.
+pub fn orientation((nx, ny): (&[f64], &[f64]), (ox, oy): (&[f64], &[f64])) -> f64 {
+    let n = nx.len() as f64;
+    let (cnx, cny) = (row_sum(nx) / n, row_sum(ny) / n);
+    let (cox, coy) = (row_sum(ox) / n, row_sum(oy) / n);
+    let count = nx.len();
+    let (mut angles, mut weights, mut crosses) = (
+        Vec::with_capacity(count),
+        Vec::with_capacity(count),
+        Vec::with_capacity(count),
+    );
+    for i in 0..count {
+        let (ax, ay) = (nx[i] - cnx, ny[i] - cny);
+        let (bx, by) = (ox[i] - cox, oy[i] - coy);
+        let (ma, mb) = ((ax * ax + ay * ay).sqrt(), (bx * bx + by * by).sqrt());
+        let (ax, ay, bx, by) = (ax / ma, ay / ma, bx / mb, by / mb);
+        let mut dot = ax * bx + ay * by;
+        if ma * mb < 1e-7 || dot > 1.0 {
+            dot = 0.99999;
+        }
+        if dot < -1.0 {
+            dot = -0.99999;
+        }
+        angles.push(dot.acos() * mb);
+        weights.push(mb);
+        crosses.push(ax * by - ay * bx);
+    }
+    let angle = vector_sum(&angles) / vector_sum(&weights);
+    if vector_sum(&crosses) > 0.0 {
+        2.0 * EVOGYM_PI - angle
+    } else {
+        angle
+    }
+}
