@@ -1,7 +1,8 @@
 //! spikewalk: evolutionary soft robotics on an EvoGym-identical voxel physics engine.
 //!
 //! The library is the engine: worlds, physics, controllers, episodes, optimizers,
-//! evolution runs and the lesion study; it never prints, reads the environment or exits.
+//! evolution runs, studies over seeds and the lesion study; it never prints, reads the
+//! environment or exits.
 //! The `spikewalk` binary (`src/main.rs`, `src/cli/`) parses arguments and calls it.
 //!
 //! Cargo features: `viz` adds the Rerun recordings ([`viz`], [`replay`] and the recording
@@ -16,12 +17,16 @@ pub mod episode;
 pub mod evaluate;
 pub mod evolve;
 pub mod genome;
+pub mod history;
 pub mod lesion;
 pub mod numeric;
 pub mod optim;
 pub mod physics;
+#[cfg(feature = "plot")]
+pub mod plot;
 #[cfg(feature = "viz")]
 pub mod replay;
+pub mod study;
 pub mod trace;
 #[cfg(feature = "viz")]
 pub mod viz;

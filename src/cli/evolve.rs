@@ -6,12 +6,13 @@ use std::sync::Arc;
 use std::time::SystemTime;
 
 use anyhow::{bail, Context};
-use clap::{Args, ValueEnum};
+use clap::Args;
 
+use super::config_args::{program_name, shell_quote, thread_count, ConfigArgs};
 use super::progress::stderr_observer;
 use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
-use spikewalk::config::{Config, OptimizerKind};
+use spikewalk::config::Config;
 use spikewalk::evolve::outputs::{utc_dir_name, BEST_FILE};
 use spikewalk::evolve::recording::RecordingObserver;
 use spikewalk::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
@@ -34,35 +35,12 @@ pub struct EvolveArgs {
     /// --generations say otherwise), about 15-25 seconds on 2 cores.
     #[arg(long, value_name = "NAME|FILE")]
     pub preset: Option<String>,
-    /// Robot file (EvoGym JSON) [default: the preset's, robots/ubot.json].
-    #[arg(long, value_name = "FILE")]
-    pub robot: Option<PathBuf>,
-    /// World file (EvoGym JSON) [default: the preset's, robots/platform.json].
-    #[arg(long, value_name = "FILE")]
-    pub world: Option<PathBuf>,
-    /// Independent populations N, each seeded from (seed, population index).
-    #[arg(long, value_name = "N")]
-    pub populations: Option<usize>,
-    /// Generations per population. With --resume it may differ from the run's, to extend it.
-    #[arg(long, value_name = "G")]
-    pub generations: Option<usize>,
-    /// Candidates per generation (CMA-ES popsize, at least 2; the hill climber evaluates
-    /// one per generation).
-    #[arg(long, value_name = "L")]
-    pub popsize: Option<usize>,
-    /// Initial step size sigma (> 0); for the hill climber, the spread of initial and
-    /// resampled genes.
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    pub sigma: Option<f64>,
-    /// Optimizer [default: the preset's; paper: cma].
-    #[arg(long, value_enum, value_name = "NAME")]
-    pub optimizer: Option<OptimizerArg>,
+    /// The flags laid over the preset.
+    #[command(flatten)]
+    pub config: ConfigArgs,
     /// Base seed of the run [default: the preset's, 42].
     #[arg(long, value_name = "S")]
     pub seed: Option<u64>,
-    /// Episode length in physics steps [default: the preset's, 1000].
-    #[arg(long, value_name = "N")]
-    pub steps: Option<usize>,
     /// Threads evaluating candidates [default: all cores]. Results do not depend on it.
     #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
@@ -89,57 +67,12 @@ pub struct EvolveArgs {
     pub viz: VizArgs,
 }
 
-/// `--optimizer` values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum OptimizerArg {
-    /// Full CMA-ES (the paper).
-    Cma,
-    /// Separable CMA-ES (the published code's HEAD).
-    SepCma,
-    /// Random-mutation hill climber.
-    Rmhc,
-}
-
-impl From<OptimizerArg> for OptimizerKind {
-    fn from(arg: OptimizerArg) -> Self {
-        match arg {
-            OptimizerArg::Cma => OptimizerKind::Cma,
-            OptimizerArg::SepCma => OptimizerKind::SepCma,
-            OptimizerArg::Rmhc => OptimizerKind::Rmhc,
-        }
-    }
-}
-
 impl EvolveArgs {
     /// Lays the flags over `config` and checks the result.
     fn apply(&self, config: &mut Config) -> anyhow::Result<()> {
-        if let Some(robot) = &self.robot {
-            config.robot = robot.clone();
-        }
-        if let Some(world) = &self.world {
-            config.world = world.clone();
-        }
-        if let Some(steps) = self.steps {
-            config.steps = steps;
-        }
-        let optimizer = &mut config.optimizer;
-        if let Some(populations) = self.populations {
-            optimizer.populations = populations;
-        }
-        if let Some(generations) = self.generations {
-            optimizer.generations = generations;
-        }
-        if let Some(popsize) = self.popsize {
-            optimizer.popsize = popsize;
-        }
-        if let Some(sigma) = self.sigma {
-            optimizer.sigma = sigma;
-        }
-        if let Some(kind) = self.optimizer {
-            optimizer.kind = kind.into();
-        }
+        self.config.apply(config);
         if let Some(seed) = self.seed {
-            optimizer.seed = seed;
+            config.optimizer.seed = seed;
         }
         config.validate("command line")?;
         Ok(())
@@ -148,11 +81,7 @@ impl EvolveArgs {
 
 /// Runs the command.
 pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
-    let threads = match args.threads {
-        Some(0) => bail!("--threads must be at least 1"),
-        Some(threads) => threads,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let threads = thread_count(args.threads)?;
     if args.replay_every == Some(0) {
         bail!("--replay-every must be at least 1");
     }
@@ -240,7 +169,7 @@ fn create(args: &EvolveArgs, threads: usize) -> anyhow::Result<Evolution> {
         config.optimizer.generations = QUICK_GENERATIONS;
     }
     args.apply(&mut config)?;
-    if quick && (args.populations.is_none() || args.generations.is_none()) {
+    if quick && (args.config.populations.is_none() || args.config.generations.is_none()) {
         let optimizer = &config.optimizer;
         let duration = if (optimizer.populations, optimizer.generations)
             == (QUICK_POPULATIONS, QUICK_GENERATIONS)
@@ -347,9 +276,7 @@ fn report(outcome: &RunOutcome, stop: &StopRequests) -> anyhow::Result<()> {
         .map(|index| format!(" --population-index {index}"))
         .unwrap_or_default();
     if outcome.status == RunStatus::Interrupted {
-        let program = std::env::args()
-            .next()
-            .unwrap_or_else(|| "spikewalk".into());
+        let program = program_name();
         return Err(stop.interrupted(format!(
             "interrupted: {} of {} generations are complete in {dir}; resume with: {} \
              evolve --resume --out {}{task}",
@@ -394,17 +321,4 @@ fn report(outcome: &RunOutcome, stop: &StopRequests) -> anyhow::Result<()> {
         );
     }
     Ok(())
-}
-
-/// `text` as one shell word.
-fn shell_quote(text: &str) -> String {
-    let plain = !text.is_empty()
-        && text
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "/._-+=:,@".contains(c));
-    if plain {
-        text.to_owned()
-    } else {
-        format!("'{}'", text.replace('\'', r"'\''"))
-    }
 }

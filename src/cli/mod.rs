@@ -4,14 +4,17 @@
 use clap::{Parser, Subcommand};
 
 pub mod bench;
+mod config_args;
 pub mod evolve;
 pub mod lesion;
 pub mod merge;
 pub mod optbench;
+pub mod plot;
 mod progress;
 pub mod replay;
 pub mod run;
 pub mod signals;
+pub mod study;
 pub mod trace;
 pub mod viz_args;
 
@@ -44,6 +47,11 @@ pub enum Command {
     /// Silence each actuator's network in turn and measure how the others change
     /// (morphological communication), plus transfer entropy between the intact networks.
     Lesion(lesion::LesionArgs),
+    /// Draw the figures of a run, study or lesion study directory as SVG and PNG.
+    Plot(plot::PlotArgs),
+    /// Evolve one preset over several seeds (each an ordinary run directory), resumably,
+    /// and write the per-seed table and the figure of all seeds.
+    Study(study::StudyArgs),
 }
 
 /// Runs the parsed command line.
@@ -57,6 +65,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Lesion(args) => lesion::run(args),
         Command::Evolve(args) => evolve::run(args),
         Command::Merge(args) => merge::run(args),
+        Command::Plot(args) => plot::run(args),
+        Command::Study(args) => study::run(args),
     }
 }
 

@@ -1,0 +1,124 @@
+//! What `evolve` and `study` share: the flags that shape a run's configuration over its
+//! preset, the thread count, and quoting a command for the user to run again.
+
+use std::path::PathBuf;
+
+use anyhow::bail;
+use clap::{Args, ValueEnum};
+
+use spikewalk::config::{Config, OptimizerKind};
+
+/// The flags laid over a preset's configuration (all but the seed, which `evolve` takes
+/// as `--seed` and `study` as `--seeds`).
+#[derive(Debug, Args)]
+pub struct ConfigArgs {
+    /// Robot file (EvoGym JSON) [default: the preset's, robots/ubot.json].
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
+    /// World file (EvoGym JSON) [default: the preset's, robots/platform.json].
+    #[arg(long, value_name = "FILE")]
+    pub world: Option<PathBuf>,
+    /// Independent populations N, each seeded from (seed, population index).
+    #[arg(long, value_name = "N")]
+    pub populations: Option<usize>,
+    /// Generations per population. When a run or study is continued it may differ from the
+    /// stored one, to extend it.
+    #[arg(long, value_name = "G")]
+    pub generations: Option<usize>,
+    /// Candidates per generation (CMA-ES popsize, at least 2; the hill climber evaluates
+    /// one per generation).
+    #[arg(long, value_name = "L")]
+    pub popsize: Option<usize>,
+    /// Initial step size sigma (> 0); for the hill climber, the spread of initial and
+    /// resampled genes.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub sigma: Option<f64>,
+    /// Optimizer [default: the preset's; paper: cma].
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub optimizer: Option<OptimizerArg>,
+    /// Episode length in physics steps [default: the preset's, 1000].
+    #[arg(long, value_name = "N")]
+    pub steps: Option<usize>,
+}
+
+/// `--optimizer` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OptimizerArg {
+    /// Full CMA-ES (the paper).
+    Cma,
+    /// Separable CMA-ES (the published code's HEAD).
+    SepCma,
+    /// Random-mutation hill climber.
+    Rmhc,
+}
+
+impl From<OptimizerArg> for OptimizerKind {
+    fn from(arg: OptimizerArg) -> Self {
+        match arg {
+            OptimizerArg::Cma => OptimizerKind::Cma,
+            OptimizerArg::SepCma => OptimizerKind::SepCma,
+            OptimizerArg::Rmhc => OptimizerKind::Rmhc,
+        }
+    }
+}
+
+impl ConfigArgs {
+    /// Lays the flags over `config` (not checked: the caller validates once it has set
+    /// everything).
+    pub fn apply(&self, config: &mut Config) {
+        if let Some(robot) = &self.robot {
+            config.robot = robot.clone();
+        }
+        if let Some(world) = &self.world {
+            config.world = world.clone();
+        }
+        if let Some(steps) = self.steps {
+            config.steps = steps;
+        }
+        let optimizer = &mut config.optimizer;
+        if let Some(populations) = self.populations {
+            optimizer.populations = populations;
+        }
+        if let Some(generations) = self.generations {
+            optimizer.generations = generations;
+        }
+        if let Some(popsize) = self.popsize {
+            optimizer.popsize = popsize;
+        }
+        if let Some(sigma) = self.sigma {
+            optimizer.sigma = sigma;
+        }
+        if let Some(kind) = self.optimizer {
+            optimizer.kind = kind.into();
+        }
+    }
+}
+
+/// The threads of `--threads`: at least 1, by default all cores.
+pub fn thread_count(requested: Option<usize>) -> anyhow::Result<usize> {
+    match requested {
+        Some(0) => bail!("--threads must be at least 1"),
+        Some(threads) => Ok(threads),
+        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+    }
+}
+
+/// The program's path as the user ran it (for commands printed to run again).
+pub fn program_name() -> String {
+    std::env::args()
+        .next()
+        .unwrap_or_else(|| "spikewalk".into())
+}
+
+/// `text` as one shell word.
+pub fn shell_quote(text: &str) -> String {
+    let plain = !text.is_empty()
+        && text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "/._-+=:,@".contains(c));
+    if plain {
+        text.to_owned()
+    } else {
+        format!("'{}'", text.replace('\'', r"'\''"))
+    }
+}
