@@ -371,7 +371,13 @@ mod tests {
         // numpy.quantile([1, 2, 4, 10], [0.25, 0.5, 0.75]) = [1.75, 3.0, 5.5]
         let spread = Spread::of(&[10.0, 1.0, 4.0, 2.0]).unwrap();
         assert_eq!(
-            (spread.min, spread.q25, spread.median, spread.q75, spread.max),
+            (
+                spread.min,
+                spread.q25,
+                spread.median,
+                spread.q75,
+                spread.max
+            ),
             (1.0, 1.75, 3.0, 5.5, 10.0)
         );
         let one = Spread::of(&[7.0]).unwrap();

@@ -19,6 +19,7 @@ pub mod evolve;
 pub mod genome;
 pub mod history;
 pub mod lesion;
+pub mod limits;
 pub mod numeric;
 pub mod optim;
 pub mod physics;
@@ -26,6 +27,7 @@ pub mod physics;
 pub mod plot;
 #[cfg(feature = "viz")]
 pub mod replay;
+pub mod step_ranges;
 pub mod study;
 pub mod trace;
 #[cfg(feature = "viz")]

@@ -65,7 +65,11 @@ fn assert_one_line_error(args: &[&str], needle: &str) {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{args:?} succeeded");
     assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
-    assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: not one line: {stderr}");
+    assert_eq!(
+        stderr.trim().lines().count(),
+        1,
+        "{args:?}: not one line: {stderr}"
+    );
     assert!(
         stderr.starts_with("error: ") && stderr.contains(needle),
         "{args:?}: stderr lacks {needle:?}: {stderr}"
@@ -91,16 +95,25 @@ fn plot_writes_the_fitness_figure_of_a_run_as_svg_and_png() {
         "25-75 %",
         "median",
     ] {
-        assert!(texts.iter().any(|t| t == label), "no {label:?} in {texts:?}");
+        assert!(
+            texts.iter().any(|t| t == label),
+            "no {label:?} in {texts:?}"
+        );
     }
     // Generations 0, 1 and 2 are labelled on the x axis.
     for tick in ["0", "1", "2"] {
-        assert!(texts.iter().any(|t| t == tick), "no tick {tick} in {texts:?}");
+        assert!(
+            texts.iter().any(|t| t == tick),
+            "no tick {tick} in {texts:?}"
+        );
     }
     let image = decode_png(&figures.join("fitness.png"));
     assert_eq!((image.width, image.height), (1000, 620));
     assert!(image.inked() > 0.02, "nearly blank: {}", image.inked());
-    assert!(image.colours().len() > 20, "too few colours for text and bands");
+    assert!(
+        image.colours().len() > 20,
+        "too few colours for text and bands"
+    );
     // The run's best-so-far line in its colour, and the median in the bands' hue.
     assert!(image.count([214, 39, 40]) > 200, "no run best-so-far line");
     assert!(image.count([31, 119, 180]) > 200, "no median line");
@@ -124,7 +137,10 @@ fn plot_of_a_population_index_run_needs_the_merge_and_then_draws_it() {
     run_ok(&["merge", &path_arg(&dir)]);
     run_ok(&["plot", &path_arg(&dir)]);
     let texts = read_svg_texts(&dir.join("figures/fitness.svg"));
-    assert!(texts.iter().any(|t| t == "min-max of 3 populations"), "{texts:?}");
+    assert!(
+        texts.iter().any(|t| t == "min-max of 3 populations"),
+        "{texts:?}"
+    );
     decode_png(&dir.join("figures/fitness.png"));
     std::fs::remove_dir_all(dir).unwrap();
 }
@@ -133,7 +149,12 @@ fn plot_of_a_population_index_run_needs_the_merge_and_then_draws_it() {
 fn matrix_csv(path: &Path) -> (Vec<String>, Vec<(String, Vec<f64>)>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(str::to_owned).collect();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
     let rows = lines
         .map(|line| {
             let mut cells = line.split(',');
@@ -186,15 +207,24 @@ fn plot_draws_every_matrix_of_a_lesion_study_as_a_labelled_heatmap() {
         for (row, values) in &cells {
             for value in values {
                 let shown = spikewalk::plot::heatmap::format_value(*value);
-                assert!(has(&shown), "{name}: row {row}: {value} not shown as {shown}");
+                assert!(
+                    has(&shown),
+                    "{name}: row {row}: {value} not shown as {shown}"
+                );
             }
         }
         let image = decode_png(&figures.join(format!("{name}.png")));
         assert_eq!((image.width, image.height), (760, 680), "{name}");
         assert!(image.inked() > 0.2, "{name}: nearly blank");
         // The colour scale's two ends are drawn.
-        assert!(image.colours().contains(&[68, 1, 84]), "{name}: no dark end");
-        assert!(image.colours().contains(&[253, 231, 37]), "{name}: no light end");
+        assert!(
+            image.colours().contains(&[68, 1, 84]),
+            "{name}: no dark end"
+        );
+        assert!(
+            image.colours().contains(&[253, 231, 37]),
+            "{name}: no light end"
+        );
     }
     let overview = decode_png(&figures.join("matrices.png"));
     assert_eq!((overview.width, overview.height), (3 * 620, 2 * 600 + 70));
@@ -226,7 +256,10 @@ fn plot_refuses_what_it_cannot_draw_with_one_line() {
         "generation,population,best,mean,median,worst,best_so_far,sigma\n",
     )
     .unwrap();
-    assert_one_line_error(&["plot", &path_arg(&started)], "no generation is complete yet");
+    assert_one_line_error(
+        &["plot", &path_arg(&started)],
+        "no generation is complete yet",
+    );
     let foreign = dir.join("foreign");
     std::fs::create_dir_all(&foreign).unwrap();
     std::fs::write(foreign.join("summary.csv"), "a,b\n1,2\n").unwrap();
@@ -235,10 +268,17 @@ fn plot_refuses_what_it_cannot_draw_with_one_line() {
     std::fs::create_dir_all(&lesion).unwrap();
     std::fs::write(lesion.join("summary.json"), "{}").unwrap();
     std::fs::write(lesion.join("input_mad.csv"), "a0,a1\nx,1\n").unwrap();
-    assert_one_line_error(&["plot", &path_arg(&lesion)], "expected row_axis\\column_axis");
+    assert_one_line_error(
+        &["plot", &path_arg(&lesion)],
+        "expected row_axis\\column_axis",
+    );
     // Nothing was drawn for any of them.
     for bad in [&empty, &started, &foreign, &lesion] {
-        assert!(!bad.join("figures").exists(), "{} got figures", bad.display());
+        assert!(
+            !bad.join("figures").exists(),
+            "{} got figures",
+            bad.display()
+        );
     }
     std::fs::remove_dir_all(dir).unwrap();
 }

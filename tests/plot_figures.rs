@@ -75,7 +75,10 @@ fn the_fitness_figure_draws_the_quartiles_of_the_populations_best_so_far() {
         );
     }
     assert_eq!(figure.lines.len(), 1);
-    assert_eq!(figure.lines[0].points, vec![(0, 60.0), (1, 60.0), (2, 50.0)]);
+    assert_eq!(
+        figure.lines[0].points,
+        vec![(0, 60.0), (1, 60.0), (2, 50.0)]
+    );
     assert_eq!(figure.spread_label, "4 populations");
     std::fs::remove_dir_all(dir).unwrap();
 }
@@ -89,8 +92,15 @@ fn a_figure_renders_to_the_same_svg_and_png_every_time() {
     let png = render_png(&figure, "fitness").unwrap();
     assert_eq!(png, render_png(&figure, "fitness").unwrap());
     let texts = svg_texts(&svg);
-    for label in ["generation", "best fitness so far (lower is better)", "median"] {
-        assert!(texts.iter().any(|t| t == label), "no {label:?} in {texts:?}");
+    for label in [
+        "generation",
+        "best fitness so far (lower is better)",
+        "median",
+    ] {
+        assert!(
+            texts.iter().any(|t| t == label),
+            "no {label:?} in {texts:?}"
+        );
     }
     std::fs::remove_dir_all(dir).unwrap();
 }

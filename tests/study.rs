@@ -34,9 +34,16 @@ fn settings(dir: &Path, seeds: &[u64], config: Config) -> StudySettings {
 
 fn run_to_completion(study: &Study) {
     let outcome = study
-        .run(&mut NoStudyObserver, &mut NoObserver, &AtomicBool::new(false))
+        .run(
+            &mut NoStudyObserver,
+            &mut NoObserver,
+            &AtomicBool::new(false),
+        )
         .unwrap();
-    assert!(matches!(outcome, StudyOutcome::Complete { .. }), "{outcome:?}");
+    assert!(
+        matches!(outcome, StudyOutcome::Complete { .. }),
+        "{outcome:?}"
+    );
 }
 
 /// numpy's default (linear) quantile of sorted values, written out again for the test.
@@ -52,7 +59,11 @@ fn the_study_table_equals_what_the_seeds_run_directories_hold() {
     let seeds = [5, 6];
     let study = Study::open(settings(&dir, &seeds, tiny_config(3))).unwrap();
     let outcome = study
-        .run(&mut NoStudyObserver, &mut NoObserver, &AtomicBool::new(false))
+        .run(
+            &mut NoStudyObserver,
+            &mut NoObserver,
+            &AtomicBool::new(false),
+        )
         .unwrap();
     let StudyOutcome::Complete { table } = outcome else {
         panic!("not complete: {outcome:?}");
@@ -71,8 +82,14 @@ fn the_study_table_equals_what_the_seeds_run_directories_hold() {
         // The best genome file says where the best fitness was reached.
         let best = read_json(&run.join("best.json"));
         assert_eq!(Some(row.best_fitness), best["fitness"].as_f64());
-        assert_eq!(Some(row.best_generation as u64), best["generation"].as_u64());
-        assert_eq!(Some(row.best_population as u64), best["population"].as_u64());
+        assert_eq!(
+            Some(row.best_generation as u64),
+            best["generation"].as_u64()
+        );
+        assert_eq!(
+            Some(row.best_population as u64),
+            best["population"].as_u64()
+        );
         // The published-layout CSVs hold every population's best so far.
         let mut finals = Vec::new();
         let mut run_best = [f64::INFINITY; 3];
@@ -121,7 +138,9 @@ fn a_study_refuses_other_seeds_or_settings_but_may_grow_its_generations() {
     let error = Study::open(settings(&dir, &[5, 6], other_sigma)).unwrap_err();
     assert!(
         matches!(error, StudyError::Mismatch { .. })
-            && error.to_string().contains("optimizer.sigma: 1.0 in the study, 0.5 requested"),
+            && error
+                .to_string()
+                .contains("optimizer.sigma: 1.0 in the study, 0.5 requested"),
         "{error}"
     );
 
@@ -132,7 +151,10 @@ fn a_study_refuses_other_seeds_or_settings_but_may_grow_its_generations() {
         completed_generations: 1,
     };
     assert_eq!(states, [unfinished, unfinished]);
-    assert_eq!(read_json(&dir.join("study.json"))["config"]["optimizer"]["generations"], 2);
+    assert_eq!(
+        read_json(&dir.join("study.json"))["config"]["optimizer"]["generations"],
+        2
+    );
     let back = Study::open(settings(&dir, &[5, 6], tiny_config(1))).unwrap();
     let states: Vec<SeedState> = back.plan().unwrap().iter().map(|p| p.state).collect();
     assert_eq!(states, [SeedState::Finished, SeedState::Finished]);
@@ -145,7 +167,10 @@ fn a_study_refuses_other_seeds_or_settings_but_may_grow_its_generations() {
     assert!(matches!(error, StudyError::NotAStudy { .. }), "{error}");
     let fresh = root.join("fresh");
     let error = Study::open(settings(&fresh, &[5, 7, 5], tiny_config(1))).unwrap_err();
-    assert!(error.to_string().contains("seed 5 is listed twice"), "{error}");
+    assert!(
+        error.to_string().contains("seed 5 is listed twice"),
+        "{error}"
+    );
     let error = Study::open(settings(&fresh, &[], tiny_config(1))).unwrap_err();
     assert!(error.to_string().contains("at least one seed"), "{error}");
     let mut no_robot = tiny_config(1);
@@ -213,7 +238,10 @@ fn an_interrupted_study_run_again_ends_with_the_files_of_an_uninterrupted_one() 
         }
         other => panic!("not interrupted in seed 6: {other:?}"),
     }
-    assert!(!dir.join("study.csv").exists(), "a table of an unfinished study");
+    assert!(
+        !dir.join("study.csv").exists(),
+        "a table of an unfinished study"
+    );
 
     let again = Study::open(settings(&dir, &[5, 6], tiny_config(3))).unwrap();
     let mut states = States::default();

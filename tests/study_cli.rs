@@ -65,7 +65,10 @@ fn with(mut args: Vec<String>, extra: &[&str]) -> Vec<String> {
 
 /// `args` with `flag`'s value replaced by `value`.
 fn set(mut args: Vec<String>, flag: &str, value: &str) -> Vec<String> {
-    let at = args.iter().position(|a| a == flag).expect("the flag is given");
+    let at = args
+        .iter()
+        .position(|a| a == flag)
+        .expect("the flag is given");
     args[at + 1] = value.into();
     args
 }
@@ -80,7 +83,10 @@ fn study_prints_its_table_writes_it_and_draws_all_seeds() {
     assert!(stderr.contains("seed 43 (2 of 2): evolving"), "{stderr}");
     let header = stdout.lines().next().unwrap_or_default();
     assert!(
-        header.split_whitespace().take(4).eq(["seed", "gens", "pops", "best"]),
+        header
+            .split_whitespace()
+            .take(4)
+            .eq(["seed", "gens", "pops", "best"]),
         "{stdout}"
     );
     // One printed row per seed, with the best fitness study.csv holds (to 2 decimals).
@@ -93,7 +99,10 @@ fn study_prints_its_table_writes_it_and_draws_all_seeds() {
             .lines()
             .find(|l| l.split_whitespace().next() == Some(seed))
             .unwrap_or_else(|| panic!("no row for seed {seed}: {stdout}"));
-        assert_eq!(printed.split_whitespace().nth(3), Some(format!("{best:.2}").as_str()));
+        assert_eq!(
+            printed.split_whitespace().nth(3),
+            Some(format!("{best:.2}").as_str())
+        );
         let manifest = read_json(&dir.join(format!("seed-{seed}/manifest.json")));
         assert_eq!(manifest["config"]["optimizer"]["seed"].to_string(), seed);
     }
@@ -104,7 +113,10 @@ fn study_prints_its_table_writes_it_and_draws_all_seeds() {
         "seed 43: run's best so far",
         "min-max of 6 populations of 2 seeds",
     ] {
-        assert!(texts.iter().any(|t| t == label), "no {label:?} in {texts:?}");
+        assert!(
+            texts.iter().any(|t| t == label),
+            "no {label:?} in {texts:?}"
+        );
     }
     let image = decode_png(&dir.join("figures/fitness.png"));
     assert_eq!((image.width, image.height), (1000, 620));
@@ -115,7 +127,10 @@ fn study_prints_its_table_writes_it_and_draws_all_seeds() {
     copy_tree(&dir, &copy);
     let again = run_ok(&study_args(&dir));
     let stderr = String::from_utf8_lossy(&again.stderr);
-    assert!(stderr.contains("seed 42 (1 of 2): complete, skipping"), "{stderr}");
+    assert!(
+        stderr.contains("seed 42 (1 of 2): complete, skipping"),
+        "{stderr}"
+    );
     assert!(!stderr.contains("evolving"), "{stderr}");
     assert_same_run_files(&copy, &dir, &[]);
     std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
@@ -185,7 +200,10 @@ fn ctrl_c_stops_a_study_and_its_same_command_finishes_it_identically() {
     let resumed = Command::new(&words[0]).args(&words[1..]).output().unwrap();
     let resumed_err = String::from_utf8_lossy(&resumed.stderr);
     assert!(resumed.status.success(), "{resumed_err}");
-    assert!(resumed_err.contains("seed 42 (1 of 2): complete, skipping"), "{resumed_err}");
+    assert!(
+        resumed_err.contains("seed 42 (1 of 2): complete, skipping"),
+        "{resumed_err}"
+    );
     assert!(resumed_err.contains("seed 43 (2 of 2): continuing after generation"));
 
     let reference = root.join("reference");
@@ -221,14 +239,7 @@ fn bad_study_input_is_a_clear_error() {
     );
     assert_clear_error(&with(study_args(&dir), &["--threads", "0"]), "--threads");
     assert_clear_error(&with(study_args(&dir), &["--sigma", "-1"]), "sigma");
-    assert_clear_error(
-        &[
-            "study".into(),
-            "--out".into(),
-            path_arg(&dir),
-        ],
-        "--seeds",
-    );
+    assert_clear_error(&["study".into(), "--out".into(), path_arg(&dir)], "--seeds");
     assert!(!dir.exists(), "a refused study left {}", dir.display());
 
     // A study made with one generation refuses another sigma, naming both values.

@@ -21,22 +21,24 @@ pub struct ConfigArgs {
     /// Independent populations N, each seeded from (seed, population index).
     #[arg(long, value_name = "N")]
     pub populations: Option<usize>,
-    /// Generations per population. When a run or study is continued it may differ from the
-    /// stored one, to extend it.
+    /// Generations per population, at most 1000000. When a run or study is continued it may
+    /// be more than the stored one, to extend it.
     #[arg(long, value_name = "G")]
     pub generations: Option<usize>,
     /// Candidates per generation (CMA-ES popsize, at least 2; the hill climber evaluates
     /// one per generation).
     #[arg(long, value_name = "L")]
     pub popsize: Option<usize>,
-    /// Initial step size sigma (> 0); for the hill climber, the spread of initial and
-    /// resampled genes.
+    /// Initial step size sigma (> 0, at most 1e30); for the hill climber, the spread of
+    /// initial and resampled genes.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub sigma: Option<f64>,
-    /// Optimizer [default: the preset's; paper: cma].
+    /// Optimizer [default: the preset's; paper: cma]. Full CMA-ES keeps n x n matrices for
+    /// n genes: a run whose optimizers would need more than 4 GiB is refused before it
+    /// starts (sep-cma keeps vectors only).
     #[arg(long, value_enum, value_name = "NAME")]
     pub optimizer: Option<OptimizerArg>,
-    /// Episode length in physics steps [default: the preset's, 1000].
+    /// Episode length in physics steps, 1 to 1000000000 [default: the preset's, 1000].
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
 }
@@ -94,12 +96,18 @@ impl ConfigArgs {
     }
 }
 
-/// The threads of `--threads`: at least 1, by default all cores.
+/// The threads of `--threads`: at least 1, by default all cores, and never more than the
+/// cores (a note says so), since more could not run at once.
 pub fn thread_count(requested: Option<usize>) -> anyhow::Result<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     match requested {
         Some(0) => bail!("--threads must be at least 1"),
+        Some(threads) if threads > cores => {
+            eprintln!("note: --threads {threads} is more than the {cores} cores; using {cores}");
+            Ok(cores)
+        }
         Some(threads) => Ok(threads),
-        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+        None => Ok(cores),
     }
 }
 

@@ -12,10 +12,11 @@ use super::config_args::{program_name, shell_quote, thread_count, ConfigArgs};
 use super::progress::stderr_observer;
 use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
-use spikewalk::config::{Config, OptimizerKind};
+use spikewalk::config::Config;
 use spikewalk::evolve::outputs::{utc_dir_name, BEST_FILE, MANIFEST_FILE, RECORDING_FILE};
 use spikewalk::evolve::recording::RecordingObserver;
 use spikewalk::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
+use spikewalk::numeric::Readable;
 use spikewalk::viz::{Look, Recorder, RecorderOptions, Sink};
 
 /// Populations of the bare `spikewalk evolve` (the paper: 30).
@@ -41,7 +42,9 @@ pub struct EvolveArgs {
     /// Base seed of the run [default: the preset's, 42].
     #[arg(long, value_name = "S")]
     pub seed: Option<u64>,
-    /// Threads evaluating candidates [default: all cores]. Results do not depend on it.
+    /// Threads evaluating candidates [default: all cores]; more than the cores or than the
+    /// candidates of a generation are not started, since they could not run at once.
+    /// Results do not depend on it.
     #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
     /// Run directory [default: runs/<UTC date-time>, with runs/latest pointing at it; with
@@ -334,8 +337,8 @@ fn report(outcome: &RunOutcome, stop: &StopRequests) -> anyhow::Result<()> {
     if let Some(best) = &outcome.best {
         println!(
             "best fitness {} (displacement {} voxels), population {}, generation {}",
-            best.fitness,
-            100.0 - best.fitness,
+            Readable(best.fitness),
+            Readable(100.0 - best.fitness),
             best.population,
             best.generation
         );

@@ -4,9 +4,19 @@
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
-use super::strategy::{chi_n, CmaOptions, EsCore, StrategyParameters, EPS};
+use super::strategy::{chi_n, CmaOptions, EsCore, EsVariant, StrategyParameters, EPS};
 use super::termination::StopReason;
 use super::{OptimError, Optimizer, OptimizerState};
+
+/// Estimated peak memory of one full CMA-ES on `dim` coordinates with `population_size`
+/// candidates, in bytes: C, its eigenvectors B and the n x n temporaries of an update and a
+/// decomposition (five n x n matrices), plus the vectors and the candidates. Saturates.
+pub fn memory_estimate(dim: usize, population_size: usize) -> u64 {
+    let n = dim as u64;
+    n.saturating_mul(n)
+        .saturating_mul(5 * 8)
+        .saturating_add(super::sep_cma::memory_estimate(dim, population_size))
+}
 
 /// The constants of full CMA-ES for dimension `dim` and population `population_size`
 /// (docs/optimizer.md §2.1, the positive weights summing to 1 and the negative ones scaled
@@ -112,7 +122,13 @@ impl Cma {
         seed: u64,
         options: CmaOptions,
     ) -> Result<Self, OptimError> {
-        let core = EsCore::new("cma", 1, mean, sigma, seed, options, parameters)?;
+        let variant = EsVariant {
+            optimizer: "cma",
+            min_dim: 1,
+            parameters,
+            memory: memory_estimate,
+        };
+        let core = EsCore::new(variant, mean, sigma, seed, options)?;
         let n = core.dim();
         Ok(Self {
             core,

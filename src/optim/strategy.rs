@@ -9,6 +9,7 @@ use super::bounds::Bounds;
 use super::rng::{OptimRng, RngMode};
 use super::termination::{self, FunHistory, Snapshot, StopReason, TOLX_FACTOR};
 use super::OptimError;
+use crate::limits::{MAX_GENE_SCALE, MAX_OPTIMIZER_MEMORY};
 
 /// Means and told solutions must stay below this in absolute value.
 pub(crate) const MEAN_MAX: f64 = 1e32;
@@ -96,18 +97,34 @@ pub(crate) struct EsCore {
     pub rng: OptimRng,
 }
 
+/// What distinguishes one evolution strategy built on [`EsCore`] from another.
+pub(crate) struct EsVariant {
+    /// Its name in errors.
+    pub optimizer: &'static str,
+    /// The fewest coordinates it works on.
+    pub min_dim: usize,
+    /// Its constants for `n` coordinates and `λ` candidates.
+    pub parameters: fn(usize, usize) -> Result<StrategyParameters, OptimError>,
+    /// Its estimated peak memory in bytes for `n` coordinates and `λ` candidates.
+    pub memory: fn(usize, usize) -> u64,
+}
+
 impl EsCore {
     /// Validates the start point (docs/optimizer.md §1) and builds the state with
-    /// `parameters(n, λ)`.
+    /// `variant.parameters(n, λ)`.
     pub(crate) fn new(
-        optimizer: &'static str,
-        min_dim: usize,
+        variant: EsVariant,
         mean: &[f64],
         sigma: f64,
         seed: u64,
         options: CmaOptions,
-        parameters: fn(usize, usize) -> Result<StrategyParameters, OptimError>,
     ) -> Result<Self, OptimError> {
+        let EsVariant {
+            optimizer,
+            min_dim,
+            parameters,
+            memory,
+        } = variant;
         let dim = mean.len();
         if dim < min_dim {
             return Err(OptimError::DimensionTooSmall {
@@ -116,7 +133,7 @@ impl EsCore {
                 found: dim,
             });
         }
-        if !(sigma > 0.0 && sigma.is_finite()) {
+        if !(sigma > 0.0 && sigma <= MAX_GENE_SCALE) {
             return Err(OptimError::InvalidSigma { sigma });
         }
         if let Some((index, &value)) = mean.iter().enumerate().find(|(_, v)| !below_mean_max(**v)) {
@@ -128,6 +145,16 @@ impl EsCore {
         let population_size = options
             .population_size
             .unwrap_or_else(|| default_population_size(dim));
+        // Before anything of that size is allocated.
+        let bytes = memory(dim, population_size);
+        if bytes > MAX_OPTIMIZER_MEMORY {
+            return Err(OptimError::TooLarge {
+                optimizer,
+                dim,
+                population_size,
+                bytes,
+            });
+        }
         let params = parameters(dim, population_size)?;
         Ok(Self {
             params,

@@ -99,7 +99,10 @@ pub fn run_description(dir: &Path) -> String {
             let seed = config["optimizer"]["seed"]
                 .as_u64()
                 .map_or_else(|| "?".into(), |seed| seed.to_string());
-            format!("{name}: {}", config_description(config, &format!("seed {seed}")))
+            format!(
+                "{name}: {}",
+                config_description(config, &format!("seed {seed}"))
+            )
         }
         None => name,
     }
@@ -230,9 +233,9 @@ pub fn read_matrix_csv(path: &Path) -> Result<LabelledMatrix, PlotError> {
         let record = record.map_err(|error| malformed(error.to_string()))?;
         row_labels.push(record.get(0).unwrap_or_default().to_owned());
         for cell in record.iter().skip(1) {
-            let value: f64 = cell.parse().map_err(|_| {
-                malformed(format!("line {}: {cell:?} is not a number", line + 2))
-            })?;
+            let value: f64 = cell
+                .parse()
+                .map_err(|_| malformed(format!("line {}: {cell:?} is not a number", line + 2)))?;
             values.push(value);
         }
     }

@@ -176,8 +176,11 @@ impl Figure for FitnessFigure {
         }
 
         let band = |upper: fn(&GenerationSpread) -> f64, lower: fn(&GenerationSpread) -> f64| {
-            let mut points: Vec<(usize, f64)> =
-                self.spread.iter().map(|g| (g.generation, upper(g))).collect();
+            let mut points: Vec<(usize, f64)> = self
+                .spread
+                .iter()
+                .map(|g| (g.generation, upper(g)))
+                .collect();
             points.extend(self.spread.iter().rev().map(|g| (g.generation, lower(g))));
             points
         };
@@ -201,7 +204,9 @@ impl Figure for FitnessFigure {
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], inner.filled()));
         chart
             .draw_series(LineSeries::new(
-                self.spread.iter().map(|g| (g.generation, g.populations.median)),
+                self.spread
+                    .iter()
+                    .map(|g| (g.generation, g.populations.median)),
                 BAND.stroke_width(2),
             ))
             .map_err(draw_error)?

@@ -377,7 +377,13 @@ mod tests {
             "d",
             ("lesioned", "affected"),
             &labels,
-            |row, column| if row == column { 100.0 } else { (row + column) as f64 },
+            |row, column| {
+                if row == column {
+                    100.0
+                } else {
+                    (row + column) as f64
+                }
+            },
         );
         assert_eq!(colour_range(&matrix), (0.0, 3.0));
         let flat = LabelledMatrix::square("m", "d", ("source", "target"), &labels, |_, _| 0.5);

@@ -110,7 +110,11 @@ fn encode_png(pixels: &[u8], width: u32, height: u32) -> Result<Vec<u8>, String>
 
 /// Writes `figure` as `DIR/<stem>.svg` and `DIR/<stem>.png` (`dir` is created if needed)
 /// and returns both paths.
-pub fn write_figure(figure: &impl Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, PlotError> {
+pub fn write_figure(
+    figure: &impl Figure,
+    dir: &Path,
+    stem: &str,
+) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
         path: dir.to_path_buf(),
         source,

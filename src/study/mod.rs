@@ -38,8 +38,8 @@ pub mod runner;
 pub mod table;
 
 pub use runner::{
-    read_histories, seed_dir, NoStudyObserver, SeedPlan, SeedStart, SeedState, Study, StudyFile, StudyObserver,
-    StudyOutcome, StudySettings, STUDY_FILE, STUDY_FORMAT_VERSION, TABLE_FILE,
+    read_histories, seed_dir, NoStudyObserver, SeedPlan, SeedStart, SeedState, Study, StudyFile,
+    StudyObserver, StudyOutcome, StudySettings, STUDY_FILE, STUDY_FORMAT_VERSION, TABLE_FILE,
 };
 pub use table::{SeedRow, StudyTable, REACHED_FITNESS, STUCK_FITNESS};
 

@@ -157,7 +157,13 @@ impl StudyTable {
             ]);
         }
         let widths: Vec<usize> = (0..header.len())
-            .map(|column| lines.iter().map(|line| line[column].len()).max().unwrap_or(0))
+            .map(|column| {
+                lines
+                    .iter()
+                    .map(|line| line[column].len())
+                    .max()
+                    .unwrap_or(0)
+            })
             .collect();
         let mut text = String::new();
         for line in &lines {

@@ -21,7 +21,11 @@ impl Image {
 
     /// The fraction of pixels that are not white.
     pub fn inked(&self) -> f64 {
-        let inked = self.pixels.iter().filter(|&&p| p != [255, 255, 255]).count();
+        let inked = self
+            .pixels
+            .iter()
+            .filter(|&&p| p != [255, 255, 255])
+            .count();
         inked as f64 / self.pixels.len() as f64
     }
 
@@ -58,7 +62,11 @@ pub fn decode_png(path: &Path) -> Image {
 /// Asserts that `svg` is one `<svg>` element whose tags all close in order, and returns
 /// the contents of its `<text>` elements.
 pub fn svg_texts(svg: &str) -> Vec<String> {
-    assert!(svg.trim_start().starts_with("<svg"), "not an SVG: {:.80}", svg);
+    assert!(
+        svg.trim_start().starts_with("<svg"),
+        "not an SVG: {:.80}",
+        svg
+    );
     let mut open: Vec<String> = Vec::new();
     let mut texts = Vec::new();
     let mut rest = svg;
