@@ -235,7 +235,7 @@ fn bad_study_input_is_a_clear_error() {
     );
     assert_clear_error(
         &set(study_args(&dir), "--seeds", "42,x"),
-        "invalid value '42,x'",
+        "invalid value 'x' for '--seeds",
     );
     assert_clear_error(&with(study_args(&dir), &["--threads", "0"]), "--threads");
     assert_clear_error(&with(study_args(&dir), &["--sigma", "-1"]), "sigma");
