@@ -10,7 +10,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use spikewalk::physics::SUBSTEPS_PER_STEP;
+use spikewalk::physics::constants::SUBSTEPS_PER_STEP;
 use spikewalk::world::{Model, Scene};
 
 /// Vectors per timed run, per chain.

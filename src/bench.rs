@@ -11,7 +11,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::evaluate::{lockstep_chunks, EvaluateError, Evaluator, MAX_LOCKSTEP_WIDTH};
-use crate::physics::{Batch, Simd, Simulation, SUBSTEPS_PER_STEP};
+use crate::physics::constants::SUBSTEPS_PER_STEP;
+use crate::physics::{Batch, Simd, Simulation};
 use crate::world::Model;
 
 /// One benchmark figure: the median of `runs` and the runs themselves.

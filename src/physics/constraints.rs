@@ -9,18 +9,11 @@
 
 use std::ops::Range;
 
+use super::constants::{RIGID_GAIN, RIGID_LIMIT, SOFT_GAIN, SOFT_LIMIT};
 use super::springs::{gather_differences, Incidence};
 use super::{lanes, Lanes};
 use crate::world::{Model, VoxelType};
 
-/// Pass A limit: every edge within ±25 % of its initial length.
-const SOFT_LIMIT: f64 = 0.25;
-/// Pass A correction gain.
-const SOFT_GAIN: f64 = 0.8;
-/// Pass B limit: sides of rigid voxels within ±3 %.
-const RIGID_LIMIT: f64 = 0.03;
-/// Pass B correction gain.
-const RIGID_GAIN: f64 = 0.5;
 /// Relative margin of the squared-length shortcut.
 const MARGIN: f64 = 1e-9;
 

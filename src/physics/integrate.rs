@@ -6,20 +6,11 @@
 use std::ops::Range;
 
 use super::aligned::LaneVec;
+use super::constants::{DRAG, DT, GRAVITY, POINT_MASS};
+use super::contact::ground;
 use super::springs;
 use super::{lanes, Lanes};
 use crate::world::Model;
-
-/// Substep length (s).
-pub const DT: f64 = 0.0001;
-/// Viscous drag coefficient on every point.
-const DRAG: f64 = 0.1;
-/// Gravitational acceleration.
-const GRAVITY: f64 = 110.0;
-/// Ground penalty stiffness.
-const GROUND_K: f64 = 2000000.0 * 7.0;
-/// `dynamic_friction_const`, used in the ground friction.
-const DYNAMIC_FRICTION: f64 = 0.2;
 
 /// Positions and velocities of every point: one RK4 state or one increment.
 #[derive(Debug, Clone)]
@@ -310,9 +301,9 @@ fn increment<const L: usize>(
 ) -> [Lanes<L>; 4] {
     let (y, vx, vy) = (s.y[p], s.vx[p], s.vy[p]);
     let mut slip = [0.0; L];
-    if y.iter().any(|&y| y < 0.0) {
+    if ground::any_below(&y) {
         for ((slip, &y), &vx) in slip.iter_mut().zip(&y).zip(&vx) {
-            *slip = ground_slip(y, vx);
+            *slip = ground::slip(y, vx);
         }
     }
     let (cx, cy) = (frozen.cx[p], frozen.cy[p]);
@@ -396,9 +387,9 @@ fn increments<const L: usize>(
         let (y, vx, vy) = (flat(&s.y), flat(&s.vx), flat(&s.vy));
         let slip = slip[range.clone()].as_flattened_mut();
         slip.fill(0.0);
-        if y.iter().any(|&y| y < 0.0) {
+        if ground::any_below(y) {
             for ((slip, &y), &vx) in slip.iter_mut().zip(y).zip(vx) {
-                *slip = ground_slip(y, vx);
+                *slip = ground::slip(y, vx);
             }
         }
         let (fx, fy) = (flat(fx), flat(fy));
@@ -464,39 +455,25 @@ fn offsets<const L: usize>(
     }
 }
 
-/// The ground's friction factor `tanh(vx · normal · μ)` of a point at height `y`, 0 above
-/// the ground (tanh has no vector form: it is evaluated only where a point is below).
-#[inline(always)]
-fn ground_slip(y: f64, vx: f64) -> f64 {
-    if y < 0.0 {
-        let normal = y * -GROUND_K;
-        (vx * normal * DYNAMIC_FRICTION).tanh()
-    } else {
-        0.0
-    }
-}
-
 /// The increment of velocity x: spring force `fx`, drag, contact force `cx` and the
-/// ground's friction, over the mass, times dt.
+/// ground's friction (`slip` from [`ground::slip`]), over the mass, times dt.
 #[inline(always)]
 fn vx_increment(fx: f64, vx: f64, cx: f64, y: f64, slip: f64) -> f64 {
-    let normal = if y < 0.0 { y } else { 0.0 } * -GROUND_K;
     let mut force_x = fx + vx * -DRAG;
     force_x += cx;
-    force_x += (-10.0 * DYNAMIC_FRICTION) * (normal * slip);
-    force_x / super::POINT_MASS * DT
+    force_x += ground::friction(ground::normal(y), slip);
+    force_x / POINT_MASS * DT
 }
 
 /// The increment of velocity y: spring force `fy`, drag, gravity, contact force `cy` and
 /// the ground's normal force, over the mass, times dt.
 #[inline(always)]
 fn vy_increment(fy: f64, vy: f64, cy: f64, y: f64) -> f64 {
-    let normal = if y < 0.0 { y } else { 0.0 } * -GROUND_K;
     let mut force_y = fy + vy * -DRAG;
-    force_y += super::POINT_MASS * -GRAVITY;
+    force_y += POINT_MASS * -GRAVITY;
     force_y += cy;
-    force_y += normal;
-    force_y / super::POINT_MASS * DT
+    force_y += ground::normal(y);
+    force_y / POINT_MASS * DT
 }
 
 /// RK4's step of one value: summed left to right, then divided, as Eigen evaluates it.

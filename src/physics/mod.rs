@@ -13,6 +13,7 @@
 
 pub mod aligned;
 pub mod batch;
+pub mod constants;
 pub mod constraints;
 pub mod contact;
 pub mod integrate;
@@ -20,13 +21,9 @@ pub mod springs;
 
 use std::sync::Arc;
 
-pub use crate::world::build::POINT_MASS;
 use crate::world::build::{corner, side};
 use crate::world::{Model, Scene, VoxelType};
 pub use batch::{Batch, Simd};
-
-/// Substeps per [`Simulation::step`].
-pub const SUBSTEPS_PER_STEP: usize = 30;
 
 /// One value per lane of a [`Batch`].
 pub type Lanes<const L: usize> = [f64; L];

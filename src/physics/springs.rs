@@ -3,11 +3,9 @@
 
 use std::ops::Range;
 
+use super::constants::CONVERGENCE;
 use super::{lanes, Lanes};
 use crate::world::Model;
-
-/// Fraction of the way from the current length to the goal that the rest length moves.
-const CONVERGENCE: f64 = 0.006;
 
 /// The rest lengths a spring-force pass uses.
 pub enum RestLengths<'a, const L: usize> {

@@ -6,8 +6,8 @@
 
 use std::sync::Arc;
 
+use crate::physics::constants::VOXEL_SIZE;
 use crate::physics::Simulation;
-use crate::world::build::VOXEL_SIZE;
 
 use super::messages::{
     FrameBlock, FrameLayout, FrameMut, Rect, ReplayId, RobotTopology, VizMsg, VoxelQuad, WorldVoxel,

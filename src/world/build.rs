@@ -7,23 +7,10 @@ use std::ops::Range;
 use super::bbtree::{self, BbTree, BoundingBox};
 use super::uset::UnorderedSet;
 use super::{PlacedObject, Scene, VoxelType};
-
-/// Side length of a voxel in internal units.
-pub const VOXEL_SIZE: f64 = 0.1;
-/// Point mass of every point.
-pub const POINT_MASS: f64 = 1.0;
-/// Side spring of rigid and fixed voxels (also the placeholder every side starts with).
-pub const RIGID_MAIN_K: f64 = 3e8 / 3.5;
-/// Diagonal spring of rigid and fixed voxels.
-pub const RIGID_DIAGONAL_K: f64 = RIGID_MAIN_K / 2.0;
-/// Side spring of actuator voxels.
-pub const ACTUATOR_MAIN_K: f64 = 3e8 / 5.0;
-/// Diagonal spring of actuator voxels.
-pub const ACTUATOR_DIAGONAL_K: f64 = ACTUATOR_MAIN_K / 2.0;
-/// Side spring of soft voxels.
-pub const SOFT_MAIN_K: f64 = 3e8 / 6.0;
-/// Diagonal spring of soft voxels.
-pub const SOFT_DIAGONAL_K: f64 = SOFT_MAIN_K / 4.0;
+use crate::physics::constants::{
+    ACTUATOR_DIAGONAL_K, ACTUATOR_MAIN_K, RIGID_DIAGONAL_K, RIGID_MAIN_K, SOFT_DIAGONAL_K,
+    SOFT_MAIN_K, VOXEL_SIZE,
+};
 
 /// Neighbour directions, indices into [`Voxel::neighbors`] (EvoGym's `direction` enum).
 pub mod dir {
