@@ -10,8 +10,8 @@ use pyo3::prelude::*;
 use rayon::prelude::*;
 
 use spikewalk::evaluate::lockstep_width;
+use spikewalk::physics::constants::VOXEL_SIZE;
 use spikewalk::physics::Batch;
-use spikewalk::world::build::VOXEL_SIZE;
 
 use crate::scene::{BuiltWorld, ObjectSpec};
 use crate::sim::check_action;

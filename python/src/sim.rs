@@ -7,8 +7,8 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use spikewalk::physics::constants::VOXEL_SIZE;
 use spikewalk::physics::Simulation;
-use spikewalk::world::build::VOXEL_SIZE;
 
 use crate::scene::{BuiltWorld, ObjectSpec};
 
