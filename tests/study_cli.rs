@@ -239,7 +239,18 @@ fn bad_study_input_is_a_clear_error() {
     );
     assert_clear_error(&with(study_args(&dir), &["--threads", "0"]), "--threads");
     assert_clear_error(&with(study_args(&dir), &["--sigma", "-1"]), "sigma");
-    assert_clear_error(&["study".into(), "--out".into(), path_arg(&dir)], "--seeds");
+    // clap names the missing flag on the line after its first.
+    let missing = spikewalk(&["study".into(), "--out".into(), path_arg(&dir)]);
+    let stderr = String::from_utf8_lossy(&missing.stderr);
+    assert!(
+        !missing.status.success() && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.starts_with("error: the following required arguments were not provided")
+            && stderr.contains("--seeds <S,S,...>"),
+        "{stderr}"
+    );
     assert!(!dir.exists(), "a refused study left {}", dir.display());
 
     // A study made with one generation refuses another sigma, naming both values.
