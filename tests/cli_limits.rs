@@ -2,62 +2,14 @@
 //! that names the limit (`spikewalk::limits`), or capped to what can work, never a panic, an
 //! abort or a hang.
 
+mod cli_support;
 mod common;
 mod lesion_support;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
+use cli_support::{arg, assert_refused, genome_file, run_ok, set};
 use common::{fresh_dir, read_json, robot_file};
-use spikewalk::config::Config;
-use spikewalk::genome::GenomeFile;
-
-fn spikewalk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spikewalk"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn arg(path: &Path) -> String {
-    path.display().to_string()
-}
-
-/// Asserts a failure whose one stderr line starts with `error: ` and holds every needle.
-fn assert_refused(args: &[&str], needles: &[&str]) -> String {
-    let out = spikewalk(args);
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(!out.status.success(), "{args:?} succeeded: {stderr}");
-    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
-    let line = stderr.lines().last().unwrap_or_default();
-    assert!(line.starts_with("error: "), "{args:?}: {stderr}");
-    for needle in needles {
-        assert!(
-            line.contains(needle),
-            "{args:?}: {needle:?} missing in {line}"
-        );
-    }
-    line.to_owned()
-}
-
-/// Sets `flag` to `value` in `args`, replacing the value it has.
-fn set<'a>(args: &mut Vec<&'a str>, flag: &'a str, value: &'a str) {
-    match args.iter().position(|a| *a == flag) {
-        Some(at) => args[at + 1] = value,
-        None => args.extend([flag, value]),
-    }
-}
-
-fn run_ok(args: &[&str]) -> Output {
-    let out = spikewalk(args);
-    assert!(
-        out.status.success(),
-        "{args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
 
 /// Flags of a tiny evolution run of the shipped Ubot.
 fn tiny_run(out: &str) -> Vec<&str> {
@@ -75,17 +27,6 @@ fn tiny_run(out: &str) -> Vec<&str> {
         "--out",
         out,
     ]
-}
-
-/// A genome file of the paper's Ubot controller, with `steps`-step episodes.
-fn genome_file(dir: &Path, steps: usize) -> PathBuf {
-    let mut config = Config::builtin("paper").unwrap();
-    config.steps = steps;
-    let path = dir.join("walker.json");
-    GenomeFile::new(config, lesion_support::snn_genome(2))
-        .write(&path)
-        .unwrap();
-    path
 }
 
 fn passive_robot(dir: &Path) -> PathBuf {

@@ -1,69 +1,19 @@
 //! What the commands say about odd input and odd episodes: a clear line naming the file, the
 //! row or the step, never a panic, a raw control character or a silent wrong result.
 
+mod cli_support;
 mod common;
 mod lesion_support;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
+use cli_support::{arg, assert_refused, genome_file, run_ok, spikewalk, stderr_of};
 use common::{fresh_dir, read_csv, robot_file};
-use spikewalk::config::Config;
-use spikewalk::genome::GenomeFile;
-
-fn spikewalk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spikewalk"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn arg(path: &Path) -> String {
-    path.display().to_string()
-}
-
-fn stderr_of(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-/// Asserts a failure whose last stderr line is `error: ...` holding every needle.
-fn assert_refused(args: &[&str], needles: &[&str]) -> String {
-    let out = spikewalk(args);
-    let stderr = stderr_of(&out);
-    assert!(!out.status.success(), "{args:?} succeeded: {stderr}");
-    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
-    let line = stderr.lines().last().unwrap_or_default();
-    assert!(line.starts_with("error: "), "{args:?}: {stderr}");
-    for needle in needles {
-        assert!(
-            line.contains(needle),
-            "{args:?}: {needle:?} missing in {line}"
-        );
-    }
-    line.to_owned()
-}
-
-fn run_ok(args: &[&str]) -> Output {
-    let out = spikewalk(args);
-    assert!(out.status.success(), "{args:?} failed: {}", stderr_of(&out));
-    out
-}
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
-    path
-}
-
-/// A genome file of the paper's Ubot controller, with `steps`-step episodes.
-fn genome_file(dir: &Path, steps: usize) -> PathBuf {
-    let mut config = Config::builtin("paper").unwrap();
-    config.steps = steps;
-    let path = dir.join("walker.json");
-    GenomeFile::new(config, lesion_support::snn_genome(2))
-        .write(&path)
-        .unwrap();
     path
 }
 

@@ -2,48 +2,14 @@
 //! many allocations. A counting global allocator counts each thread's allocations on its
 //! own, so the test harness's threads (or another test) cannot disturb a measurement.
 
+mod alloc_support;
 mod control_support;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
+use alloc_support::allocations_so_far;
 use control_support::{seeded_genome, snn_settings, InchwormBody};
 use spikewalk::control::snn::Homeostasis;
 use spikewalk::control::{Controller, SineController, SnnController, SnnInput, SnnSettings};
 use spikewalk::episode::{run_episode, Body, EpisodeSettings, FallPenalty};
-
-struct CountingAllocator;
-
-thread_local! {
-    /// Allocations made by this thread (const-initialised: reading it never allocates).
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count_allocation() {
-    // During thread teardown the slot may be gone; such allocations are not ours to count.
-    let _ = ALLOCATIONS.try_with(|count| count.set(count.get() + 1));
-}
-
-fn allocations_so_far() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
-
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count_allocation();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count_allocation();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[derive(Clone, Copy, Debug)]
 enum Kind {

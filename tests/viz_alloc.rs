@@ -3,47 +3,15 @@
 //! counts each thread's allocations on its own, so the logging thread (which does
 //! allocate, to encode) and the test harness cannot disturb the measurement.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod alloc_support;
+
 use std::sync::atomic::AtomicBool;
 
+use alloc_support::allocations_so_far;
 use spikewalk::config::Config;
 use spikewalk::evaluate::Evaluator;
 use spikewalk::replay::{record_replay, ReplayRequest};
 use spikewalk::viz::{Recorder, RecorderOptions, Sink};
-
-struct CountingAllocator;
-
-thread_local! {
-    /// Allocations made by this thread (const-initialised: reading it never allocates).
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count_allocation() {
-    // During thread teardown the slot may be gone; such allocations are not ours to count.
-    let _ = ALLOCATIONS.try_with(|count| count.set(count.get() + 1));
-}
-
-fn allocations_so_far() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
-
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count_allocation();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count_allocation();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
 
 /// Allocations on this thread while one replay of `steps` steps of `robot` is recorded
 /// (the recorder is started before and finished after the count).
