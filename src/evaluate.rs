@@ -2,22 +2,16 @@
 //! run as many episodes as asked, from any number of threads.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use crate::config::{Config, ConfigError, ControllerKind};
-use crate::control::clip_action;
-use crate::control::telemetry;
 use crate::control::telemetry::ActuatorAxis;
 use crate::control::{ControlError, Controller, SnnController};
-use crate::episode::{
-    first_non_finite, non_finite_outcome, run_episode_observed, score, Body, EpisodeError,
-    EpisodeOutcome, EpisodeRecord, Termination,
-};
+use crate::episode::{run_lanes, Bodies, Body, EpisodeError, EpisodeOutcome, EpisodeRecord, Lone};
 use crate::genome::{check_genome_length, GenomeError};
 use crate::limits::MAX_GENOME_LEN;
-use crate::physics::{Batch, Simulation};
-use crate::step_ranges::StepRanges;
+use crate::physics::{Actuator, Batch, Simulation};
 use crate::world::stored::StoredScene;
 use crate::world::{Model, VoxelType, WorldError};
 
@@ -206,34 +200,67 @@ impl Evaluator {
         genome: &[f64],
         record: bool,
     ) -> Result<EpisodeOutcome, EvaluateError> {
-        self.run_observed(controller, genome, record, &mut |_, _| {})
+        let outcome = self.run_lone(controller, genome, record, &mut |_, _| {}, None)?;
+        Ok(outcome.expect("an episode without a cancel flag runs to its end"))
+    }
+
+    /// As [`Evaluator::evaluate_with`], giving up (`None`) within a step once `cancel` is
+    /// set.
+    pub fn evaluate_with_until(
+        &self,
+        controller: &mut dyn Controller,
+        genome: &[f64],
+        record: bool,
+        cancel: &AtomicBool,
+    ) -> Result<Option<EpisodeOutcome>, EvaluateError> {
+        self.run_lone(controller, genome, record, &mut |_, _| {}, Some(cancel))
     }
 
     /// Runs one episode of `genome` with its record, shown to `observer` row by row as it
-    /// grows ([`run_episode_observed`]).
+    /// grows ([`run_lanes`]).
     pub fn evaluate_observed(
         &self,
         genome: &[f64],
         observer: &mut dyn FnMut(&EpisodeRecord, usize),
     ) -> Result<EpisodeOutcome, EvaluateError> {
         let mut controller = self.controller()?;
-        self.run_observed(controller.as_mut(), genome, true, observer)
+        let outcome = self.run_lone(controller.as_mut(), genome, true, observer, None)?;
+        Ok(outcome.expect("an episode without a cancel flag runs to its end"))
+    }
+
+    /// As [`Evaluator::evaluate_observed`], giving up (`None`) within a step once `cancel`
+    /// is set.
+    pub fn evaluate_observed_until(
+        &self,
+        genome: &[f64],
+        observer: &mut dyn FnMut(&EpisodeRecord, usize),
+        cancel: &AtomicBool,
+    ) -> Result<Option<EpisodeOutcome>, EvaluateError> {
+        let mut controller = self.controller()?;
+        self.run_lone(controller.as_mut(), genome, true, observer, Some(cancel))
     }
 
     /// One episode of `genome` on a fresh world of this evaluator.
-    fn run_observed(
+    fn run_lone(
         &self,
         controller: &mut dyn Controller,
         genome: &[f64],
         record: bool,
         observer: &mut dyn FnMut(&EpisodeRecord, usize),
-    ) -> Result<EpisodeOutcome, EvaluateError> {
+        cancel: Option<&AtomicBool>,
+    ) -> Result<Option<EpisodeOutcome>, EvaluateError> {
         self.check_genome(genome)?;
         let mut sim = self.simulation();
         let settings = self.config.episode_settings(record);
-        Ok(run_episode_observed(
-            &mut sim, controller, genome, &settings, observer,
-        )?)
+        let outcomes = run_lanes(
+            &mut Lone(&mut sim),
+            &mut [controller],
+            &[genome],
+            &settings,
+            &mut |_, record, rows| observer(record, rows),
+            cancel,
+        )?;
+        Ok(outcomes.and_then(|mut outcomes| outcomes.pop()))
     }
 
     /// The fitness of `genome` (minimised; the worst value for a diverging episode).
@@ -292,126 +319,33 @@ impl Evaluator {
             .map(|outcomes| outcomes.into_iter().map(|o| o.fitness).collect()))
     }
 
-    /// `run_episode` for exactly `L` genomes at once, one per lane: the same cadence,
-    /// clipping, non-finite stop and score, lane by lane.
+    /// [`run_lanes`] for exactly `L` genomes at once, one per lane of a [`Batch`].
     fn run_lockstep<const L: usize>(
         &self,
         genomes: &[&[f64]],
         cancel: &AtomicBool,
     ) -> Result<Option<Vec<EpisodeOutcome>>, EvaluateError> {
         debug_assert_eq!(genomes.len(), L);
-        let settings = self.config.episode_settings(false);
-        if settings.control_every == 0 {
-            return Err(EpisodeError::ControlEvery(settings.control_every).into());
+        for genome in genomes {
+            self.check_genome(genome)?;
         }
         let mut batch: Batch<L> = Batch::new(Arc::clone(&self.model));
-        let n = self.point_count;
-        let mut controllers = Vec::with_capacity(L);
-        let (mut xs, mut ys) = (vec![0.0; n * L], vec![0.0; n * L]);
-        for (lane, genome) in genomes.iter().enumerate() {
-            self.check_genome(genome)?;
-            let (x, y) = (
-                &mut xs[lane * n..(lane + 1) * n],
-                &mut ys[lane * n..(lane + 1) * n],
-            );
-            batch.robot_positions(lane, x, y);
-            let mut controller = self.controller()?;
-            controller.reset(genome, x, y)?;
-            controller.reserve_updates(settings.control_updates());
-            controllers.push(controller);
-        }
-        let (initial_xs, initial_ys) = (xs.clone(), ys.clone());
-        let mut outcomes: Vec<Option<EpisodeOutcome>> = vec![None; L];
-        for lane in 0..L {
-            let (x, y) = (&xs[lane * n..(lane + 1) * n], &ys[lane * n..(lane + 1) * n]);
-            if let Some(point) = first_non_finite(x, y) {
-                outcomes[lane] = Some(non_finite_outcome(0, point, 0, StepRanges::new(), None));
-            }
-        }
-        let mut actions = vec![0.0; self.actuator_count()];
-        let mut control_updates = 0;
-        let mut self_collisions: [StepRanges; L] = std::array::from_fn(|_| StepRanges::new());
-        for step in 0..settings.steps {
-            if outcomes.iter().all(Option::is_some) {
-                break;
-            }
-            if step % CANCEL_CHECK_STEPS == 0 && cancel.load(Ordering::SeqCst) {
-                return Ok(None);
-            }
-            if step.is_multiple_of(settings.control_every) {
-                for (lane, controller) in controllers.iter_mut().enumerate() {
-                    if outcomes[lane].is_some() {
-                        continue;
-                    }
-                    let (x, y) = (&xs[lane * n..(lane + 1) * n], &ys[lane * n..(lane + 1) * n]);
-                    controller.act(step, x, y, &mut actions)?;
-                    for action in &mut actions {
-                        *action = clip_action(*action);
-                    }
-                    batch.set_lane_action(lane, &actions);
-                }
-                control_updates += 1;
-            }
-            let collided = batch.step();
-            for lane in 0..L {
-                if outcomes[lane].is_some() {
-                    continue;
-                }
-                if collided[lane] {
-                    self_collisions[lane].push(step);
-                }
-                let (x, y) = (
-                    &mut xs[lane * n..(lane + 1) * n],
-                    &mut ys[lane * n..(lane + 1) * n],
-                );
-                batch.robot_positions(lane, x, y);
-                if let Some(point) = first_non_finite(x, y) {
-                    outcomes[lane] = Some(non_finite_outcome(
-                        step + 1,
-                        point,
-                        control_updates,
-                        std::mem::take(&mut self_collisions[lane]),
-                        None,
-                    ));
-                }
-            }
-        }
-        Ok(Some(
-            outcomes
-                .into_iter()
-                .enumerate()
-                .map(|(lane, outcome)| {
-                    outcome.unwrap_or_else(|| {
-                        let lane_values = |v: &[f64]| v[lane * n..(lane + 1) * n].to_vec();
-                        let (first_x, first_y) =
-                            (lane_values(&initial_xs), lane_values(&initial_ys));
-                        let (last_x, last_y) = (lane_values(&xs), lane_values(&ys));
-                        let feet = telemetry::bottom_row_points(&first_y);
-                        let score = score(
-                            (&first_x, &first_y),
-                            (&last_x, &last_y),
-                            &feet,
-                            settings.fall_penalty,
-                        );
-                        EpisodeOutcome {
-                            fitness: score.fitness,
-                            displacement: score.displacement,
-                            fall_penalty_applied: score.fall_penalty_applied,
-                            termination: Termination::Completed,
-                            steps_taken: settings.steps,
-                            control_updates,
-                            self_collisions: std::mem::take(&mut self_collisions[lane]),
-                            record: None,
-                        }
-                    })
-                })
-                .collect(),
-        ))
+        let mut controllers = (0..L)
+            .map(|_| self.controller())
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut lanes: Vec<&mut (dyn Controller + Send)> =
+            controllers.iter_mut().map(|c| c.as_mut()).collect();
+        let settings = self.config.episode_settings(false);
+        Ok(run_lanes(
+            &mut batch,
+            &mut lanes,
+            genomes,
+            &settings,
+            &mut |_, _, _| {},
+            Some(cancel),
+        )?)
     }
 }
-
-/// Lockstep episodes look at the cancel flag this often (steps).
-const CANCEL_CHECK_STEPS: usize = 50;
 
 /// The widest lockstep batch. Sixteen lanes are two AVX-512 registers per value: while one
 /// half waits on the divider the other has work, and an episode costs ~8 % less than in
@@ -446,13 +380,7 @@ impl Body for Simulation {
     }
 
     fn actuator_axes(&self) -> Vec<ActuatorAxis> {
-        self.actuators()
-            .iter()
-            .map(|a| match a.kind {
-                VoxelType::HorizontalActuator => ActuatorAxis::Horizontal,
-                _ => ActuatorAxis::Vertical,
-            })
-            .collect()
+        self.actuators().iter().map(actuator_axis).collect()
     }
 
     fn read_positions(&self, xs: &mut [f64], ys: &mut [f64]) {
@@ -468,6 +396,50 @@ impl Body for Simulation {
 
     fn step(&mut self) -> bool {
         Simulation::step(self).self_collision
+    }
+}
+
+/// The lockstep batch as the episode loop sees it: lane by lane, the robot's points in
+/// voxel units, as [`Body`] for [`Simulation`].
+impl<const L: usize> Bodies for Batch<L> {
+    fn lanes(&self) -> usize {
+        L
+    }
+
+    fn point_count(&self) -> usize {
+        self.robot_point_count()
+    }
+
+    fn actuator_count(&self) -> usize {
+        self.actuators().len()
+    }
+
+    fn actuator_corners(&self) -> Vec<[usize; 4]> {
+        self.actuators().iter().map(|a| a.corners).collect()
+    }
+
+    fn actuator_axes(&self) -> Vec<ActuatorAxis> {
+        self.actuators().iter().map(actuator_axis).collect()
+    }
+
+    fn read_positions(&self, lane: usize, xs: &mut [f64], ys: &mut [f64]) {
+        self.robot_positions(lane, xs, ys);
+    }
+
+    fn set_action(&mut self, lane: usize, action: &[f64]) {
+        self.set_lane_action(lane, action);
+    }
+
+    fn step(&mut self, self_collided: &mut [bool]) {
+        self_collided.copy_from_slice(&Batch::step(self));
+    }
+}
+
+/// Which edge pair an actuator drives.
+fn actuator_axis(actuator: &Actuator) -> ActuatorAxis {
+    match actuator.kind {
+        VoxelType::HorizontalActuator => ActuatorAxis::Horizontal,
+        _ => ActuatorAxis::Vertical,
     }
 }
 

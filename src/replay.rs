@@ -35,7 +35,8 @@ pub struct ReplayRequest {
 /// Re-simulates `request.genome`, sends its start, one frame per step (`every` thins the
 /// logged per-step rows; spikes are always kept) and its end. The frames go out while the
 /// episode runs, so the logger works alongside the simulation. Returns the episode outcome,
-/// or `None` when `cancel` was raised (checked between frames; the replay is left open).
+/// or `None` when `cancel` was raised (checked before every step and every frame: the
+/// frames made so far are sent and the replay is left open).
 pub fn record_replay(
     sender: &VizSender,
     evaluator: &Evaluator,
@@ -51,9 +52,15 @@ pub fn record_replay(
         every,
         cancel,
     );
-    let outcome = evaluator.evaluate_observed(&request.genome, &mut |record, rows| {
-        stream.send(record, rows)
-    })?;
+    let outcome = evaluator.evaluate_observed_until(
+        &request.genome,
+        &mut |record, rows| stream.send(record, rows),
+        cancel,
+    )?;
+    let Some(outcome) = outcome else {
+        stream.interrupt()?;
+        return Ok(None);
+    };
     let result = RecordedEpisode {
         fitness: outcome.fitness,
         displacement: outcome.displacement,
@@ -222,6 +229,18 @@ impl<'a> FrameStream<'a> {
         self.replay = Some(replay);
         self.initial_mean = numpy_mean(record.positions(0).0);
         Ok(())
+    }
+
+    /// Sends the frames already made, for an episode given up on before its end: the
+    /// replay is left open. Returns the first step not sent.
+    fn interrupt(mut self) -> Result<u64, ReplayError> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        if let Some(replay) = &mut self.replay {
+            replay.flush()?;
+        }
+        Ok(self.stopped.unwrap_or(self.sent as u64))
     }
 
     /// Sends what is left of `record` and the replay's end; returns the first step not sent

@@ -1,6 +1,8 @@
 //! SIGTERM (what Slurm, `timeout` and `kill` send) stops `evolve`, `replay` and `lesion` as
 //! Ctrl-C does: what is complete is kept, the manifest says interrupted, the recording is
-//! closed with its footer, the resume command is printed, and the exit status is 143.
+//! closed with its footer, the resume command is printed, and the exit status is 143. A
+//! command stops promptly: the episode in flight is given up within a physics step, not run
+//! to its end (a 50000-step replay used to take over 20 s to stop).
 
 #![cfg(unix)]
 
@@ -13,6 +15,28 @@ use std::time::{Duration, Instant};
 
 use common::{fresh_dir, read_json, robot_file};
 use rerun::external::re_log_encoding::DecoderApp;
+
+/// How long a stopped command may take to exit: far above the fraction of a second it
+/// takes, far below the seconds the episode in flight would need to end.
+const STOP_LATENCY: Duration = Duration::from_secs(5);
+
+/// Sends the signal and waits for the command, checking it ended within [`STOP_LATENCY`].
+fn stop(mut child: Child, name: &str) -> std::process::Output {
+    signal(&child, name);
+    let sent = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if sent.elapsed() > STOP_LATENCY {
+            let _ = child.kill();
+            let out = child.wait_with_output().unwrap();
+            panic!(
+                "still running {STOP_LATENCY:?} after SIG{name}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
 
 fn spikewalk() -> Command {
     Command::new(env!("CARGO_BIN_EXE_spikewalk"))
@@ -123,11 +147,42 @@ fn sigterm_stops_a_long_replay_before_its_end_with_a_readable_recording() {
         .unwrap();
     wait_for(&mut child, &rrd, |_| true);
     std::thread::sleep(Duration::from_millis(500));
-    signal(&child, "TERM");
-    let out = child.wait_with_output().unwrap();
+    let out = stop(child, "TERM");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(143), "{stderr}");
     assert!(stderr.contains("interrupted"), "{stderr}");
+    assert!(has_footer(&rrd), "{stderr}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn ctrl_c_stops_a_recorded_lesion_study_in_its_episodes_promptly_with_a_readable_recording() {
+    let dir = fresh_dir("sigint-lesion-episodes");
+    let genome = genome_file(&dir);
+    let rrd = dir.join("lesion.rrd");
+    let child = spikewalk()
+        .args(["lesion", "--steps", "30000", "--genome"])
+        .arg(&genome)
+        .arg("--out")
+        .arg(dir.join("study"))
+        .arg("--save")
+        .arg(&rrd)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut child = child;
+    // The recording starts before the study's episodes, which take many seconds here.
+    wait_for(&mut child, &rrd, |_| true);
+    std::thread::sleep(Duration::from_millis(500));
+    let out = stop(child, "INT");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(
+        stderr.contains("interrupted before the study's files were written"),
+        "{stderr}"
+    );
+    assert!(!dir.join("study/summary.json").exists());
     assert!(has_footer(&rrd), "{stderr}");
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -13,7 +13,7 @@ use spikewalk::lesion::output::write_outputs;
 use spikewalk::lesion::record::{record_study, replay_prefixes, Recorded};
 use spikewalk::lesion::study::actuator_label;
 use spikewalk::lesion::{
-    check_study, run_lesion_study, LabelledMatrix, LesionMode, LesionSettings, LesionStudy,
+    check_study, run_lesion_study_until, LabelledMatrix, LesionMode, LesionSettings, LesionStudy,
     DEFAULT_VAN_ROSSUM_TAU,
 };
 use spikewalk::numeric::Readable;
@@ -150,13 +150,13 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
         keep_records: recording,
         ..settings
     };
-    let study = run_lesion_study(&evaluator, &genome, &settings)?;
-    if cancel.load(std::sync::atomic::Ordering::SeqCst) {
+    let study = run_lesion_study_until(&evaluator, &genome, &settings, &cancel)?;
+    let Some(study) = study.filter(|_| !cancel.load(std::sync::atomic::Ordering::SeqCst)) else {
         return Err(stop.interrupted(format!(
             "interrupted before the study's files were written to {}",
             out.display()
         )));
-    }
+    };
     let written = write_outputs(&study, &out, &args.genome.display().to_string())?;
     print_summary(&study);
     println!("wrote {} files to {}", written.len(), out.display());

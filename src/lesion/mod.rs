@@ -28,8 +28,8 @@ use std::path::PathBuf;
 pub use matrix::LabelledMatrix;
 pub use silence::{LesionMode, Lesioned, NEUTRAL_ACTION};
 pub use study::{
-    check_study, run_lesion_study, LesionMatrices, LesionSettings, LesionStudy, RunSummary,
-    StudyRecords, DEFAULT_VAN_ROSSUM_TAU,
+    check_study, run_lesion_study, run_lesion_study_until, LesionMatrices, LesionSettings,
+    LesionStudy, RunSummary, StudyRecords, DEFAULT_VAN_ROSSUM_TAU,
 };
 
 use crate::control::ControlError;

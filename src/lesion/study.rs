@@ -16,6 +16,8 @@
 //! network itself (its own inputs and internal spikes; its output is the lesion); summaries
 //! of "effect on the others" leave it out.
 
+use std::sync::atomic::AtomicBool;
+
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -195,6 +197,19 @@ pub fn run_lesion_study(
     genome: &[f64],
     settings: &LesionSettings,
 ) -> Result<LesionStudy, LesionError> {
+    let never = AtomicBool::new(false);
+    Ok(run_lesion_study_until(evaluator, genome, settings, &never)?
+        .expect("a study without a cancel flag runs to its end"))
+}
+
+/// As [`run_lesion_study`], giving up (`None`) within a physics step of each episode in
+/// flight once `cancel` is set.
+pub fn run_lesion_study_until(
+    evaluator: &Evaluator,
+    genome: &[f64],
+    settings: &LesionSettings,
+    cancel: &AtomicBool,
+) -> Result<Option<LesionStudy>, LesionError> {
     check_study(evaluator, genome, settings)?;
     let tau = settings.van_rossum_tau;
     let config = evaluator.config();
@@ -204,10 +219,13 @@ pub fn run_lesion_study(
     let jobs: Vec<Option<usize>> = std::iter::once(None)
         .chain((0..actuator_count).map(Some))
         .collect();
-    let mut runs = jobs
+    let runs = jobs
         .par_iter()
-        .map(|&lesioned| run_episode(evaluator, genome, lesioned, settings.mode))
+        .map(|&lesioned| run_episode(evaluator, genome, lesioned, settings.mode, cancel))
         .collect::<Result<Vec<_>, _>>()?;
+    let Some(mut runs) = runs.into_iter().collect::<Option<Vec<_>>>() else {
+        return Ok(None);
+    };
     let lesion_runs = runs.split_off(1);
     let intact = runs.pop().expect("the intact run is the first job");
 
@@ -246,7 +264,7 @@ pub fn run_lesion_study(
         intact: intact.record,
         lesioned: lesion_runs.into_iter().map(|run| run.record).collect(),
     });
-    Ok(LesionStudy {
+    Ok(Some(LesionStudy {
         config: config.clone(),
         mode: settings.mode,
         van_rossum_tau: tau,
@@ -257,7 +275,7 @@ pub fn run_lesion_study(
         matrices,
         transfer_entropy,
         records,
-    })
+    }))
 }
 
 /// One finished episode of the study.
@@ -267,37 +285,42 @@ struct StudyRun {
     held_action: Option<f64>,
 }
 
-/// Runs the intact episode (`lesioned = None`) or the one with `lesioned` silenced.
+/// Runs the intact episode (`lesioned = None`) or the one with `lesioned` silenced; `None`
+/// if `cancel` was set before it ended.
 fn run_episode(
     evaluator: &Evaluator,
     genome: &[f64],
     lesioned: Option<usize>,
     mode: LesionMode,
-) -> Result<StudyRun, LesionError> {
+    cancel: &AtomicBool,
+) -> Result<Option<StudyRun>, LesionError> {
     let controller = evaluator.controller()?;
-    let (mut outcome, held_action) = match lesioned {
+    let (outcome, held_action) = match lesioned {
         None => {
             let mut controller = controller;
             (
-                evaluator.evaluate_with(controller.as_mut(), genome, true)?,
+                evaluator.evaluate_with_until(controller.as_mut(), genome, true, cancel)?,
                 None,
             )
         }
         Some(actuator) => {
             let mut lesioned = Lesioned::new(controller, actuator, mode)?;
-            let outcome = evaluator.evaluate_with(&mut lesioned, genome, true)?;
+            let outcome = evaluator.evaluate_with_until(&mut lesioned, genome, true, cancel)?;
             (outcome, lesioned.held_action())
         }
+    };
+    let Some(mut outcome) = outcome else {
+        return Ok(None);
     };
     let record = outcome
         .record
         .take()
         .expect("evaluate_with(record = true) keeps the record");
-    Ok(StudyRun {
+    Ok(Some(StudyRun {
         outcome,
         record,
         held_action,
-    })
+    }))
 }
 
 /// A run's series per control update, the form the measures compare.

@@ -136,9 +136,7 @@ impl Simulation {
 
     /// Number of points of the robot (0 without a robot).
     pub fn robot_point_count(&self) -> usize {
-        self.robot_index()
-            .map(|r| self.model().objects[r].points.len())
-            .unwrap_or(0)
+        self.batch.robot_point_count()
     }
 
     /// `set_action("robot", action)`: sets the goal length of every actuated edge to the

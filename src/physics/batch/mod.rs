@@ -131,6 +131,13 @@ impl<const L: usize> Batch<L> {
         self.plan.robot
     }
 
+    /// Number of points of the robot (0 without a robot).
+    pub fn robot_point_count(&self) -> usize {
+        self.plan
+            .robot
+            .map_or(0, |r| self.model().objects[r].points.len())
+    }
+
     /// Sets lane `lane`'s goal lengths from `action` (one value per actuator, checked by
     /// the caller): each actuated edge gets the mean of its actuators' values times its
     /// initial length (docs/physics.md §4.1). No clipping.

@@ -1,14 +1,22 @@
-//! The episode runner (docs/control.md §6) and the fitness (docs/control.md §9, §9.1).
+//! Episodes (docs/control.md §6) and their fitness (docs/control.md §9, §9.1).
 //!
-//! The runner drives any [`Body`] with any [`Controller`]: it queries the controller every
-//! `control_every` steps, holds the action in between, and scores the displacement of the
-//! robot's mean x. It is generic over [`Body`] so that it does not depend on the physics
-//! engine; the simulation implements the trait.
+//! One loop runs every episode ([`run_lanes`]): it drives any [`Bodies`], one world or
+//! several stepped in lockstep, with one [`Controller`] per world, queries the controllers
+//! every `control_every` steps, holds the actions in between, and scores the displacement
+//! of each robot's mean x. The per-step [`EpisodeRecord`] is optional and can be watched
+//! while it grows. It is generic over the bodies so that it does not depend on the physics
+//! engine; the simulation and the lockstep batch implement the traits.
+
+mod lanes;
+mod record;
+
+pub use lanes::{run_lanes, Bodies, Lone};
+pub use record::EpisodeRecord;
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::telemetry::{self, ActuatorAxis};
-use crate::control::{clip_action, ControlError, ControlProbe, Controller};
+use crate::control::telemetry::ActuatorAxis;
+use crate::control::{ControlError, Controller};
 use crate::limits::MAX_RECORD_MEMORY;
 use crate::numeric::{bytes, numpy_mean};
 use crate::step_ranges::StepRanges;
@@ -176,165 +184,6 @@ pub struct EpisodeOutcome {
     pub record: Option<EpisodeRecord>,
 }
 
-/// Everything that happened in an episode, step by step. Per-step arrays are flat and
-/// row-major; use the accessors to read one row.
-#[derive(Debug, Clone, PartialEq)]
-pub struct EpisodeRecord {
-    /// Robot points per position row.
-    pub point_count: usize,
-    /// Actuators per action and length row.
-    pub actuator_count: usize,
-    /// x after t steps, t = 0..=steps taken, `point_count` per row.
-    pub xs: Vec<f64>,
-    /// y after t steps, as `xs`.
-    pub ys: Vec<f64>,
-    /// Action in force during step t → t + 1, `actuator_count` per row.
-    pub actions: Vec<f64>,
-    /// Actuator length ÷ rest length after t steps (mean of the actuated edge pair).
-    pub actuator_lengths: Vec<f64>,
-    /// Whether the self-collision abort fired in step t → t + 1.
-    pub self_collision: Vec<bool>,
-    /// Physics step of each control update.
-    pub control_steps: Vec<usize>,
-    /// Inputs per actuator in the input rows (0 for open-loop controllers).
-    pub inputs_per_actuator: usize,
-    /// Neurons per actuator in the neuron rows (0 for open-loop controllers).
-    pub neurons_per_actuator: usize,
-    /// Raw telemetry at each control update (voxel units).
-    pub raw_inputs: Vec<f64>,
-    /// Inputs fed to the networks at each control update (scaled or raw).
-    pub fed_inputs: Vec<f64>,
-    /// Spikes (0/1) of every neuron at each control update, network-major, genome order.
-    pub spikes: Vec<f64>,
-    /// Pre-reset membrane levels, as `spikes`.
-    pub levels: Vec<f64>,
-    /// Thresholds in force, as `spikes`.
-    pub thresholds: Vec<f64>,
-}
-
-impl EpisodeRecord {
-    fn with_capacity(
-        settings: &EpisodeSettings,
-        point_count: usize,
-        actuator_count: usize,
-    ) -> Self {
-        let rows = settings.steps + 1;
-        Self {
-            point_count,
-            actuator_count,
-            xs: Vec::with_capacity(rows * point_count),
-            ys: Vec::with_capacity(rows * point_count),
-            actions: Vec::with_capacity(settings.steps * actuator_count),
-            actuator_lengths: Vec::with_capacity(rows * actuator_count),
-            self_collision: Vec::with_capacity(settings.steps),
-            control_steps: Vec::with_capacity(settings.control_updates()),
-            inputs_per_actuator: 0,
-            neurons_per_actuator: 0,
-            raw_inputs: Vec::new(),
-            fed_inputs: Vec::new(),
-            spikes: Vec::new(),
-            levels: Vec::new(),
-            thresholds: Vec::new(),
-        }
-    }
-
-    /// Sizes the control-update rows after the controller has been reset.
-    fn reserve_probe_rows(&mut self, probe: ControlProbe<'_>, updates: usize) {
-        self.inputs_per_actuator = probe.inputs_per_actuator;
-        self.neurons_per_actuator = probe.neurons_per_actuator;
-        self.raw_inputs.reserve(updates * probe.raw_inputs.len());
-        self.fed_inputs.reserve(updates * probe.fed_inputs.len());
-        self.spikes.reserve(updates * probe.spikes.len());
-        self.levels.reserve(updates * probe.levels.len());
-        self.thresholds.reserve(updates * probe.thresholds.len());
-    }
-
-    fn push_positions(
-        &mut self,
-        xs: &[f64],
-        ys: &[f64],
-        corners: &[[usize; 4]],
-        axes: &[ActuatorAxis],
-    ) {
-        self.xs.extend_from_slice(xs);
-        self.ys.extend_from_slice(ys);
-        for (corners, &axis) in corners.iter().zip(axes) {
-            self.actuator_lengths
-                .push(telemetry::actuator_length(xs, ys, corners, axis));
-        }
-    }
-
-    fn push_update(&mut self, step: usize, probe: ControlProbe<'_>) {
-        self.control_steps.push(step);
-        self.raw_inputs.extend_from_slice(probe.raw_inputs);
-        self.fed_inputs.extend_from_slice(probe.fed_inputs);
-        self.spikes.extend_from_slice(probe.spikes);
-        self.levels.extend_from_slice(probe.levels);
-        self.thresholds.extend_from_slice(probe.thresholds);
-    }
-
-    /// Number of position rows (steps taken + 1).
-    pub fn position_rows(&self) -> usize {
-        self.xs.len() / self.point_count.max(1)
-    }
-
-    /// Positions after `t` steps.
-    pub fn positions(&self, t: usize) -> (&[f64], &[f64]) {
-        (
-            row(&self.xs, self.point_count, t),
-            row(&self.ys, self.point_count, t),
-        )
-    }
-
-    /// Action in force during step `t` → `t + 1`.
-    pub fn action(&self, t: usize) -> &[f64] {
-        row(&self.actions, self.actuator_count, t)
-    }
-
-    /// Actuator lengths (÷ rest length) after `t` steps.
-    pub fn lengths(&self, t: usize) -> &[f64] {
-        row(&self.actuator_lengths, self.actuator_count, t)
-    }
-
-    /// Raw telemetry at control update `update`, all actuators.
-    pub fn raw_inputs_at(&self, update: usize) -> &[f64] {
-        row(&self.raw_inputs, self.input_row_width(), update)
-    }
-
-    /// Inputs fed at control update `update`, all actuators.
-    pub fn fed_inputs_at(&self, update: usize) -> &[f64] {
-        row(&self.fed_inputs, self.input_row_width(), update)
-    }
-
-    /// Spikes of every neuron at control update `update`.
-    pub fn spikes_at(&self, update: usize) -> &[f64] {
-        row(&self.spikes, self.neuron_row_width(), update)
-    }
-
-    /// Pre-reset levels of every neuron at control update `update`.
-    pub fn levels_at(&self, update: usize) -> &[f64] {
-        row(&self.levels, self.neuron_row_width(), update)
-    }
-
-    /// Thresholds of every neuron at control update `update`.
-    pub fn thresholds_at(&self, update: usize) -> &[f64] {
-        row(&self.thresholds, self.neuron_row_width(), update)
-    }
-
-    fn input_row_width(&self) -> usize {
-        self.inputs_per_actuator * self.actuator_count
-    }
-
-    fn neuron_row_width(&self) -> usize {
-        self.neurons_per_actuator * self.actuator_count
-    }
-}
-
-/// Row `index` of a flat row-major array with rows of `width` values.
-fn row(values: &[f64], width: usize, index: usize) -> &[f64] {
-    &values[index * width..(index + 1) * width]
-}
-
 /// Why an episode could not be run at all.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EpisodeError {
@@ -393,7 +242,8 @@ fn record_limit_message(episodes: usize, steps: usize, needed: u64, max_steps: u
     )
 }
 
-/// Runs one episode of `genome` (docs/control.md §6) and scores it (docs/control.md §9).
+/// Runs one episode of `genome` (docs/control.md §6) and scores it (docs/control.md §9):
+/// [`run_lanes`] over the lone `body`.
 ///
 /// Allocates its buffers once up front; the step loop itself allocates nothing (with a record,
 /// its rows are reserved in advance too). A NaN or infinite position ends the episode with
@@ -428,129 +278,17 @@ where
     B: Body + ?Sized,
     C: Controller + ?Sized,
 {
-    if settings.control_every == 0 {
-        return Err(EpisodeError::ControlEvery(settings.control_every));
-    }
-    let point_count = body.point_count();
-    let actuator_count = body.actuator_count();
-    if point_count == 0 {
-        return Err(EpisodeError::NoPoints);
-    }
-    if controller.actuator_count() != actuator_count {
-        return Err(EpisodeError::ActuatorCount {
-            body: actuator_count,
-            controller: controller.actuator_count(),
-        });
-    }
-    if settings.record {
-        let probe = controller.probe();
-        settings.check_record_memory(
-            1,
-            point_count,
-            actuator_count,
-            probe.inputs_per_actuator,
-            probe.neurons_per_actuator,
-        )?;
-    }
-    let (corners, axes) = if settings.record {
-        let corners = body.actuator_corners();
-        let axes = body.actuator_axes();
-        check_description("corners", actuator_count, corners.len())?;
-        check_description("axes", actuator_count, axes.len())?;
-        (corners, axes)
-    } else {
-        (Vec::new(), Vec::new())
-    };
-
-    let mut xs = vec![0.0; point_count];
-    let mut ys = vec![0.0; point_count];
-    body.read_positions(&mut xs, &mut ys);
-    let initial_xs = xs.clone();
-    let initial_ys = ys.clone();
-    let mut record = settings
-        .record
-        .then(|| EpisodeRecord::with_capacity(settings, point_count, actuator_count));
-    if let Some(record) = &mut record {
-        record.push_positions(&xs, &ys, &corners, &axes);
-    }
-    if let Some(point) = first_non_finite(&xs, &ys) {
-        if let Some(record) = &record {
-            observer(record, 1);
-        }
-        return Ok(non_finite_outcome(0, point, 0, StepRanges::new(), record));
-    }
-
-    controller.reset(genome, &xs, &ys)?;
-    let updates = settings.control_updates();
-    controller.reserve_updates(updates);
-    if let Some(record) = &mut record {
-        record.reserve_probe_rows(controller.probe(), updates);
-    }
-
-    let mut actions = vec![0.0; actuator_count];
-    let mut control_updates = 0;
-    let mut self_collisions = StepRanges::new();
-    for step in 0..settings.steps {
-        if step.is_multiple_of(settings.control_every) {
-            controller.act(step, &xs, &ys, &mut actions)?;
-            // The loop's own clip (docs/control.md §6) holds whatever the controller
-            // returned to the range.
-            for action in &mut actions {
-                *action = clip_action(*action);
-            }
-            body.set_action(&actions);
-            control_updates += 1;
-            if let Some(record) = &mut record {
-                record.push_update(step, controller.probe());
-            }
-        }
-        if let Some(record) = &mut record {
-            record.actions.extend_from_slice(&actions);
-            observer(record, step + 1);
-        }
-        let self_collided = body.step();
-        if self_collided {
-            self_collisions.push(step);
-        }
-        body.read_positions(&mut xs, &mut ys);
-        if let Some(record) = &mut record {
-            record.self_collision.push(self_collided);
-            record.push_positions(&xs, &ys, &corners, &axes);
-        }
-        if let Some(point) = first_non_finite(&xs, &ys) {
-            if let Some(record) = &record {
-                observer(record, step + 2);
-            }
-            return Ok(non_finite_outcome(
-                step + 1,
-                point,
-                control_updates,
-                self_collisions,
-                record,
-            ));
-        }
-    }
-
-    if let Some(record) = &record {
-        observer(record, settings.steps + 1);
-    }
-    let feet = telemetry::bottom_row_points(&initial_ys);
-    let score = score(
-        (&initial_xs, &initial_ys),
-        (&xs, &ys),
-        &feet,
-        settings.fall_penalty,
-    );
-    Ok(EpisodeOutcome {
-        fitness: score.fitness,
-        displacement: score.displacement,
-        fall_penalty_applied: score.fall_penalty_applied,
-        termination: Termination::Completed,
-        steps_taken: settings.steps,
-        control_updates,
-        self_collisions,
-        record,
-    })
+    let outcomes = run_lanes(
+        &mut Lone(body),
+        &mut [controller],
+        &[genome],
+        settings,
+        &mut |_, record, rows| observer(record, rows),
+        None,
+    )?;
+    Ok(outcomes
+        .and_then(|mut outcomes| outcomes.pop())
+        .expect("an episode without a cancel flag runs to its end"))
 }
 
 /// Fitness of an episode from its initial and final positions (docs/control.md §9, §9.1):
@@ -582,7 +320,7 @@ pub fn score(
     }
 }
 
-fn check_description(
+pub(crate) fn check_description(
     what: &'static str,
     expected: usize,
     found: usize,
