@@ -130,6 +130,30 @@ pub struct OptimizerConfig {
     pub generations: usize,
     /// Base seed of the run.
     pub seed: u64,
+    /// Pruning of unfit populations (docs/optimizer.md §8.8); absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pruning: Option<PruningConfig>,
+}
+
+/// The pruning the paper proposes (docs/optimizer.md §8.8): once `after` generations are
+/// complete, after every generation, each population whose best so far is not below
+/// `threshold` continues from a copy of a fit population's optimizer state under a fresh
+/// random stream.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PruningConfig {
+    /// Generations complete before the first pruning (at least 1).
+    pub after: usize,
+    /// A population is fit when its best so far is below this fitness.
+    pub threshold: f64,
+}
+
+impl PruningConfig {
+    /// The defaults: from generation 30 on, threshold 50 (the paper's numbers).
+    pub const DEFAULT: PruningConfig = PruningConfig {
+        after: 30,
+        threshold: 50.0,
+    };
 }
 
 /// Every parameter of a run, fully resolved.
@@ -488,6 +512,32 @@ impl Config {
                 "optimizer.populations",
                 "must be at least 1".into(),
             ));
+        }
+        if let Some(pruning) = &optimizer.pruning {
+            if pruning.after == 0 {
+                return Err(invalid(
+                    "optimizer.pruning.after",
+                    "must be at least 1: pruning compares the populations' best so far, \
+                     which exists only after a generation"
+                        .into(),
+                ));
+            }
+            if !pruning.threshold.is_finite() {
+                return Err(invalid(
+                    "optimizer.pruning.threshold",
+                    format!("must be finite, found {}", Readable(pruning.threshold)),
+                ));
+            }
+            if optimizer.populations < 2 {
+                return Err(invalid(
+                    "optimizer.pruning",
+                    format!(
+                        "needs at least 2 populations (one to prune, one to copy from), \
+                         found {}",
+                        optimizer.populations
+                    ),
+                ));
+            }
         }
         let in_range = |value: &f64| value.abs() <= MAX_GENE_SCALE;
         let mean_in_range = match &optimizer.initial_mean {

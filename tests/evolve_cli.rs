@@ -118,6 +118,27 @@ fn bad_evolve_input_is_a_clear_error_not_a_panic() {
         &["evolve", "--population-index", "0"],
         "--population-index needs --out",
     );
+    assert_clear_error(
+        &[
+            "evolve",
+            "--prune",
+            "--populations",
+            "3",
+            "--population-index",
+            "0",
+            "--out",
+            &out,
+        ],
+        "--population-index cannot run a pruned run",
+    );
+    assert_clear_error(
+        &["evolve", "--prune-after", "0", "--out", &out],
+        "optimizer.pruning.after",
+    );
+    assert_clear_error(
+        &["evolve", "--prune", "--populations", "1", "--out", &out],
+        "at least 2 populations",
+    );
     assert_clear_error(&["evolve", "--threads", "0", "--out", &out], "--threads");
     assert_clear_error(
         &["evolve", "--generations", "0", "--out", &out],

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::bail;
 use clap::{Args, ValueEnum};
 
-use spikewalk::config::{Config, OptimizerKind};
+use spikewalk::config::{Config, OptimizerKind, PruningConfig};
 
 /// The flags laid over a preset's configuration (all but the seed, which `evolve` takes
 /// as `--seed` and `study` as `--seeds`).
@@ -41,6 +41,20 @@ pub struct ConfigArgs {
     /// Episode length in physics steps, 1 to 1000000000 [default: the preset's, 1000].
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
+    /// Prune as the paper proposes: once --prune-after generations are complete, after
+    /// every generation, each population whose best so far is not below --prune-threshold
+    /// continues from a copy of the fittest population's optimizer (round-robin over the
+    /// fit ones when several are pruned) under a fresh random stream. Needs 2 or more
+    /// populations; refused with --population-index (it couples the populations).
+    #[arg(long)]
+    pub prune: bool,
+    /// Generations complete before pruning starts (implies --prune) [default: 30].
+    #[arg(long, value_name = "G")]
+    pub prune_after: Option<usize>,
+    /// A population is fit when its best so far is below this (implies --prune)
+    /// [default: 50].
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
+    pub prune_threshold: Option<f64>,
 }
 
 /// `--optimizer` values.
@@ -92,6 +106,15 @@ impl ConfigArgs {
         }
         if let Some(kind) = self.optimizer {
             optimizer.kind = kind.into();
+        }
+        if self.prune || self.prune_after.is_some() || self.prune_threshold.is_some() {
+            let pruning = optimizer.pruning.get_or_insert(PruningConfig::DEFAULT);
+            if let Some(after) = self.prune_after {
+                pruning.after = after;
+            }
+            if let Some(threshold) = self.prune_threshold {
+                pruning.threshold = threshold;
+            }
         }
     }
 }

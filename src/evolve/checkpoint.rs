@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::error::EvolveError;
-use super::observer::BestRecord;
+use super::observer::{BestRecord, PruneRecord};
 use super::outputs::{check_format_version, io_error, write_atomic};
 use crate::config::Config;
 use crate::optim::{OptimizerState, StopReason};
@@ -53,6 +53,9 @@ pub struct Checkpoint {
     pub completed_generations: usize,
     /// The populations this checkpoint covers, by ascending index.
     pub populations: Vec<PopulationState>,
+    /// Every pruning so far, in order (docs/optimizer.md §8.8).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub prunings: Vec<PruneRecord>,
 }
 
 impl Checkpoint {

@@ -16,7 +16,7 @@ use super::identity::{run_identity, short};
 use super::lock::RunLock;
 use super::observer::{
     BestRecord, EvaluationProgress, EvolutionObserver, FitnessStats, GenerationReport,
-    PopulationReport, RunEvent, RunOutcome, RunStart, RunStatus,
+    PopulationReport, PruneRecord, RunEvent, RunOutcome, RunStart, RunStatus,
 };
 use super::outputs::{
     check_committed_rows, format_float, io_error, run_csv_header, run_csv_row, summary_row,
@@ -98,6 +98,15 @@ impl EvolutionSettings {
             });
         }
         if let Some(index) = self.population_index {
+            if optimizer.pruning.is_some() {
+                return Err(EvolveError::Invalid {
+                    what: "--population-index cannot run a pruned run: pruning copies one \
+                           population's optimizer into another after each generation, so the \
+                           populations must run in one process (drop --prune or \
+                           --population-index)"
+                        .into(),
+                });
+            }
             if index >= optimizer.populations {
                 return Err(EvolveError::PopulationIndex {
                     index,
@@ -112,6 +121,18 @@ impl EvolutionSettings {
 /// The optimizer seed of population `index` in a run with base seed `base_seed`.
 pub fn population_seed(base_seed: u64, index: usize) -> u64 {
     RngMode::default().derive_seed(base_seed, index as u64)
+}
+
+/// Tells pruning's streams from the populations' own (docs/optimizer.md §8.8).
+const PRUNING_STREAM: u64 = 0x5052_554E_4544_0000;
+
+/// The seed of the generator population `index` continues with when it is pruned after
+/// generation `generation` of a run with base seed `base_seed`: derived from those three
+/// alone, so a pruned run is as reproducible as any other.
+pub fn pruning_seed(base_seed: u64, index: usize, generation: usize) -> u64 {
+    let mode = RngMode::default();
+    let population = mode.derive_seed(base_seed ^ PRUNING_STREAM, index as u64);
+    mode.derive_seed(population, generation as u64)
 }
 
 /// The concrete optimizer of a population (the driver needs σ, which the trait lacks).
@@ -200,6 +221,17 @@ impl PopulationOptimizer {
         }
     }
 
+    /// A copy of this optimizer continuing under a generator seeded with `seed`.
+    fn copy_reseeded(&self, seed: u64) -> Result<Self, OptimError> {
+        let mut copy = Self::from_state(self.get().state())?;
+        match &mut copy {
+            Self::Cma(o) => o.reseed(seed)?,
+            Self::SepCma(o) => o.reseed(seed)?,
+            Self::Rmhc(o) => o.reseed(seed)?,
+        }
+        Ok(copy)
+    }
+
     fn sigma(&self) -> Option<f64> {
         match self {
             Self::Cma(o) => Some(o.sigma()),
@@ -285,6 +317,8 @@ pub struct Evolution {
     summary: CsvAppender,
     resumed_from: Option<usize>,
     evaluations_per_population: usize,
+    /// Every pruning so far, as the checkpoint and the manifest keep them.
+    prunings: Vec<PruneRecord>,
 }
 
 impl std::fmt::Debug for Evolution {
@@ -372,6 +406,7 @@ impl Evolution {
             populations: populations.iter().map(Population::progress).collect(),
             config: config.clone(),
             sessions: vec![new_session(&settings, 0)],
+            prunings: Vec::new(),
         };
         let evolution = Evolution {
             _lock: lock,
@@ -391,6 +426,7 @@ impl Evolution {
             summary,
             resumed_from: None,
             evaluations_per_population,
+            prunings: Vec::new(),
         };
         evolution.manifest.write(&evolution.layout.manifest())?;
         evolution
@@ -575,6 +611,9 @@ impl Evolution {
         manifest.completed_generations = completed;
         manifest.populations = populations.iter().map(Population::progress).collect();
         manifest.sessions.push(new_session(&settings, completed));
+        // The checkpoint is the commit point: a manifest written by a killed process may
+        // lag it by a generation.
+        manifest.prunings = checkpoint.prunings.clone();
         let evaluations_per_population = populations[0].optimizer.get().population_size();
         let best = overall_best(&populations);
         let scene_changes = scene.changes_on_disk();
@@ -596,6 +635,7 @@ impl Evolution {
             summary,
             resumed_from: Some(completed),
             evaluations_per_population,
+            prunings: checkpoint.prunings,
         };
         evolution.manifest.write(&evolution.layout.manifest())?;
         evolution.write_best()?;
@@ -697,6 +737,9 @@ impl Evolution {
                     population: report.best_so_far.population,
                     fitness: report.best_so_far.fitness,
                 });
+            }
+            for pruning in &report.pruned {
+                observer.on_event(&RunEvent::Pruned(*pruning));
             }
             for population in &report.populations {
                 if let Some(reason) = population.stopped {
@@ -844,6 +887,7 @@ impl Evolution {
             self.best = Some(generation_best.clone());
         }
         self.completed_generations = generation + 1;
+        let pruned = self.prune(generation)?;
         self.write_generation(generation, &reports)?;
         Ok(Some(GenerationReport {
             generation,
@@ -859,7 +903,74 @@ impl Evolution {
             session_evaluations: 0,
             elapsed: Duration::ZERO,
             session_elapsed: Duration::ZERO,
+            pruned,
         }))
+    }
+
+    /// Pruning after `generation` (docs/optimizer.md §8.8), once the configured number of
+    /// generations is complete: every population whose best so far is not below the
+    /// threshold continues from a copy of a fit population's optimizer under a fresh
+    /// generator (populations whose optimizer has stopped take no part). The donors are the
+    /// fit populations, fittest first (lowest best so far, ties to the lower index), taken
+    /// round-robin by the pruned ones in index order. Nothing happens while no population is
+    /// fit. A pruned population keeps its own
+    /// best so far, counters and files; it is pruned again after a later generation if it
+    /// has still found nothing below the threshold.
+    fn prune(&mut self, generation: usize) -> Result<Vec<PruneRecord>, EvolveError> {
+        let Some(pruning) = self.config.optimizer.pruning else {
+            return Ok(Vec::new());
+        };
+        if self.completed_generations < pruning.after {
+            return Ok(Vec::new());
+        }
+        let fit = |p: &Population| p.best_so_far() < pruning.threshold;
+        let mut donors: Vec<usize> = (0..self.populations.len())
+            .filter(|&slot| {
+                let p = &self.populations[slot];
+                fit(p) && p.stopped.is_none()
+            })
+            .collect();
+        donors.sort_by(|&a, &b| {
+            let (a, b) = (&self.populations[a], &self.populations[b]);
+            a.best_so_far()
+                .total_cmp(&b.best_so_far())
+                .then(a.index.cmp(&b.index))
+        });
+        if donors.is_empty() {
+            return Ok(Vec::new());
+        }
+        let pruned: Vec<usize> = (0..self.populations.len())
+            .filter(|&slot| {
+                let p = &self.populations[slot];
+                !fit(p) && p.stopped.is_none()
+            })
+            .collect();
+        let mut records = Vec::new();
+        for (k, &slot) in pruned.iter().enumerate() {
+            let donor = &self.populations[donors[k % donors.len()]];
+            let index = self.populations[slot].index;
+            let seed = pruning_seed(self.config.optimizer.seed, index, generation);
+            let optimizer =
+                donor
+                    .optimizer
+                    .copy_reseeded(seed)
+                    .map_err(|source| EvolveError::Optimizer {
+                        population: index,
+                        source,
+                    })?;
+            let record = PruneRecord {
+                generation,
+                population: index,
+                best: self.populations[slot].best_so_far(),
+                donor: donor.index,
+                donor_best: donor.best_so_far(),
+                seed,
+            };
+            self.populations[slot].optimizer = optimizer;
+            records.push(record);
+        }
+        self.prunings.extend(records.iter().copied());
+        Ok(records)
     }
 
     /// Evaluates `genomes` on the pool, in parallel, reporting each finished evaluation to
@@ -940,6 +1051,7 @@ impl Evolution {
         self.checkpoint().write(&self.layout.checkpoint())?;
         self.manifest.completed_generations = self.completed_generations;
         self.manifest.populations = self.populations.iter().map(Population::progress).collect();
+        self.manifest.prunings = self.prunings.clone();
         let session = self
             .manifest
             .sessions
@@ -965,6 +1077,7 @@ impl Evolution {
             scene: self.scene.clone(),
             completed_generations: self.completed_generations,
             populations: self.populations.iter().map(Population::state).collect(),
+            prunings: self.prunings.clone(),
         }
     }
 }

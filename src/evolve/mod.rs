@@ -35,11 +35,11 @@ pub mod outputs;
 #[cfg(feature = "viz")]
 pub mod recording;
 
-pub use driver::{population_seed, Evolution, EvolutionSettings};
+pub use driver::{population_seed, pruning_seed, Evolution, EvolutionSettings};
 pub use error::EvolveError;
 pub use merge::{merge, MergeReport};
 pub use observer::{
     BestRecord, EvaluationProgress, EventLevel, EvolutionObserver, FitnessStats, GenerationReport,
-    NoObserver, PopulationReport, RunEvent, RunOutcome, RunStart, RunStatus,
+    NoObserver, PopulationReport, PruneRecord, RunEvent, RunOutcome, RunStart, RunStatus,
 };
 pub use outputs::{Manifest, OutputLayout};

@@ -204,6 +204,8 @@ pub struct GenerationReport {
     pub elapsed: Duration,
     /// Wall time of this process since it started (or resumed).
     pub session_elapsed: Duration,
+    /// The prunings that followed this generation (docs/optimizer.md §8.8).
+    pub pruned: Vec<PruneRecord>,
 }
 
 impl GenerationReport {
@@ -251,6 +253,8 @@ pub enum RunEvent {
         /// Which criterion.
         reason: StopReason,
     },
+    /// Pruning replaced an unfit population by a copy of a fit one (docs/optimizer.md §8.8).
+    Pruned(PruneRecord),
     /// The run was cancelled; the generation in flight was dropped.
     Interrupted {
         /// Generations complete on disk.
@@ -273,6 +277,7 @@ impl RunEvent {
             RunEvent::Resumed { from_generation } => from_generation,
             RunEvent::NewBest { generation, .. } => generation,
             RunEvent::PopulationStopped { generation, .. } => generation,
+            RunEvent::Pruned(PruneRecord { generation, .. }) => generation,
             RunEvent::Interrupted {
                 completed_generations,
             } => completed_generations,
@@ -306,6 +311,18 @@ impl fmt::Display for RunEvent {
                 "gen {generation} pop{population:02}: optimizer stopped ({reason}); \
                  the population is finished"
             ),
+            RunEvent::Pruned(PruneRecord {
+                generation,
+                population,
+                best,
+                donor,
+                donor_best,
+                ..
+            }) => write!(
+                f,
+                "gen {generation} pop{population:02}: pruned (best {best:.3}), continues from \
+                 a copy of pop{donor:02} (best {donor_best:.3})"
+            ),
             RunEvent::Interrupted {
                 completed_generations,
             } => write!(
@@ -315,6 +332,28 @@ impl fmt::Display for RunEvent {
             ),
         }
     }
+}
+
+/// One pruning (docs/optimizer.md §8.8): after `generation`, population `population`
+/// continued from a copy of population `donor`'s optimizer state under a generator seeded
+/// with `seed`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PruneRecord {
+    /// The generation after which it happened.
+    pub generation: usize,
+    /// The population replaced.
+    pub population: usize,
+    /// Its best so far, not below the threshold.
+    #[serde(with = "crate::optim::serde_f64::scalar")]
+    pub best: f64,
+    /// The population copied.
+    pub donor: usize,
+    /// The donor's best so far.
+    #[serde(with = "crate::optim::serde_f64::scalar")]
+    pub donor_best: f64,
+    /// The seed of the copy's new generator.
+    pub seed: u64,
 }
 
 /// How a run ended.

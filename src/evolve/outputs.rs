@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::EvolveError;
 use super::lock::LockScope;
-use super::observer::{PopulationReport, RunStatus};
+use super::observer::{PopulationReport, PruneRecord, RunStatus};
 use crate::config::Config;
 use crate::optim::StopReason;
 use crate::world::stored::StoredScene;
@@ -363,6 +363,9 @@ pub struct Manifest {
     pub config: Config,
     /// Every process that worked on the run, oldest first.
     pub sessions: Vec<Session>,
+    /// Every pruning so far, in order (docs/optimizer.md §8.8); absent when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub prunings: Vec<PruneRecord>,
 }
 
 /// The error that stopped a failed run, and when.

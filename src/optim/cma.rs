@@ -152,6 +152,14 @@ impl Cma {
         self.core.sigma
     }
 
+    /// Continues under a fresh random stream: the generator is replaced by a new one of the
+    /// same mode seeded with `seed` (pruning's copies, docs/optimizer.md §8.8); the rest of
+    /// the state is kept.
+    pub fn reseed(&mut self, seed: u64) -> Result<(), OptimError> {
+        self.core.rng = self.core.rng.reseeded(seed)?;
+        Ok(())
+    }
+
     /// The covariance C (as rebuilt by the last decomposition, if one is cached).
     pub fn covariance(&self) -> &DMatrix<f64> {
         &self.c

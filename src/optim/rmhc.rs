@@ -74,6 +74,14 @@ pub struct Rmhc {
 }
 
 impl Rmhc {
+    /// Continues under a fresh random stream: the generator is replaced by a new one of the
+    /// same mode seeded with `seed` (pruning's copies, docs/optimizer.md §8.8); the rest of
+    /// the state is kept.
+    pub fn reseed(&mut self, seed: u64) -> Result<(), OptimError> {
+        self.rng = self.rng.reseeded(seed)?;
+        Ok(())
+    }
+
     /// A climber whose initial genome is drawn from `initializer` with a generator seeded by `seed`.
     pub fn new(
         initializer: Initializer,

@@ -157,6 +157,19 @@ impl OptimRng {
         }
     }
 
+    /// Which generator this is.
+    pub fn mode(&self) -> RngMode {
+        match self {
+            OptimRng::Xoshiro256(_) => RngMode::Xoshiro256,
+            OptimRng::Numpy(_) => RngMode::Numpy,
+        }
+    }
+
+    /// A new generator of the same mode seeded with `seed`.
+    pub fn reseeded(&self, seed: u64) -> Result<Self, OptimError> {
+        OptimRng::new(self.mode(), seed)
+    }
+
     /// One standard normal.
     pub fn standard_normal(&mut self) -> f64 {
         match self {

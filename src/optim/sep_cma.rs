@@ -123,6 +123,14 @@ impl SepCma {
         self.core.sigma
     }
 
+    /// Continues under a fresh random stream: the generator is replaced by a new one of the
+    /// same mode seeded with `seed` (pruning's copies, docs/optimizer.md §8.8); the rest of
+    /// the state is kept.
+    pub fn reseed(&mut self, seed: u64) -> Result<(), OptimError> {
+        self.core.rng = self.core.rng.reseeded(seed)?;
+        Ok(())
+    }
+
     /// The diagonal of C.
     pub fn covariance_diagonal(&self) -> &[f64] {
         self.c.as_slice()
