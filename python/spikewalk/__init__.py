@@ -1,6 +1,7 @@
 """spikewalk from Python: EvoGym 2.0's simulator API (``EvoWorld``, ``EvoSim``,
 ``WorldObject``, ``spikewalk.utils``) on spikewalk's engine, which computes EvoGym's
-trajectories bit for bit; ``SimBatch`` for many copies of a world at once; gymnasium
+trajectories bit for bit; ``EvoViewer``, which writes EvoGym's viewer frames to a Rerun
+recording; ``SimBatch`` for many copies of a world at once; gymnasium
 environments (``spikewalk/Walker-v0``, ``spikewalk/UbotPlatform-v0``, registered when
 gymnasium is installed); and ``evaluate_genome``, the fitness ``spikewalk run`` prints.
 
@@ -17,6 +18,7 @@ from . import utils
 from ._native import ENGINE_VERSION
 from .sim import EvoSim, SimBatch
 from .tasks import evaluate_genome
+from .viewer import EvoViewer
 from .world import EvoWorld, Pair, WorldObject
 
 __all__ = [
@@ -25,6 +27,7 @@ __all__ = [
     "WorldObject",
     "Pair",
     "SimBatch",
+    "EvoViewer",
     "evaluate_genome",
     "utils",
     "data_path",

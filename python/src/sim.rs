@@ -110,6 +110,43 @@ impl Sim {
         self.world.names.clone()
     }
 
+    /// Every voxel of the world, for drawing it (`spikewalk.EvoViewer`): per voxel its
+    /// object's load-order index, its EvoGym material code and its corner points (global
+    /// indices into `pos_at_time`'s columns) TL, TR, BR, BL.
+    #[allow(clippy::type_complexity)]
+    fn voxels<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (
+        Bound<'py, PyArray1<i64>>,
+        Bound<'py, PyArray1<i64>>,
+        Bound<'py, PyArray2<i64>>,
+    ) {
+        let model = self.sim.model();
+        let voxels: Vec<(usize, &spikewalk::world::build::Voxel)> = model
+            .objects
+            .iter()
+            .enumerate()
+            .flat_map(|(index, object)| object.voxels.iter().map(move |v| (index, v)))
+            .collect();
+        let objects: Vec<i64> = voxels.iter().map(|&(o, _)| o as i64).collect();
+        let kinds: Vec<i64> = voxels
+            .iter()
+            .map(|(_, v)| i64::from(v.kind.code()))
+            .collect();
+        let mut corners = Array2::<i64>::zeros((voxels.len(), 4));
+        for (row, (_, voxel)) in voxels.iter().enumerate() {
+            for (column, &point) in voxel.points.iter().enumerate() {
+                corners[(row, column)] = point as i64;
+            }
+        }
+        (
+            objects.into_pyarray(py),
+            kinds.into_pyarray(py),
+            corners.into_pyarray(py),
+        )
+    }
+
     /// Number of points of the whole world.
     fn point_count(&self) -> usize {
         self.sim.model().point_count()
