@@ -5,9 +5,9 @@ mod common;
 
 use std::fs;
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
-use common::{assert_same_run_files, fresh_dir, small_evolution_config};
+use common::{assert_same_run_files, fresh_dir, small_evolution_config, CancelDuring};
 use spikewalk::config::{Config, OptimizerKind};
 use spikewalk::evolve::checkpoint::Checkpoint;
 use spikewalk::evolve::{
@@ -41,22 +41,6 @@ fn resume_to_end(settings: EvolutionSettings) -> RunOutcome {
         .expect("resumed run completes");
     assert_eq!(outcome.status, RunStatus::Complete);
     outcome
-}
-
-/// Sets the cancel flag as soon as the generation before `generation` is on disk, so that
-/// `generation`'s episodes see it while they run (lockstep batches look at it every few
-/// steps), as a Ctrl-C in the middle of that generation would.
-struct CancelDuring<'a> {
-    generation: usize,
-    cancel: &'a AtomicBool,
-}
-
-impl EvolutionObserver for CancelDuring<'_> {
-    fn on_generation(&mut self, report: &GenerationReport) {
-        if report.generation + 1 == self.generation {
-            self.cancel.store(true, Ordering::SeqCst);
-        }
-    }
 }
 
 /// Runs until cancelled during `generation` and checks what is left on disk.

@@ -6,14 +6,14 @@ mod common;
 
 use std::fs;
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
-use common::{assert_same_run_files, fresh_dir, small_evolution_config};
+use common::{assert_same_run_files, fresh_dir, small_evolution_config, CancelDuring};
 use spikewalk::config::{Config, PruningConfig};
 use spikewalk::evolve::checkpoint::Checkpoint;
 use spikewalk::evolve::{
-    pruning_seed, Evolution, EvolutionObserver, EvolutionSettings, EvolveError, GenerationReport,
-    Manifest, NoObserver, PruneRecord, RunEvent, RunStatus,
+    pruning_seed, Evolution, EvolutionObserver, EvolutionSettings, EvolveError, Manifest,
+    NoObserver, PruneRecord, RunEvent, RunStatus,
 };
 use spikewalk::optim::OptimizerState;
 
@@ -165,20 +165,6 @@ fn a_run_without_pruning_keeps_its_files_free_of_pruning_records() {
     fs::remove_dir_all(dir).unwrap();
 }
 
-/// Cancels once generation `generation - 1` is on disk.
-struct CancelAfter<'a> {
-    generation: usize,
-    cancel: &'a AtomicBool,
-}
-
-impl EvolutionObserver for CancelAfter<'_> {
-    fn on_generation(&mut self, report: &GenerationReport) {
-        if report.generation + 1 == self.generation {
-            self.cancel.store(true, Ordering::SeqCst);
-        }
-    }
-}
-
 #[test]
 fn a_pruned_run_is_the_same_on_any_thread_count_and_after_an_interrupt_and_resume() {
     let (config, _) = half_fit_config("resume", 5);
@@ -193,7 +179,7 @@ fn a_pruned_run_is_the_same_on_any_thread_count_and_after_an_interrupt_and_resum
 
     let resumed = fresh_dir("pruning-resumed");
     let cancel = AtomicBool::new(false);
-    let mut observer = CancelAfter {
+    let mut observer = CancelDuring {
         generation: 4,
         cancel: &cancel,
     };

@@ -3,6 +3,9 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use spikewalk::evolve::{EvolutionObserver, GenerationReport};
 
 use spikewalk::optim::Optimizer;
 use spikewalk::physics::Simulation;
@@ -235,6 +238,22 @@ pub fn assert_same_run_files(a: &Path, b: &Path, skip: &[&str]) {
                 a.display(),
                 b.display()
             );
+        }
+    }
+}
+
+/// Sets the cancel flag as soon as the generation before `generation` is on disk, so that
+/// `generation`'s episodes see it while they run (the episode loop looks at it before every
+/// step), as a Ctrl-C in the middle of that generation would.
+pub struct CancelDuring<'a> {
+    pub generation: usize,
+    pub cancel: &'a AtomicBool,
+}
+
+impl EvolutionObserver for CancelDuring<'_> {
+    fn on_generation(&mut self, report: &GenerationReport) {
+        if report.generation + 1 == self.generation {
+            self.cancel.store(true, Ordering::SeqCst);
         }
     }
 }
