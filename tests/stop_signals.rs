@@ -155,23 +155,27 @@ fn sigterm_stops_a_long_replay_before_its_end_with_a_readable_recording() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// `lesion --save DIR/lesion.rrd --out DIR/study` of `genome` with `steps`-step episodes.
+fn recorded_lesion(dir: &Path, genome: &Path, steps: usize) -> Child {
+    spikewalk()
+        .args(["lesion", "--steps", &steps.to_string(), "--genome"])
+        .arg(genome)
+        .arg("--out")
+        .arg(dir.join("study"))
+        .arg("--save")
+        .arg(dir.join("lesion.rrd"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 #[test]
 fn ctrl_c_stops_a_recorded_lesion_study_in_its_episodes_promptly_with_a_readable_recording() {
     let dir = fresh_dir("sigint-lesion-episodes");
     let genome = genome_file(&dir);
     let rrd = dir.join("lesion.rrd");
-    let child = spikewalk()
-        .args(["lesion", "--steps", "30000", "--genome"])
-        .arg(&genome)
-        .arg("--out")
-        .arg(dir.join("study"))
-        .arg("--save")
-        .arg(&rrd)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut child = child;
+    let mut child = recorded_lesion(&dir, &genome, 30000);
     // The recording starts before the study's episodes, which take many seconds here.
     wait_for(&mut child, &rrd, |_| true);
     std::thread::sleep(Duration::from_millis(500));
@@ -192,17 +196,7 @@ fn sigterm_stops_a_recorded_lesion_study_with_a_readable_recording() {
     let dir = fresh_dir("sigterm-lesion");
     let genome = genome_file(&dir);
     let rrd = dir.join("lesion.rrd");
-    let mut child = spikewalk()
-        .args(["lesion", "--steps", "1000", "--genome"])
-        .arg(&genome)
-        .arg("--out")
-        .arg(dir.join("study"))
-        .arg("--save")
-        .arg(&rrd)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = recorded_lesion(&dir, &genome, 1000);
     // The study's files are written before the replays are sent.
     wait_for(&mut child, &dir.join("study/summary.json"), |_| true);
     signal(&child, "TERM");
