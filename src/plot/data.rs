@@ -109,12 +109,24 @@ pub fn run_description(dir: &Path) -> String {
 }
 
 /// A line describing a configuration: preset, `seeds` (as given: "seed 42"),
-/// populations x generations x popsize, steps per episode.
+/// populations x generations x popsize, steps per episode, and the pruning if any.
 pub fn config_description(config: &Value, seeds: &str) -> String {
     let optimizer = &config["optimizer"];
     let number = |value: &Value| value.as_u64().map_or_else(|| "?".into(), |n| n.to_string());
+    let pruning = &optimizer["pruning"];
+    let pruned = if pruning.is_object() {
+        format!(
+            ", pruning after {} generations, threshold {}",
+            number(&pruning["after"]),
+            pruning["threshold"]
+                .as_f64()
+                .map_or_else(|| "?".into(), |t| t.to_string()),
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "preset {}, {seeds}, {} populations x {} generations x {} candidates, {} steps",
+        "preset {}, {seeds}, {} populations x {} generations x {} candidates, {} steps{pruned}",
         config["preset"].as_str().unwrap_or("?"),
         number(&optimizer["populations"]),
         number(&optimizer["generations"]),
@@ -259,4 +271,25 @@ pub fn read_matrix_csv(path: &Path) -> Result<LabelledMatrix, PlotError> {
 /// The figures directory of `dir` when `--out` is not given: `DIR/figures`.
 pub fn default_out_dir(dir: &Path) -> PathBuf {
     dir.join("figures")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pruned_configuration_says_so_in_its_description() {
+        let mut config = serde_json::to_value(crate::config::Config::builtin("paper").unwrap())
+            .expect("a config serialises");
+        let plain = config_description(&config, "seed 42");
+        assert_eq!(
+            plain,
+            "preset paper, seed 42, 30 populations x 100 generations x 12 candidates, 1000 steps"
+        );
+        config["optimizer"]["pruning"] = serde_json::json!({"after": 30, "threshold": 50.0});
+        assert_eq!(
+            config_description(&config, "seed 42"),
+            format!("{plain}, pruning after 30 generations, threshold 50")
+        );
+    }
 }
