@@ -276,10 +276,13 @@ class EvoViewer:
 
     def close(self) -> None:
         """Finishes the recording (the file is complete and readable once this returns)."""
+        self._finish(timeout_sec=1e38)
+
+    def _finish(self, timeout_sec: float) -> None:
         if self._closed:
             return
         self._closed = True
-        self._rec.flush()
+        self._rec.flush(timeout_sec=timeout_sec)
         self._rec.disconnect()
 
     def __enter__(self) -> "EvoViewer":
@@ -288,8 +291,8 @@ class EvoViewer:
     def __exit__(self, *exc: Iterable) -> None:
         self.close()
 
-    def __del__(self) -> None:  # pragma: no cover - best effort at interpreter exit
+    def __del__(self) -> None:  # pragma: no cover - best effort for a viewer never closed
         try:
-            self.close()
+            self._finish(timeout_sec=5.0)
         except Exception:
             pass
