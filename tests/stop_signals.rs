@@ -2,7 +2,7 @@
 //! Ctrl-C does: what is complete is kept, the manifest says interrupted, the recording is
 //! closed with its footer, the resume command is printed, and the exit status is 143. A
 //! command stops promptly: the episode in flight is given up within a physics step, not run
-//! to its end (a 50000-step replay used to take over 20 s to stop).
+//! to its end (a 200000-step replay would take about 17 s).
 
 #![cfg(unix)]
 
@@ -137,7 +137,7 @@ fn sigterm_stops_a_long_replay_before_its_end_with_a_readable_recording() {
     let genome = genome_file(&dir);
     let rrd = dir.join("replay.rrd");
     let mut child = spikewalk()
-        .args(["replay", "--steps", "50000", "--genome"])
+        .args(["replay", "--steps", "200000", "--genome"])
         .arg(&genome)
         .arg("--save")
         .arg(&rrd)
