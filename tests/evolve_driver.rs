@@ -4,9 +4,9 @@
 mod common;
 
 use std::fs;
-use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
+use common::evolution_settings as settings;
 use common::{assert_same_run_files, fresh_dir, small_evolution_config, CancelDuring};
 use spikewalk::config::{Config, OptimizerKind};
 use spikewalk::evolve::checkpoint::Checkpoint;
@@ -15,15 +15,6 @@ use spikewalk::evolve::{
     EvolveError, GenerationReport, Manifest, NoObserver, RunEvent, RunOutcome, RunStart, RunStatus,
 };
 use spikewalk::genome::{read_published_csv, CsvRow, GenomeFile};
-
-fn settings(config: &Config, dir: &Path, threads: usize) -> EvolutionSettings {
-    EvolutionSettings {
-        config: config.clone(),
-        out_dir: dir.to_path_buf(),
-        population_index: None,
-        threads,
-    }
-}
 
 fn run_to_end(settings: EvolutionSettings) -> RunOutcome {
     let outcome = Evolution::create(settings)

@@ -5,9 +5,9 @@
 mod common;
 
 use std::fs;
-use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
+use common::evolution_settings as settings;
 use common::{assert_same_run_files, fresh_dir, small_evolution_config, CancelDuring};
 use spikewalk::config::{Config, PruningConfig};
 use spikewalk::evolve::checkpoint::Checkpoint;
@@ -16,15 +16,6 @@ use spikewalk::evolve::{
     NoObserver, PruneRecord, RunEvent, RunStatus,
 };
 use spikewalk::optim::OptimizerState;
-
-fn settings(config: &Config, dir: &Path, threads: usize) -> EvolutionSettings {
-    EvolutionSettings {
-        config: config.clone(),
-        out_dir: dir.to_path_buf(),
-        population_index: None,
-        threads,
-    }
-}
 
 fn run(settings: EvolutionSettings, observer: &mut dyn EvolutionObserver) {
     let outcome = Evolution::create(settings)

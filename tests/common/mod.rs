@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use spikewalk::evolve::{EvolutionObserver, GenerationReport};
+use spikewalk::evolve::{EvolutionObserver, EvolutionSettings, GenerationReport};
 
 use spikewalk::optim::Optimizer;
 use spikewalk::physics::Simulation;
@@ -255,5 +255,19 @@ impl EvolutionObserver for CancelDuring<'_> {
         if report.generation + 1 == self.generation {
             self.cancel.store(true, Ordering::SeqCst);
         }
+    }
+}
+
+/// A run of all populations of `config` into `dir` on `threads` threads.
+pub fn evolution_settings(
+    config: &spikewalk::config::Config,
+    dir: &Path,
+    threads: usize,
+) -> EvolutionSettings {
+    EvolutionSettings {
+        config: config.clone(),
+        out_dir: dir.to_path_buf(),
+        population_index: None,
+        threads,
     }
 }
