@@ -11,7 +11,7 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use crossbeam_channel::{Receiver, Sender, TrySendError};
+use crossbeam_channel::{Receiver, Sender, TryRecvError, TrySendError};
 use rerun::external::re_uri::RedapUri;
 use rerun::log::ChunkBatcherConfig;
 use rerun::sink::{FileSink, GrpcSink, LogSink, MemorySinkStorage};
@@ -173,6 +173,23 @@ impl BlockPool {
     }
 }
 
+/// Waits for the logger to hand a block back, polling rather than blocking: crossbeam
+/// allocates a channel's list of waiting receivers (and the thread's waiting context) the
+/// first time a receiver blocks, and whether the simulating thread ever waits depends on how
+/// fast the logger is; a replay's allocations must not (tests/viz_alloc.rs). A block takes
+/// the logger milliseconds to log, so polling every 50 µs adds little to the wait.
+fn wait_for_block(returned: &Receiver<Box<FrameBlock>>) -> Result<Box<FrameBlock>, VizError> {
+    loop {
+        match returned.try_recv() {
+            Ok(block) => return Ok(block),
+            Err(TryRecvError::Empty) => {
+                std::thread::sleep(std::time::Duration::from_micros(50));
+            }
+            Err(TryRecvError::Disconnected) => return Err(VizError::LoggerStopped),
+        }
+    }
+}
+
 impl VizSender {
     fn disabled() -> Self {
         VizSender {
@@ -199,7 +216,7 @@ impl VizSender {
             .pop();
         let mut block = match (unused, &self.blocks.returned) {
             (Some(block), _) => block,
-            (None, Some(returned)) => returned.recv().map_err(|_| VizError::LoggerStopped)?,
+            (None, Some(returned)) => wait_for_block(returned)?,
             (None, None) => Box::default(),
         };
         block.reset(replay, layout, capacity);
