@@ -8,7 +8,7 @@ use std::sync::Arc;
 use crate::config::{Config, ConfigError, ControllerKind};
 use crate::control::telemetry::ActuatorAxis;
 use crate::control::{ControlError, Controller, SnnController};
-use crate::episode::{run_lanes, Bodies, Body, EpisodeError, EpisodeOutcome, EpisodeRecord, Lone};
+use crate::episode::{run_lanes, Bodies, EpisodeError, EpisodeOutcome, EpisodeRecord};
 use crate::genome::{check_genome_length, GenomeError};
 use crate::limits::MAX_GENOME_LEN;
 use crate::physics::{Actuator, Batch, Simulation};
@@ -120,6 +120,11 @@ impl Evaluator {
     /// The built world.
     pub fn model(&self) -> &Arc<Model> {
         &self.model
+    }
+
+    /// Per actuator, in action order, its corner point indices `[TL, TR, BL, BR]`.
+    pub fn actuator_corners(&self) -> &[[usize; 4]] {
+        &self.corners
     }
 
     /// Number of actuators of the robot.
@@ -240,7 +245,8 @@ impl Evaluator {
         self.run_lone(controller.as_mut(), genome, true, observer, Some(cancel))
     }
 
-    /// One episode of `genome` on a fresh world of this evaluator.
+    /// One episode of `genome` on a fresh world of this evaluator: a lockstep batch of one,
+    /// which is what a [`Simulation`] steps.
     fn run_lone(
         &self,
         controller: &mut dyn Controller,
@@ -250,10 +256,10 @@ impl Evaluator {
         cancel: Option<&AtomicBool>,
     ) -> Result<Option<EpisodeOutcome>, EvaluateError> {
         self.check_genome(genome)?;
-        let mut sim = self.simulation();
+        let mut world: Batch<1> = Batch::new(Arc::clone(&self.model));
         let settings = self.config.episode_settings(record);
         let outcomes = run_lanes(
-            &mut Lone(&mut sim),
+            &mut world,
             &mut [controller],
             &[genome],
             &settings,
@@ -364,43 +370,8 @@ pub fn lockstep_width(remaining: usize) -> usize {
     }
 }
 
-/// The simulation as the episode runner sees it: the robot's points in voxel units, as
-/// EvoGym's `object_pos_at_time(get_time())` reports them.
-impl Body for Simulation {
-    fn point_count(&self) -> usize {
-        self.robot_point_count()
-    }
-
-    fn actuator_count(&self) -> usize {
-        self.actuators().len()
-    }
-
-    fn actuator_corners(&self) -> Vec<[usize; 4]> {
-        self.actuators().iter().map(|a| a.corners).collect()
-    }
-
-    fn actuator_axes(&self) -> Vec<ActuatorAxis> {
-        self.actuators().iter().map(actuator_axis).collect()
-    }
-
-    fn read_positions(&self, xs: &mut [f64], ys: &mut [f64]) {
-        self.robot_positions(xs, ys);
-    }
-
-    fn set_action(&mut self, action: &[f64]) {
-        // The runner always passes one value per actuator (it sizes the buffer from
-        // `actuator_count`), so the length check cannot fail here.
-        let result = Simulation::set_action(self, action);
-        debug_assert!(result.is_ok(), "{result:?}");
-    }
-
-    fn step(&mut self) -> bool {
-        Simulation::step(self).self_collision
-    }
-}
-
 /// The lockstep batch as the episode loop sees it: lane by lane, the robot's points in
-/// voxel units, as [`Body`] for [`Simulation`].
+/// voxel units, as EvoGym's `object_pos_at_time(get_time())` reports them.
 impl<const L: usize> Bodies for Batch<L> {
     fn lanes(&self) -> usize {
         L

@@ -28,7 +28,7 @@ use super::transfer_entropy::transfer_entropy;
 use super::LesionError;
 use crate::config::Config;
 use crate::control::{Controller, SnnController};
-use crate::episode::{Body, EpisodeOutcome, EpisodeRecord, Termination};
+use crate::episode::{EpisodeOutcome, EpisodeRecord, Termination};
 use crate::evaluate::Evaluator;
 
 /// Default van Rossum time constant, in control updates: the length of a neuron's duty-cycle
@@ -408,9 +408,9 @@ fn observed_inputs(
     evaluator: &Evaluator,
     record: &EpisodeRecord,
 ) -> Result<(Vec<f64>, usize), LesionError> {
-    let corners = evaluator.simulation().actuator_corners();
+    let corners = evaluator.actuator_corners();
     let mut observer = SnnController::new(
-        &corners,
+        corners,
         evaluator.point_count(),
         evaluator.config().snn_settings(),
     )?;
