@@ -136,7 +136,7 @@ pub fn pruning_seed(base_seed: u64, index: usize, generation: usize) -> u64 {
 }
 
 /// The concrete optimizer of a population (the driver needs σ, which the trait lacks).
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 enum PopulationOptimizer {
     Cma(Cma),
     SepCma(SepCma),
@@ -223,7 +223,7 @@ impl PopulationOptimizer {
 
     /// A copy of this optimizer continuing under a generator seeded with `seed`.
     fn copy_reseeded(&self, seed: u64) -> Result<Self, OptimError> {
-        let mut copy = Self::from_state(self.get().state())?;
+        let mut copy = self.clone();
         match &mut copy {
             Self::Cma(o) => o.reseed(seed)?,
             Self::SepCma(o) => o.reseed(seed)?,
@@ -317,8 +317,6 @@ pub struct Evolution {
     summary: CsvAppender,
     resumed_from: Option<usize>,
     evaluations_per_population: usize,
-    /// Every pruning so far, as the checkpoint and the manifest keep them.
-    prunings: Vec<PruneRecord>,
 }
 
 impl std::fmt::Debug for Evolution {
@@ -426,7 +424,6 @@ impl Evolution {
             summary,
             resumed_from: None,
             evaluations_per_population,
-            prunings: Vec::new(),
         };
         evolution.manifest.write(&evolution.layout.manifest())?;
         evolution
@@ -612,8 +609,8 @@ impl Evolution {
         manifest.populations = populations.iter().map(Population::progress).collect();
         manifest.sessions.push(new_session(&settings, completed));
         // The checkpoint is the commit point: a manifest written by a killed process may
-        // lag it by a generation.
-        manifest.prunings = checkpoint.prunings.clone();
+        // lag it by a generation. From here on the manifest holds the run's prunings.
+        manifest.prunings = checkpoint.prunings;
         let evaluations_per_population = populations[0].optimizer.get().population_size();
         let best = overall_best(&populations);
         let scene_changes = scene.changes_on_disk();
@@ -635,7 +632,6 @@ impl Evolution {
             summary,
             resumed_from: Some(completed),
             evaluations_per_population,
-            prunings: checkpoint.prunings,
         };
         evolution.manifest.write(&evolution.layout.manifest())?;
         evolution.write_best()?;
@@ -913,9 +909,8 @@ impl Evolution {
     /// generator (populations whose optimizer has stopped take no part). The donors are the
     /// fit populations, fittest first (lowest best so far, ties to the lower index), taken
     /// round-robin by the pruned ones in index order. Nothing happens while no population is
-    /// fit. A pruned population keeps its own
-    /// best so far, counters and files; it is pruned again after a later generation if it
-    /// has still found nothing below the threshold.
+    /// fit. A pruned population keeps its own best so far, counters and files; it is pruned
+    /// again after a later generation if it has still found nothing below the threshold.
     fn prune(&mut self, generation: usize) -> Result<Vec<PruneRecord>, EvolveError> {
         let Some(pruning) = self.config.optimizer.pruning else {
             return Ok(Vec::new());
@@ -923,13 +918,10 @@ impl Evolution {
         if self.completed_generations < pruning.after {
             return Ok(Vec::new());
         }
-        let fit = |p: &Population| p.best_so_far() < pruning.threshold;
-        let mut donors: Vec<usize> = (0..self.populations.len())
-            .filter(|&slot| {
-                let p = &self.populations[slot];
-                fit(p) && p.stopped.is_none()
-            })
-            .collect();
+        let threshold = pruning.threshold;
+        let (mut donors, pruned): (Vec<usize>, Vec<usize>) = (0..self.populations.len())
+            .filter(|&slot| self.populations[slot].stopped.is_none())
+            .partition(|&slot| self.populations[slot].best_so_far() < threshold);
         donors.sort_by(|&a, &b| {
             let (a, b) = (&self.populations[a], &self.populations[b]);
             a.best_so_far()
@@ -939,12 +931,6 @@ impl Evolution {
         if donors.is_empty() {
             return Ok(Vec::new());
         }
-        let pruned: Vec<usize> = (0..self.populations.len())
-            .filter(|&slot| {
-                let p = &self.populations[slot];
-                !fit(p) && p.stopped.is_none()
-            })
-            .collect();
         let mut records = Vec::new();
         for (k, &slot) in pruned.iter().enumerate() {
             let donor = &self.populations[donors[k % donors.len()]];
@@ -969,7 +955,7 @@ impl Evolution {
             self.populations[slot].optimizer = optimizer;
             records.push(record);
         }
-        self.prunings.extend(records.iter().copied());
+        self.manifest.prunings.extend(records.iter().copied());
         Ok(records)
     }
 
@@ -1051,7 +1037,6 @@ impl Evolution {
         self.checkpoint().write(&self.layout.checkpoint())?;
         self.manifest.completed_generations = self.completed_generations;
         self.manifest.populations = self.populations.iter().map(Population::progress).collect();
-        self.manifest.prunings = self.prunings.clone();
         let session = self
             .manifest
             .sessions
@@ -1077,7 +1062,7 @@ impl Evolution {
             scene: self.scene.clone(),
             completed_generations: self.completed_generations,
             populations: self.populations.iter().map(Population::state).collect(),
-            prunings: self.prunings.clone(),
+            prunings: self.manifest.prunings.clone(),
         }
     }
 }
