@@ -315,7 +315,7 @@ fn run_episode(
     let record = outcome
         .record
         .take()
-        .expect("evaluate_with(record = true) keeps the record");
+        .expect("evaluate_with_until(record = true) keeps the record");
     Ok(Some(StudyRun {
         outcome,
         record,
