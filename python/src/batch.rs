@@ -9,9 +9,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
-use spikewalk::evaluate::lockstep_width;
-use spikewalk::physics::constants::VOXEL_SIZE;
-use spikewalk::physics::Batch;
+use spikewalk_engine::evaluate::lockstep_width;
+use spikewalk_engine::physics::constants::VOXEL_SIZE;
+use spikewalk_engine::physics::Batch;
 
 use crate::scene::{BuiltWorld, ObjectSpec};
 use crate::sim::check_action;

@@ -16,6 +16,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<batch::SimBatch>()?;
     m.add_class::<tasks::PaperTask>()?;
     m.add_function(wrap_pyfunction!(tasks::evaluate_genome, m)?)?;
-    m.add("ENGINE_VERSION", spikewalk::VERSION)?;
+    m.add("ENGINE_VERSION", spikewalk_engine::VERSION)?;
     Ok(())
 }

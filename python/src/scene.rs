@@ -9,7 +9,7 @@ use numpy::PyReadonlyArray2;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use spikewalk::world::{Model, ObjectShape, PlacedObject, Scene, VoxelType, ROBOT_NAME};
+use spikewalk_engine::world::{Model, ObjectShape, PlacedObject, Scene, VoxelType, ROBOT_NAME};
 
 /// One object as the Python side passes it: name, bottom-left voxel (x, y), structure
 /// (row 0 at the top, EvoGym's codes) and connections (2 x k flat indices into the

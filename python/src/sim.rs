@@ -7,8 +7,8 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use spikewalk::physics::constants::VOXEL_SIZE;
-use spikewalk::physics::Simulation;
+use spikewalk_engine::physics::constants::VOXEL_SIZE;
+use spikewalk_engine::physics::Simulation;
 
 use crate::scene::{BuiltWorld, ObjectSpec};
 
@@ -123,7 +123,7 @@ impl Sim {
         Bound<'py, PyArray2<i64>>,
     ) {
         let model = self.sim.model();
-        let voxels: Vec<(usize, &spikewalk::world::build::Voxel)> = model
+        let voxels: Vec<(usize, &spikewalk_engine::world::build::Voxel)> = model
             .objects
             .iter()
             .enumerate()

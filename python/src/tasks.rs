@@ -8,15 +8,15 @@ use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
-use spikewalk::config::Config;
-use spikewalk::control::clip_action;
-use spikewalk::control::snn::SnnInput;
-use spikewalk::control::telemetry::{self, RobotCorners};
-use spikewalk::episode::score;
-use spikewalk::evaluate::Evaluator;
-use spikewalk::genome::{read_published_csv, CsvRow, GenomeFile};
-use spikewalk::numeric::numpy_mean;
-use spikewalk::physics::Simulation;
+use spikewalk_engine::config::Config;
+use spikewalk_engine::control::clip_action;
+use spikewalk_engine::control::snn::SnnInput;
+use spikewalk_engine::control::telemetry::{self, RobotCorners};
+use spikewalk_engine::episode::score;
+use spikewalk_engine::evaluate::Evaluator;
+use spikewalk_engine::genome::{read_published_csv, CsvRow, GenomeFile};
+use spikewalk_engine::numeric::numpy_mean;
+use spikewalk_engine::physics::Simulation;
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -222,7 +222,7 @@ impl PaperTask {
             (&self.initial_xs, &self.initial_ys),
             (&self.xs, &self.ys),
             &[],
-            spikewalk::episode::FallPenalty::None,
+            spikewalk_engine::episode::FallPenalty::None,
         )
         .displacement
     }

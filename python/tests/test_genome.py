@@ -56,7 +56,11 @@ def cli():
     return None
 
 
-@pytest.mark.skipif(cli() is None, reason="no spikewalk binary (cargo build) to compare with")
+# CI (.ci/run) sets SPIKEWALK_REQUIRE_CLI: there a missing binary fails the test, never skips.
+@pytest.mark.skipif(
+    cli() is None and not os.environ.get("SPIKEWALK_REQUIRE_CLI"),
+    reason="no spikewalk binary (cargo build) to compare with",
+)
 @pytest.mark.parametrize("preset", [None, "paper", "exp-framework"])
 def test_snn_genomes_score_what_spikewalk_run_prints(tmp_path, preset):
     rng = np.random.default_rng(11)

@@ -2,6 +2,7 @@
 tested version verifies, with one mesh per object on the ``step`` timeline; the camera
 follows tracked objects; what cannot be done is refused with a message."""
 
+import os
 import shutil
 import subprocess
 
@@ -24,6 +25,9 @@ def ubot_world():
 def rerun_cli():
     cli = shutil.which("rerun")
     if cli is None:
+        # CI (.ci/run) requires the check: there a missing CLI is a failure, not a skip.
+        if os.environ.get("SPIKEWALK_REQUIRE_RERUN"):
+            pytest.fail("SPIKEWALK_REQUIRE_RERUN is set but the Rerun CLI is not on PATH")
         pytest.skip("the Rerun CLI (pip install rerun-sdk==0.36.3) is not installed")
     return cli
 

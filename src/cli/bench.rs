@@ -7,13 +7,14 @@ use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 
-use spikewalk::bench::{
+use spikewalk_engine::bench::{
     episode_latency, evaluation_throughput, lockstep_episode_time, lockstep_physics_rates,
-    physics_rates, replay_wall_times, Figure,
+    physics_rates, Figure,
 };
-use spikewalk::config::Config;
-use spikewalk::evaluate::{Evaluator, MAX_LOCKSTEP_WIDTH};
-use spikewalk::world::{Model, Scene};
+use spikewalk_engine::config::Config;
+use spikewalk_engine::evaluate::{Evaluator, MAX_LOCKSTEP_WIDTH};
+use spikewalk_engine::world::{Model, Scene};
+use spikewalk_viz::bench::replay_wall_times;
 
 /// Arguments of `spikewalk bench`.
 #[derive(Debug, Args)]

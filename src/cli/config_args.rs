@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::bail;
 use clap::{Args, ValueEnum};
 
-use spikewalk::config::{Config, OptimizerKind, PruningConfig};
+use spikewalk_engine::config::{Config, OptimizerKind, PruningConfig};
 
 /// The flags laid over a preset's configuration (all but the seed, which `evolve` takes
 /// as `--seed` and `study` as `--seeds`).

@@ -12,12 +12,12 @@ use super::config_args::{program_name, shell_quote, thread_count, ConfigArgs};
 use super::progress::stderr_observer;
 use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
-use spikewalk::config::Config;
-use spikewalk::evolve::outputs::{utc_dir_name, BEST_FILE, MANIFEST_FILE, RECORDING_FILE};
-use spikewalk::evolve::recording::RecordingObserver;
-use spikewalk::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
-use spikewalk::numeric::Readable;
-use spikewalk::viz::{Look, Recorder, RecorderOptions, Sink};
+use spikewalk_engine::config::Config;
+use spikewalk_engine::evolve::outputs::{utc_dir_name, BEST_FILE, MANIFEST_FILE, RECORDING_FILE};
+use spikewalk_engine::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
+use spikewalk_engine::numeric::Readable;
+use spikewalk_viz::evolution::RecordingObserver;
+use spikewalk_viz::{Look, Recorder, RecorderOptions, Sink};
 
 /// Populations of the bare `spikewalk evolve` (the paper: 30).
 pub const QUICK_POPULATIONS: usize = 2;
@@ -213,6 +213,7 @@ fn create(args: &EvolveArgs, threads: usize) -> anyhow::Result<Evolution> {
         out_dir: out_dir.clone(),
         population_index: args.population_index,
         threads,
+        program: super::program(),
     };
     refuse_to_overwrite_a_recording(args, &settings)?;
     let evolution = Evolution::create(settings)?;
@@ -269,6 +270,7 @@ fn resume(args: &EvolveArgs, threads: usize) -> anyhow::Result<Evolution> {
         out_dir,
         population_index: args.population_index,
         threads,
+        program: super::program(),
     })?)
 }
 
@@ -346,7 +348,7 @@ fn report(outcome: &RunOutcome, stop: &StopRequests) -> anyhow::Result<()> {
     let best_file = match outcome.population_index {
         Some(index) => outcome
             .out_dir
-            .join(spikewalk::evolve::outputs::task_dir_name(index))
+            .join(spikewalk_engine::evolve::outputs::task_dir_name(index))
             .join(BEST_FILE),
         None => outcome.out_dir.join(BEST_FILE),
     };

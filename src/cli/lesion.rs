@@ -9,15 +9,15 @@ use clap::{Args, ValueEnum};
 use super::run::{load_genome, set_steps};
 use super::signals::StopRequests;
 use super::viz_args::LookArgs;
-use spikewalk::lesion::output::write_outputs;
-use spikewalk::lesion::record::{record_study, replay_prefixes, Recorded};
-use spikewalk::lesion::study::actuator_label;
-use spikewalk::lesion::{
+use spikewalk_engine::lesion::output::write_outputs;
+use spikewalk_engine::lesion::study::actuator_label;
+use spikewalk_engine::lesion::{
     check_study, run_lesion_study_until, LabelledMatrix, LesionMode, LesionSettings, LesionStudy,
     DEFAULT_VAN_ROSSUM_TAU,
 };
-use spikewalk::numeric::Readable;
-use spikewalk::viz::{Recorder, RecorderOptions, Sink};
+use spikewalk_engine::numeric::Readable;
+use spikewalk_viz::lesion::{record_study, replay_prefixes, Recorded};
+use spikewalk_viz::{Recorder, RecorderOptions, Sink};
 
 /// Arguments of `spikewalk lesion`.
 #[derive(Debug, Args)]

@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
-use spikewalk::step_ranges::StepRanges;
+use spikewalk_engine::step_ranges::StepRanges;
 
 pub mod bench;
 mod config_args;
@@ -69,6 +69,16 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Merge(args) => merge::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Study(args) => study::run(args),
+    }
+}
+
+/// This program as run manifests name it: the command line's version and the git commit
+/// it was built from (`build.rs`; unknown without git).
+pub fn program() -> spikewalk_engine::evolve::Program {
+    let revision = env!("SPIKEWALK_GIT_REVISION");
+    spikewalk_engine::evolve::Program {
+        version: env!("CARGO_PKG_VERSION").to_owned(),
+        git_revision: (!revision.is_empty()).then(|| revision.to_owned()),
     }
 }
 

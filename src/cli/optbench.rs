@@ -4,10 +4,10 @@
 use anyhow::Context;
 use clap::ValueEnum;
 
-use spikewalk::numeric::Readable;
-use spikewalk::optim::bench::{self, BenchConfig, BenchReport, RunEnd};
-use spikewalk::optim::functions::TestFunction;
-use spikewalk::optim::EsKind;
+use spikewalk_engine::numeric::Readable;
+use spikewalk_engine::optim::bench::{self, BenchConfig, BenchReport, RunEnd};
+use spikewalk_engine::optim::functions::TestFunction;
+use spikewalk_engine::optim::EsKind;
 
 /// Arguments of `optbench`.
 #[derive(Debug, clap::Args)]

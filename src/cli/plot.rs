@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use spikewalk::plot::{default_out_dir, plot_directory};
+use spikewalk_plot::{default_out_dir, plot_directory};
 
 /// Arguments of `spikewalk plot`.
 #[derive(Debug, Args)]

@@ -6,10 +6,10 @@ use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressState, ProgressStyle};
 
-use spikewalk::evolve::{
+use spikewalk_engine::evolve::{
     EvaluationProgress, EvolutionObserver, GenerationReport, RunEvent, RunOutcome, RunStart,
 };
-use spikewalk::numeric::Readable;
+use spikewalk_engine::numeric::Readable;
 
 /// The observer for this process's stderr: a bar on a terminal, plain lines otherwise.
 pub fn stderr_observer() -> Box<dyn EvolutionObserver> {

@@ -9,13 +9,13 @@ use clap::Args;
 use super::run::{evaluator_for, load_genome, set_steps};
 use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
-use spikewalk::config::Config;
-use spikewalk::evolve::outputs::{run_csv_name, Manifest, BEST_FILE, MANIFEST_FILE};
-use spikewalk::genome::{read_published_csv, CsvRow, GenomeFile};
-use spikewalk::numeric::Readable;
-use spikewalk::replay::{record_replay, ReplayRequest};
-use spikewalk::viz::{paths, Recorder, RecorderOptions, VizMsg};
-use spikewalk::world::stored::StoredScene;
+use spikewalk_engine::config::Config;
+use spikewalk_engine::evolve::outputs::{run_csv_name, Manifest, BEST_FILE, MANIFEST_FILE};
+use spikewalk_engine::genome::{read_published_csv, CsvRow, GenomeFile};
+use spikewalk_engine::numeric::Readable;
+use spikewalk_engine::stored_scene::StoredScene;
+use spikewalk_viz::replay::{record_replay, ReplayRequest};
+use spikewalk_viz::{paths, Recorder, RecorderOptions, VizMsg};
 
 /// Arguments of `spikewalk replay`.
 #[derive(Debug, Args)]

@@ -5,12 +5,12 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::Args;
 
-use spikewalk::config::Config;
-use spikewalk::episode::Termination;
-use spikewalk::evaluate::Evaluator;
-use spikewalk::genome::{read_published_csv, CsvRow, GenomeFile};
-use spikewalk::numeric::Readable;
-use spikewalk::world::stored::StoredScene;
+use spikewalk_engine::config::Config;
+use spikewalk_engine::episode::Termination;
+use spikewalk_engine::evaluate::Evaluator;
+use spikewalk_engine::genome::{read_published_csv, CsvRow, GenomeFile};
+use spikewalk_engine::numeric::Readable;
+use spikewalk_engine::stored_scene::StoredScene;
 
 /// Arguments of `spikewalk run`.
 #[derive(Debug, Args)]

@@ -9,12 +9,12 @@ use clap::Args;
 use super::config_args::{program_name, shell_quote, thread_count, ConfigArgs};
 use super::progress::stderr_observer;
 use super::signals::StopRequests;
-use spikewalk::config::Config;
-use spikewalk::evolve::{RunOutcome, RunStatus};
-use spikewalk::plot::{default_out_dir, plot_study};
-use spikewalk::study::{
+use spikewalk_engine::config::Config;
+use spikewalk_engine::evolve::{RunOutcome, RunStatus};
+use spikewalk_engine::study::{
     SeedStart, SeedState, Study, StudyObserver, StudyOutcome, StudySettings, TABLE_FILE,
 };
+use spikewalk_plot::{default_out_dir, plot_study};
 
 /// Arguments of `spikewalk study`.
 #[derive(Debug, Args)]
@@ -50,6 +50,7 @@ pub fn run(args: StudyArgs) -> anyhow::Result<()> {
         seeds: args.seeds.clone(),
         dir: args.out.clone(),
         threads,
+        program: super::program(),
     })?;
     let mut progress = stderr_observer();
     let outcome = study.run(&mut SeedLines, progress.as_mut(), &stop.flag())?;

@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::Args;
 
-use spikewalk::physics::Simulation;
-use spikewalk::trace;
-use spikewalk::world::Scene;
+use spikewalk_engine::physics::Simulation;
+use spikewalk_engine::trace;
+use spikewalk_engine::world::Scene;
 
 /// Arguments of `spikewalk trace`.
 #[derive(Debug, Args)]

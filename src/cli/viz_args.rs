@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
-use spikewalk::viz::look::DEFAULT_VIEW_WIDTH;
-use spikewalk::viz::{ColorBy, Look, Sink};
+use spikewalk_viz::look::DEFAULT_VIEW_WIDTH;
+use spikewalk_viz::{ColorBy, Look, Sink};
 
 /// `--save`, `--connect`, `--spawn`, `--no-viz`.
 #[derive(Debug, Args, Clone)]

@@ -69,8 +69,8 @@ def seq_mean(values):
 
 def model(sim, t, t_before):
     """The observation and reward of Walker-v0 at time t, rebuilt from the C++ simulator's
-    raw arrays (internal units) with the arithmetic written out, to check the description
-    in walker_v0.md bit for bit."""
+    raw arrays (internal units) with the arithmetic written out, to check bit for bit the
+    arithmetic spikewalk's Walker-v0 reproduces (tests/reference/README.md)."""
     pos = np.array(Sim.object_pos_at_time(sim, t, "robot")) / 0.1   # EvoSim: voxel units
     vel = np.array(Sim.object_vel_at_time(sim, t, "robot")) / 0.1
     cx, cy = seq_mean(list(pos[0])), seq_mean(list(pos[1]))

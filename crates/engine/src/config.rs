@@ -1,0 +1,812 @@
+//! The resolved configuration of a run, and the named presets (docs/control.md §12).
+//!
+//! Presets are data: `assets/presets/paper.json` and `assets/presets/exp-framework.json`,
+//! embedded in the binary so `paper` and `exp-framework` resolve from any directory.
+//!
+//! A user file is a partial config laid over a preset: it may name its base with
+//! `"preset": "exp-framework"` (default: `paper`), and every key it leaves out takes the
+//! base's value. Nested sections (`homeostasis`, `optimizer`) merge key by key; every other
+//! value, arrays included, replaces the base's. A key the presets do not have is an error.
+//! Robot and world paths are kept as written (the presets' are relative to the project root).
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+use crate::control::snn::{Homeostasis, NetworkShape};
+use crate::control::{
+    ControlError, Controller, GenomeLengthMismatch, SineController, SnnController, SnnInput,
+    SnnSettings,
+};
+use crate::episode::{EpisodeSettings, FallPenalty};
+use crate::limits::{
+    MAX_GENERATIONS, MAX_GENE_SCALE, MAX_HIDDEN_NEURONS, MAX_OPTIMIZER_MEMORY, MAX_STEPS,
+    MIN_POPSIZE,
+};
+use crate::numeric::{bytes, Readable};
+
+/// The `paper` preset, as shipped in `assets/presets/paper.json`.
+pub const PAPER_PRESET_JSON: &str = include_str!("../../../assets/presets/paper.json");
+/// The `exp-framework` preset (the published code's HEAD), `assets/presets/exp-framework.json`.
+pub const EXP_FRAMEWORK_PRESET_JSON: &str =
+    include_str!("../../../assets/presets/exp-framework.json");
+/// Built-in presets by name.
+pub const BUILTIN_PRESETS: [(&str, &str); 2] = [
+    ("paper", PAPER_PRESET_JSON),
+    ("exp-framework", EXP_FRAMEWORK_PRESET_JSON),
+];
+/// The base of a user file that names none.
+pub const DEFAULT_BASE_PRESET: &str = "paper";
+
+/// The published bound of every gene under `published_mod3` / `aligned`.
+pub const PUBLISHED_GENE_BOUND: [f64; 2] = [-1e5, 1e5];
+/// The published bound of the (intended) threshold genes.
+pub const PUBLISHED_THRESHOLD_BOUND: [f64; 2] = [0.0, 2e5];
+
+/// Which controller drives the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// One spiking network per actuator.
+    Snn,
+    /// Open-loop sine waves.
+    Sine,
+}
+
+/// Spike decay of the output neuron (docs/control.md §7).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged, expecting = "expected \"same\" or a number")]
+pub enum OutputSpikeDecay {
+    /// Same as the hidden layers' `spike_decay` (the paper).
+    Same(SameKeyword),
+    /// A fixed value (HEAD: always 0.01).
+    Fixed(f64),
+}
+
+/// The literal `"same"` of [`OutputSpikeDecay::Same`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SameKeyword {
+    /// `"same"`.
+    #[serde(rename = "same")]
+    Same,
+}
+
+/// Which optimizer evolves the genomes (docs/optimizer.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OptimizerKind {
+    /// Full CMA-ES.
+    Cma,
+    /// Separable (diagonal) CMA-ES.
+    SepCma,
+    /// Random-mutation hill climber.
+    Rmhc,
+}
+
+/// Box constraints on the genes (docs/control.md §12).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundsRule {
+    /// Unbounded (the paper).
+    None,
+    /// HEAD's rule: every gene in [−1e5, 1e5], genes with `(i + 1) % 3 == 0` in [0, 2e5].
+    /// Hits exactly the thresholds only for the 9-gene corners/`[2]` layout.
+    PublishedMod3,
+    /// The corrected rule: [0, 2e5] on exactly the threshold genes of the actual layout.
+    Aligned,
+}
+
+/// The optimizer's initial mean.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "expected a number (every gene) or an array with one number per gene"
+)]
+pub enum InitialMean {
+    /// The same value for every gene.
+    Uniform(f64),
+    /// One value per gene.
+    PerGene(Vec<f64>),
+}
+
+/// The optimizer section of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimizerConfig {
+    /// Which optimizer.
+    pub kind: OptimizerKind,
+    /// Candidates per generation (λ).
+    pub popsize: usize,
+    /// Initial step size σ₀.
+    pub sigma: f64,
+    /// Initial mean.
+    pub initial_mean: InitialMean,
+    /// Gene bounds.
+    pub bounds: BoundsRule,
+    /// Independent populations, each seeded from (seed, population index).
+    pub populations: usize,
+    /// Generations per population.
+    pub generations: usize,
+    /// Base seed of the run.
+    pub seed: u64,
+    /// Pruning of unfit populations (docs/optimizer.md §8.8); absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pruning: Option<PruningConfig>,
+}
+
+/// The pruning the paper proposes (docs/optimizer.md §8.8): once `after` generations are
+/// complete, after every generation, each population whose best so far is not below
+/// `threshold` continues from a copy of a fit population's optimizer state under a fresh
+/// random stream.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PruningConfig {
+    /// Generations complete before the first pruning (at least 1).
+    pub after: usize,
+    /// A population is fit when its best so far is below this fitness.
+    pub threshold: f64,
+}
+
+impl PruningConfig {
+    /// The defaults: from generation 30 on, threshold 50 (the paper's numbers).
+    pub const DEFAULT: PruningConfig = PruningConfig {
+        after: 30,
+        threshold: 50.0,
+    };
+}
+
+/// Every parameter of a run, fully resolved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// The built-in preset this configuration starts from.
+    pub preset: String,
+    /// Robot file (EvoGym JSON).
+    pub robot: PathBuf,
+    /// World file (EvoGym JSON).
+    pub world: PathBuf,
+    /// Placement of the robot's bounding box lower-left cell, voxels `[x, y]`.
+    pub at: [usize; 2],
+    /// Physics steps per episode.
+    pub steps: usize,
+    /// Which controller.
+    pub controller: ControllerKind,
+    /// SNN telemetry.
+    pub snn_input: SnnInput,
+    /// Feed scaled rather than raw inputs.
+    pub scale_inputs: bool,
+    /// Hidden layer sizes of every SNN.
+    pub hidden_sizes: Vec<usize>,
+    /// Control cadence k: one control update every k steps.
+    pub control_every: usize,
+    /// Spike decay of the hidden neurons (and of the output neuron with `same`).
+    pub spike_decay: f64,
+    /// Spike decay of the output neuron.
+    pub output_spike_decay: OutputSpikeDecay,
+    /// Centre of the sine controller's waves.
+    pub sine_offset: f64,
+    /// Fall penalty variant of the fitness.
+    pub fall_penalty: FallPenalty,
+    /// Optional duty-cycle homeostasis.
+    pub homeostasis: Homeostasis,
+    /// How the genomes are evolved.
+    pub optimizer: OptimizerConfig,
+}
+
+/// Errors reading, merging or checking a configuration. `origin` names the source: a path,
+/// or `preset <name>` for a built-in.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read config {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The text is not valid JSON (or not a valid config, when no single key is to blame).
+    #[error("{origin}: {source}")]
+    Parse {
+        /// Where the text came from.
+        origin: String,
+        /// The parser's message.
+        source: serde_json::Error,
+    },
+    /// The top level (or a section) is not a JSON object.
+    #[error("{origin}: `{key}` must be a JSON object")]
+    NotAnObject {
+        /// Where the text came from.
+        origin: String,
+        /// The key path (`<top level>` for the file itself).
+        key: String,
+    },
+    /// A key that no configuration has.
+    #[error("{origin}: unknown key `{key}` (known here: {known})")]
+    UnknownKey {
+        /// Where the text came from.
+        origin: String,
+        /// The key path, e.g. `optimizer.popsiz`.
+        key: String,
+        /// The keys allowed at that level.
+        known: String,
+    },
+    /// A key whose value has the wrong type or spelling.
+    #[error("{origin}: key `{key}`: {source}")]
+    Value {
+        /// Where the text came from.
+        origin: String,
+        /// The key path.
+        key: String,
+        /// The parser's message.
+        source: serde_json::Error,
+    },
+    /// `preset` names no built-in preset.
+    #[error("{origin}: unknown preset `{name}` (built-in: paper, exp-framework)")]
+    UnknownPreset {
+        /// Where the name came from.
+        origin: String,
+        /// The name.
+        name: String,
+    },
+    /// A value that parses but cannot be used.
+    #[error("{origin}: `{field}` {reason}")]
+    Invalid {
+        /// Where the config came from.
+        origin: String,
+        /// The key path.
+        field: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// An initial mean array of the wrong length.
+    #[error(
+        "optimizer.initial_mean has {found} values but the genome has {expected} genes \
+         ({determined_by})"
+    )]
+    InitialMeanLength {
+        /// Genome length.
+        expected: usize,
+        /// Values given.
+        found: usize,
+        /// Which settings determine the genome length.
+        determined_by: String,
+    },
+    /// The config does not fit the robot.
+    #[error(transparent)]
+    Control(#[from] ControlError),
+}
+
+impl Config {
+    /// A built-in preset by name (`paper`, `exp-framework`).
+    pub fn builtin(name: &str) -> Result<Self, ConfigError> {
+        let origin = format!("preset {name}");
+        let text = builtin_text(name).ok_or_else(|| ConfigError::UnknownPreset {
+            origin: "preset name".into(),
+            name: name.into(),
+        })?;
+        // Presets must be complete: parse them without any merging.
+        let config: Config = serde_json::from_str(text).map_err(|source| ConfigError::Parse {
+            origin: origin.clone(),
+            source,
+        })?;
+        config.validate(&origin)?;
+        Ok(config)
+    }
+
+    /// Resolves a `--preset` argument: a built-in name, or else a path to a config file.
+    /// Built-in names win over files of the same name.
+    pub fn from_preset_arg(preset: &str) -> Result<Self, ConfigError> {
+        if builtin_text(preset).is_some() {
+            Self::builtin(preset)
+        } else if Path::new(preset).exists() {
+            Self::load(Path::new(preset))
+        } else {
+            Err(ConfigError::UnknownPreset {
+                origin: "--preset".to_owned(),
+                name: format!("{preset}` and no such config file `{preset}"),
+            })
+        }
+    }
+
+    /// Reads a (partial) config file and lays it over its base preset.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_json_str(&text, &path.display().to_string())
+    }
+
+    /// Parses a (partial) config text and lays it over its base preset; `origin` names the
+    /// text in errors.
+    pub fn from_json_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let value: Value = serde_json::from_str(text).map_err(|source| ConfigError::Parse {
+            origin: origin.into(),
+            source,
+        })?;
+        Self::from_value(value, origin)
+    }
+
+    /// Lays a (partial) config given as JSON value over its base preset and checks it.
+    pub fn from_value(value: Value, origin: &str) -> Result<Self, ConfigError> {
+        let Value::Object(overrides) = value else {
+            return Err(ConfigError::NotAnObject {
+                origin: origin.into(),
+                key: "<top level>".into(),
+            });
+        };
+        let base_name = match overrides.get("preset") {
+            None => DEFAULT_BASE_PRESET.to_string(),
+            Some(Value::String(name)) => name.clone(),
+            Some(other) => {
+                return Err(ConfigError::Invalid {
+                    origin: origin.into(),
+                    field: "preset",
+                    reason: format!("must be a preset name, found {other}"),
+                })
+            }
+        };
+        let base_text = builtin_text(&base_name).ok_or_else(|| ConfigError::UnknownPreset {
+            origin: origin.into(),
+            name: base_name.clone(),
+        })?;
+        let base: Value = serde_json::from_str(base_text).map_err(|source| ConfigError::Parse {
+            origin: format!("preset {base_name}"),
+            source,
+        })?;
+        let mut leaves = Vec::new();
+        collect_leaves(&base, &overrides, "", origin, &mut leaves)?;
+        let mut merged = base.clone();
+        for (path, value) in &leaves {
+            set_path(&mut merged, path, value.clone());
+        }
+        // The path of the value that fails names the user's key (a base preset parses).
+        let config: Config = serde_path_to_error::deserialize(merged).map_err(|error| {
+            let key = error.path().to_string();
+            let source = error.into_inner();
+            if key == "." {
+                ConfigError::Parse {
+                    origin: origin.into(),
+                    source,
+                }
+            } else {
+                ConfigError::Value {
+                    origin: origin.into(),
+                    key,
+                    source,
+                }
+            }
+        })?;
+        config.validate(origin)?;
+        Ok(config)
+    }
+
+    /// The config as pretty JSON (every key present, so it reads back to the same config).
+    pub fn to_json_pretty(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a Config always serialises")
+    }
+
+    /// Checks the values that parse but cannot be used; `origin` names the config in errors.
+    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+        let invalid = |field: &'static str, reason: String| ConfigError::Invalid {
+            origin: origin.into(),
+            field,
+            reason,
+        };
+        if builtin_text(&self.preset).is_none() {
+            return Err(ConfigError::UnknownPreset {
+                origin: origin.into(),
+                name: self.preset.clone(),
+            });
+        }
+        if self.steps == 0 || self.steps > MAX_STEPS {
+            return Err(invalid(
+                "steps",
+                format!(
+                    "must be at least 1 (an episode of 0 steps makes no control update) and at \
+                     most {MAX_STEPS} (limits::MAX_STEPS), found {}",
+                    self.steps
+                ),
+            ));
+        }
+        if self.control_every == 0 {
+            return Err(invalid("control_every", "must be at least 1".into()));
+        }
+        if let Some(layer) = self.hidden_sizes.iter().position(|&size| size == 0) {
+            return Err(invalid(
+                "hidden_sizes",
+                format!("has an empty layer at index {layer}; sizes must be at least 1"),
+            ));
+        }
+        let hidden_neurons = self
+            .hidden_sizes
+            .iter()
+            .try_fold(0usize, |sum, &size| sum.checked_add(size))
+            .filter(|&sum| sum <= MAX_HIDDEN_NEURONS);
+        if hidden_neurons.is_none() {
+            return Err(invalid(
+                "hidden_sizes",
+                format!(
+                    "{:?} has more than {MAX_HIDDEN_NEURONS} hidden neurons per network \
+                     (limits::MAX_HIDDEN_NEURONS)",
+                    self.hidden_sizes
+                ),
+            ));
+        }
+        let unit = |value: f64| (0.0..=1.0).contains(&value);
+        if !unit(self.spike_decay) {
+            return Err(invalid(
+                "spike_decay",
+                format!("must lie in [0, 1], found {}", Readable(self.spike_decay)),
+            ));
+        }
+        if !unit(self.output_decay()) {
+            return Err(invalid(
+                "output_spike_decay",
+                format!(
+                    "must be \"same\" or lie in [0, 1], found {}",
+                    Readable(self.output_decay())
+                ),
+            ));
+        }
+        if !self.sine_offset.is_finite() {
+            return Err(invalid("sine_offset", "must be finite".into()));
+        }
+        let homeostasis = &self.homeostasis;
+        if homeostasis.window == 0 {
+            return Err(invalid("homeostasis.window", "must be at least 1".into()));
+        }
+        let [low, high] = homeostasis.band;
+        if !(unit(low) && unit(high) && low <= high) {
+            return Err(invalid(
+                "homeostasis.band",
+                format!(
+                    "must be [low, high] with 0 <= low <= high <= 1, found [{}, {}]",
+                    Readable(low),
+                    Readable(high)
+                ),
+            ));
+        }
+        if !(homeostasis.rate.is_finite() && homeostasis.rate >= 0.0) {
+            return Err(invalid(
+                "homeostasis.rate",
+                format!(
+                    "must be finite and non-negative, found {}",
+                    Readable(homeostasis.rate)
+                ),
+            ));
+        }
+        let optimizer = &self.optimizer;
+        if optimizer.popsize < MIN_POPSIZE {
+            return Err(invalid(
+                "optimizer.popsize",
+                format!(
+                    "must be at least {MIN_POPSIZE} (CMA-ES ranks two candidates or more), found {}",
+                    optimizer.popsize
+                ),
+            ));
+        }
+        if !(optimizer.sigma > 0.0 && optimizer.sigma <= MAX_GENE_SCALE) {
+            return Err(invalid(
+                "optimizer.sigma",
+                format!(
+                    "must be positive and at most {} (limits::MAX_GENE_SCALE), found {}",
+                    Readable(MAX_GENE_SCALE),
+                    Readable(optimizer.sigma)
+                ),
+            ));
+        }
+        if optimizer.generations > MAX_GENERATIONS {
+            return Err(invalid(
+                "optimizer.generations",
+                format!(
+                    "must be at most {MAX_GENERATIONS} (limits::MAX_GENERATIONS), found {}",
+                    optimizer.generations
+                ),
+            ));
+        }
+        if optimizer.populations == 0 {
+            return Err(invalid(
+                "optimizer.populations",
+                "must be at least 1".into(),
+            ));
+        }
+        if let Some(pruning) = &optimizer.pruning {
+            if pruning.after == 0 {
+                return Err(invalid(
+                    "optimizer.pruning.after",
+                    "must be at least 1: pruning compares the populations' best so far, \
+                     which exists only after a generation"
+                        .into(),
+                ));
+            }
+            if !pruning.threshold.is_finite() {
+                return Err(invalid(
+                    "optimizer.pruning.threshold",
+                    format!("must be finite, found {}", Readable(pruning.threshold)),
+                ));
+            }
+            if optimizer.populations < 2 {
+                return Err(invalid(
+                    "optimizer.pruning",
+                    format!(
+                        "needs at least 2 populations (one to prune, one to copy from), \
+                         found {}",
+                        optimizer.populations
+                    ),
+                ));
+            }
+        }
+        let in_range = |value: &f64| value.abs() <= MAX_GENE_SCALE;
+        let mean_in_range = match &optimizer.initial_mean {
+            InitialMean::Uniform(value) => in_range(value),
+            InitialMean::PerGene(values) => values.iter().all(in_range),
+        };
+        if !mean_in_range {
+            return Err(invalid(
+                "optimizer.initial_mean",
+                format!(
+                    "must be finite and at most {} in magnitude (limits::MAX_GENE_SCALE)",
+                    Readable(MAX_GENE_SCALE)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Refuses, before any optimizer is built, a run whose `populations` optimizers on genomes
+    /// of `genome_len` genes would need more than [`MAX_OPTIMIZER_MEMORY`] by estimate.
+    pub fn check_optimizer_memory(
+        &self,
+        genome_len: usize,
+        populations: usize,
+    ) -> Result<(), ConfigError> {
+        let optimizer = &self.optimizer;
+        let one = |kind: OptimizerKind| match kind {
+            OptimizerKind::Cma => crate::optim::cma::memory_estimate(genome_len, optimizer.popsize),
+            OptimizerKind::SepCma => {
+                crate::optim::sep_cma::memory_estimate(genome_len, optimizer.popsize)
+            }
+            // The parent, its mutant and their copies.
+            OptimizerKind::Rmhc => (genome_len as u64).saturating_mul(4 * 8),
+        };
+        let total = |kind| one(kind).saturating_mul(populations as u64);
+        let needed = total(optimizer.kind);
+        if needed <= MAX_OPTIMIZER_MEMORY {
+            return Ok(());
+        }
+        let hint = if optimizer.kind == OptimizerKind::Cma {
+            format!(
+                "; separable CMA-ES keeps no n x n matrix and would need about {} \
+                 (--optimizer sep-cma)",
+                bytes(total(OptimizerKind::SepCma))
+            )
+        } else {
+            String::new()
+        };
+        Err(ConfigError::Invalid {
+            origin: "config".into(),
+            field: "optimizer.kind",
+            reason: format!(
+                "= {}: {populations} optimizer(s) on {genome_len} genes with popsize {} would \
+                 need about {}, more than the limit of {} (limits::MAX_OPTIMIZER_MEMORY){hint}",
+                optimizer.kind.name(),
+                optimizer.popsize,
+                bytes(needed),
+                bytes(MAX_OPTIMIZER_MEMORY)
+            ),
+        })
+    }
+
+    /// The output neuron's spike decay, `same` resolved.
+    pub fn output_decay(&self) -> f64 {
+        match self.output_spike_decay {
+            OutputSpikeDecay::Same(_) => self.spike_decay,
+            OutputSpikeDecay::Fixed(decay) => decay,
+        }
+    }
+
+    /// The SNN settings of this config.
+    pub fn snn_settings(&self) -> SnnSettings {
+        SnnSettings {
+            input: self.snn_input,
+            scale_inputs: self.scale_inputs,
+            hidden_sizes: self.hidden_sizes.clone(),
+            hidden_decay: self.spike_decay,
+            output_decay: self.output_decay(),
+            homeostasis: self.homeostasis.clone(),
+        }
+    }
+
+    /// The shape of every SNN for a robot with `actuator_count` actuators.
+    pub fn network_shape(&self, actuator_count: usize) -> Result<NetworkShape, ControlError> {
+        self.snn_settings().network_shape(actuator_count)
+    }
+
+    /// Genome length for a robot with `actuator_count` actuators, from the actual settings
+    /// (HEAD computed it with hidden sizes `[2]` whatever they were; docs/control.md §14).
+    pub fn genome_len(&self, actuator_count: usize) -> Result<usize, ControlError> {
+        match self.controller {
+            ControllerKind::Snn => Ok(self
+                .network_shape(actuator_count)?
+                .genome_len(actuator_count)),
+            ControllerKind::Sine => Ok(crate::control::sine::GENES_PER_ACTUATOR * actuator_count),
+        }
+    }
+
+    /// Which settings determine the genome length, in words (for error messages).
+    pub fn genome_length_basis(&self, actuator_count: usize) -> Result<String, ControlError> {
+        match self.controller {
+            ControllerKind::Snn => Ok(GenomeLengthMismatch::snn_basis(
+                actuator_count,
+                self.snn_input,
+                &self.network_shape(actuator_count)?,
+            )),
+            ControllerKind::Sine => Ok(GenomeLengthMismatch::sine_basis(actuator_count)),
+        }
+    }
+
+    /// Builds the configured controller for a robot with `point_count` points and the given
+    /// actuators (corner point indices `[TL, TR, BL, BR]`, action order).
+    pub fn build_controller(
+        &self,
+        actuator_corners: &[[usize; 4]],
+        point_count: usize,
+    ) -> Result<Box<dyn Controller + Send>, ControlError> {
+        Ok(match self.controller {
+            ControllerKind::Snn => Box::new(SnnController::new(
+                actuator_corners,
+                point_count,
+                self.snn_settings(),
+            )?),
+            ControllerKind::Sine => Box::new(SineController::new(
+                actuator_corners.len(),
+                self.sine_offset,
+            )?),
+        })
+    }
+
+    /// The episode settings of this config.
+    pub fn episode_settings(&self, record: bool) -> EpisodeSettings {
+        EpisodeSettings {
+            steps: self.steps,
+            control_every: self.control_every,
+            fall_penalty: self.fall_penalty,
+            record,
+        }
+    }
+
+    /// Per-gene `[lower, upper]` bounds for a robot with `actuator_count` actuators, or `None`
+    /// when unbounded. Computed over the actual genome length (docs/control.md §14).
+    pub fn gene_bounds(&self, actuator_count: usize) -> Result<Option<Vec<[f64; 2]>>, ConfigError> {
+        let genome_len = self.genome_len(actuator_count)?;
+        match self.optimizer.bounds {
+            BoundsRule::None => Ok(None),
+            BoundsRule::PublishedMod3 => Ok(Some(
+                (0..genome_len)
+                    .map(|gene| {
+                        if (gene + 1).is_multiple_of(3) {
+                            PUBLISHED_THRESHOLD_BOUND
+                        } else {
+                            PUBLISHED_GENE_BOUND
+                        }
+                    })
+                    .collect(),
+            )),
+            BoundsRule::Aligned => {
+                if self.controller != ControllerKind::Snn {
+                    return Err(ConfigError::Invalid {
+                        origin: "config".into(),
+                        field: "optimizer.bounds",
+                        reason: "= aligned bounds the SNN thresholds; the sine controller has none"
+                            .into(),
+                    });
+                }
+                let mut bounds = vec![PUBLISHED_GENE_BOUND; genome_len];
+                for gene in self
+                    .network_shape(actuator_count)?
+                    .threshold_gene_indices(actuator_count)
+                {
+                    bounds[gene] = PUBLISHED_THRESHOLD_BOUND;
+                }
+                Ok(Some(bounds))
+            }
+        }
+    }
+
+    /// The optimizer's initial mean, one value per gene.
+    pub fn initial_mean(&self, actuator_count: usize) -> Result<Vec<f64>, ConfigError> {
+        let genome_len = self.genome_len(actuator_count)?;
+        match &self.optimizer.initial_mean {
+            InitialMean::Uniform(value) => Ok(vec![*value; genome_len]),
+            InitialMean::PerGene(values) if values.len() == genome_len => Ok(values.clone()),
+            InitialMean::PerGene(values) => Err(ConfigError::InitialMeanLength {
+                expected: genome_len,
+                found: values.len(),
+                determined_by: self.genome_length_basis(actuator_count)?,
+            }),
+        }
+    }
+}
+
+impl OptimizerKind {
+    /// The name `--optimizer` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            OptimizerKind::Cma => "cma",
+            OptimizerKind::SepCma => "sep-cma",
+            OptimizerKind::Rmhc => "rmhc",
+        }
+    }
+}
+
+impl fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ControllerKind::Snn => "snn",
+            ControllerKind::Sine => "sine",
+        })
+    }
+}
+
+fn builtin_text(name: &str) -> Option<&'static str> {
+    BUILTIN_PRESETS
+        .iter()
+        .find(|(preset, _)| *preset == name)
+        .map(|(_, text)| *text)
+}
+
+/// Walks the user's keys against the base, rejecting unknown keys and collecting the values
+/// to set as (key path, value). Sections that are objects in the base merge key by key.
+fn collect_leaves(
+    base: &Value,
+    overrides: &Map<String, Value>,
+    prefix: &str,
+    origin: &str,
+    leaves: &mut Vec<(Vec<String>, Value)>,
+) -> Result<(), ConfigError> {
+    let Value::Object(base_map) = base else {
+        return Err(ConfigError::NotAnObject {
+            origin: origin.into(),
+            key: prefix.into(),
+        });
+    };
+    for (key, value) in overrides {
+        let path = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        let Some(base_value) = base_map.get(key) else {
+            return Err(ConfigError::UnknownKey {
+                origin: origin.into(),
+                key: path,
+                known: base_map.keys().cloned().collect::<Vec<_>>().join(", "),
+            });
+        };
+        match (base_value, value) {
+            (Value::Object(_), Value::Object(section)) => {
+                collect_leaves(base_value, section, &path, origin, leaves)?
+            }
+            (Value::Object(_), _) => {
+                return Err(ConfigError::NotAnObject {
+                    origin: origin.into(),
+                    key: path,
+                })
+            }
+            _ => leaves.push((path.split('.').map(str::to_string).collect(), value.clone())),
+        }
+    }
+    Ok(())
+}
+
+fn set_path(target: &mut Value, path: &[String], value: Value) {
+    let mut slot = target;
+    for key in path {
+        slot = &mut slot[key.as_str()];
+    }
+    *slot = value;
+}

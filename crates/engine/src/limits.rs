@@ -1,0 +1,36 @@
+//! Every limit spikewalk puts on its input, in one place (the README's reference lists them).
+//!
+//! Each is far above what the paper's experiment needs and below what would overflow a
+//! counter or exhaust a machine; a value beyond one is refused before any work, with a
+//! message that names the limit. Evaluation threads have no constant: `evolve` uses at most
+//! the cores and the evaluations of one generation, since more cannot run at once.
+//!
+//! The physics' own limits (world size, steps) live in `spikewalk_physics::limits` and are
+//! re-exported here, so that this module lists every limit.
+
+pub use spikewalk_physics::limits::{MAX_LISTED_STEP_RANGES, MAX_STEPS, MAX_WORLD_SIDE};
+
+/// Most generations of one evolution run (1e6: weeks of computing for one population of
+/// the paper's size).
+pub const MAX_GENERATIONS: usize = 1_000_000;
+
+/// Fewest candidates per generation (`--popsize`): CMA-ES ranks at least two.
+pub const MIN_POPSIZE: usize = 2;
+
+/// Largest initial step size sigma and largest |initial mean|: samples stay far below the
+/// optimizers' bound of 1e32 on every gene.
+pub const MAX_GENE_SCALE: f64 = 1e30;
+
+/// Most hidden neurons of one network, all hidden layers together (the paper uses 2).
+pub const MAX_HIDDEN_NEURONS: usize = 1_000;
+
+/// Most genes of one genome (8 MB of genes; the paper's genome has 72).
+pub const MAX_GENOME_LEN: usize = 1_000_000;
+
+/// Most memory the optimizers of one process may need, by estimate (full CMA-ES keeps
+/// several n x n matrices per population, n the genome length): 4 GiB.
+pub const MAX_OPTIMIZER_MEMORY: u64 = 4 << 30;
+
+/// Most memory the per-step episode records one command keeps at once may need (a replay's
+/// one, a lesion study's intact and lesioned ones): 4 GiB.
+pub const MAX_RECORD_MEMORY: u64 = 4 << 30;

@@ -1,0 +1,14 @@
+//! The limits the physics puts on its input. Each is far above what EvoGym's tasks need
+//! and below what would overflow a counter or exhaust a machine; a value beyond one is
+//! refused before any work, with a message that names the limit. The engine's
+//! `spikewalk_engine::limits` lists these together with its own.
+
+/// Most physics steps of one episode, trace or replay (1e9: about 35 days of simulated
+/// time and 36 hours of computing for the Ubot; step counts stay far from overflow).
+pub const MAX_STEPS: usize = 1_000_000_000;
+
+/// Largest world: `grid_width`, `grid_height` and the robot's placement, in voxels.
+pub const MAX_WORLD_SIDE: i64 = 10_000;
+
+/// Most separate runs of self-collision steps an episode lists (the rest are counted).
+pub const MAX_LISTED_STEP_RANGES: usize = 16;

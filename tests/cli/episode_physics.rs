@@ -1,0 +1,178 @@
+//! Episodes on the real physics: both presets, the sine controller through the same runner,
+//! determinism, and the `spikewalk run` command.
+
+use std::process::Command;
+
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use spikewalk_engine::config::{Config, ControllerKind};
+use spikewalk_engine::episode::Termination;
+use spikewalk_engine::evaluate::Evaluator;
+use spikewalk_engine::genome::GenomeFile;
+
+fn genome(len: usize, seed: u64) -> Vec<f64> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    (0..len).map(|_| StandardNormal.sample(&mut rng)).collect()
+}
+
+fn evaluator(preset: &str) -> Evaluator {
+    Evaluator::new(&Config::builtin(preset).unwrap()).unwrap()
+}
+
+#[test]
+fn both_presets_evaluate_a_72_gene_genome_with_their_own_cadence() {
+    let paper = evaluator("paper");
+    let framework = evaluator("exp-framework");
+    assert_eq!(paper.genome_len(), 72);
+    assert_eq!(framework.genome_len(), 72);
+    let mut differs = false;
+    for seed in 0..6 {
+        let g = genome(72, seed);
+        let a = paper.evaluate(&g, false).unwrap();
+        let b = framework.evaluate(&g, false).unwrap();
+        assert_eq!(a.termination, Termination::Completed);
+        assert_eq!((a.steps_taken, a.control_updates), (1000, 84));
+        assert_eq!((b.steps_taken, b.control_updates), (1000, 1000));
+        assert!(a.fitness.is_finite() && b.fitness.is_finite());
+        assert_eq!(a.fitness, 100.0 - a.displacement);
+        differs |= a.fitness != b.fitness;
+    }
+    assert!(differs, "cadence and decay change the gait for some genome");
+}
+
+#[test]
+fn the_same_genome_gives_the_same_fitness_bit_for_bit() {
+    let paper = evaluator("paper");
+    let g = genome(72, 11);
+    let first = paper.evaluate(&g, false).unwrap().fitness;
+    let handles: Vec<_> = (0..2)
+        .map(|_| {
+            let (paper, g) = (paper.clone(), g.clone());
+            std::thread::spawn(move || paper.evaluate(&g, false).unwrap().fitness)
+        })
+        .collect();
+    for handle in handles {
+        assert_eq!(handle.join().unwrap().to_bits(), first.to_bits());
+    }
+    assert_eq!(
+        paper.evaluate(&g, true).unwrap().fitness.to_bits(),
+        first.to_bits()
+    );
+}
+
+#[test]
+fn the_sine_controller_runs_through_the_same_runner() {
+    let mut config = Config::builtin("paper").unwrap();
+    config.controller = ControllerKind::Sine;
+    config.sine_offset = 1.1;
+    let sine = Evaluator::new(&config).unwrap();
+    assert_eq!(sine.genome_len(), 24);
+    let g: Vec<f64> = (0..8).flat_map(|a| [2.0, 0.5, a as f64]).collect();
+    let outcome = sine.evaluate(&g, true).unwrap();
+    assert_eq!(outcome.termination, Termination::Completed);
+    let record = outcome.record.unwrap();
+    assert_ne!(
+        record.action(0),
+        record.action(12),
+        "the waves move the targets"
+    );
+}
+
+#[test]
+fn a_genome_of_the_wrong_length_names_both_lengths_and_the_settings() {
+    let message = evaluator("paper")
+        .evaluate(&[0.0; 70], false)
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("70"), "{message}");
+    assert!(message.contains("72"), "{message}");
+    assert!(message.contains("hidden"), "{message}");
+}
+
+fn spikewalk(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_spikewalk"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn run_prints_the_fitness_of_a_genome_file_and_writes_neuron_logs() {
+    let dir = std::env::temp_dir().join(format!("spikewalk-run-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = Config::builtin("paper").unwrap();
+    let g = genome(72, 5);
+    let expected = Evaluator::new(&config)
+        .unwrap()
+        .evaluate(&g, false)
+        .unwrap()
+        .fitness;
+    let path = dir.join("genome.json");
+    GenomeFile::new(config, g).write(&path).unwrap();
+    let logs = dir.join("logs.csv");
+    let output = spikewalk(&[
+        "run",
+        "--genome",
+        path.to_str().unwrap(),
+        "--log-csv",
+        logs.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let printed: f64 = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("fitness "))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(printed.to_bits(), expected.to_bits());
+    let (header, rows) = {
+        let mut reader = csv::Reader::from_path(&logs).unwrap();
+        let header = reader.headers().unwrap().clone();
+        (header, reader.records().count())
+    };
+    assert_eq!(
+        header.iter().take(4).collect::<Vec<_>>(),
+        ["SNN", "layer", "neuron", "log"]
+    );
+    assert_eq!(header.len(), 4 + 84, "one column per control update");
+    assert_eq!(rows, 8 * 3 * 3, "8 networks x 3 neurons x 3 logs");
+
+    let short = spikewalk(&["run", "--genome", path.to_str().unwrap(), "--steps", "24"]);
+    assert!(String::from_utf8_lossy(&short.stdout).contains("over 24 steps (2 control updates)"));
+
+    let wrong = dir.join("wrong.json");
+    GenomeFile::new(Config::builtin("paper").unwrap(), vec![0.5; 9])
+        .write(&wrong)
+        .unwrap();
+    let failed = spikewalk(&["run", "--genome", wrong.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&failed.stderr);
+    assert!(!failed.status.success());
+    assert!(stderr.contains("72") && stderr.contains('9'), "{stderr}");
+}
+
+#[test]
+fn an_observed_episode_announces_each_record_row_once_in_order_and_all_at_the_end() {
+    let paper = evaluator("paper");
+    let g = genome(72, 5);
+    let mut announced = Vec::new();
+    let mut complete = true;
+    let outcome = paper
+        .evaluate_observed(&g, &mut |record, rows| {
+            let actions = record.actions.len() / record.actuator_count;
+            // Row t needs its positions and the action in force from t (or the last one).
+            complete &= record.position_rows() >= rows && actions >= rows.min(1000);
+            announced.push(rows);
+        })
+        .unwrap();
+    assert!(complete, "a row was announced before it was complete");
+    assert_eq!(announced, (1..=1001).collect::<Vec<_>>());
+    let plain = paper.evaluate(&g, true).unwrap();
+    assert_eq!(outcome.fitness.to_bits(), plain.fitness.to_bits());
+    assert_eq!(outcome.record, plain.record);
+}
