@@ -11,7 +11,9 @@
 //!   next substep's contacts, which take the velocity where they need it. A step is thirty
 //!   of them.
 //! - [`Batch`] steps `L` copies of a world in lockstep so that SIMD can work across them;
-//!   [`Simulation`] is one world (a batch of one). State is structure-of-arrays, allocated
+//!   [`Lockstep`] is a batch whose width is chosen at run time, and where every caller
+//!   that steps many copies gets its widths ([`Lockstep::plan`]); [`Simulation`] is one
+//!   world (a batch of one). State is structure-of-arrays, allocated
 //!   once; a step allocates nothing.
 //! - [`trace`]: a robot driven by a table of actions, its trajectory written in the layout
 //!   of EvoGym's reference files (`spikewalk trace`).
@@ -38,7 +40,7 @@ use std::sync::Arc;
 
 use crate::world::build::{corner, side};
 use crate::world::{Model, Scene, VoxelType};
-pub use batch::{Batch, Simd};
+pub use batch::{Batch, Lockstep, Simd};
 
 /// One value per lane of a [`Batch`].
 pub type Lanes<const L: usize> = [f64; L];
@@ -257,8 +259,9 @@ fn check_action(
     Ok(())
 }
 
-/// The robot's actuators in its voxel order, with robot-local corner indices.
-fn actuator_table(model: &Model, robot: usize) -> Vec<Actuator> {
+/// The actuators of object `robot` of `model` in its voxel order (the action order), with
+/// robot-local corner indices.
+pub fn actuator_table(model: &Model, robot: usize) -> Vec<Actuator> {
     let object = &model.objects[robot];
     let first = object.points.start;
     object

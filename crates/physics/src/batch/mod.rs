@@ -8,12 +8,14 @@
 //! (lanes whose step the self-collision test ends early).
 
 mod abort;
+mod lockstep;
 mod plan;
 mod simd;
 mod substep;
 
 use std::sync::Arc;
 
+pub use lockstep::Lockstep;
 pub use simd::Simd;
 
 use super::aligned::LaneVec;
@@ -51,8 +53,13 @@ pub struct Batch<const L: usize> {
     correction_x: LaneVec<L>,
     correction_y: LaneVec<L>,
     time: [u64; L],
+    /// Positions and velocities of the last completed step: what EvoGym reports
+    /// (`object_pos_at_time(get_time())`, `object_vel_at_time(get_time())`), which a
+    /// self-collision abort leaves unchanged (docs/physics.md §8).
     snapshot_x: LaneVec<L>,
     snapshot_y: LaneVec<L>,
+    snapshot_vx: LaneVec<L>,
+    snapshot_vy: LaneVec<L>,
     /// State of lanes whose step a self-collision cut short, held until the others finish
     /// (buffers kept between steps, so holding allocates nothing).
     held: Vec<Vec<f64>>,
@@ -88,6 +95,8 @@ impl<const L: usize> Batch<L> {
             time: [0; L],
             snapshot_x: state.x.clone(),
             snapshot_y: state.y.clone(),
+            snapshot_vx: LaneVec::zeros(n),
+            snapshot_vy: LaneVec::zeros(n),
             held: vec![Vec::with_capacity(6 * n + m); L],
             state,
             plan,
@@ -114,6 +123,11 @@ impl<const L: usize> Batch<L> {
     /// The shared model.
     pub fn shared_model(&self) -> Arc<Model> {
         Arc::clone(&self.model)
+    }
+
+    /// Lanes stepped together (`L`).
+    pub fn width(&self) -> usize {
+        L
     }
 
     /// Completed steps of lane `lane`.
@@ -183,6 +197,11 @@ impl<const L: usize> Batch<L> {
                 (&self.state.x, &self.state.y),
                 (&mut self.snapshot_x, &mut self.snapshot_y),
             );
+            copy_points(
+                moving,
+                (&self.state.vx, &self.state.vy),
+                (&mut self.snapshot_vx, &mut self.snapshot_vy),
+            );
             return aborted;
         }
         for lane in 0..L {
@@ -193,6 +212,8 @@ impl<const L: usize> Batch<L> {
                 for p in moving.iter().cloned().flatten() {
                     self.snapshot_x[p][lane] = self.state.x[p][lane];
                     self.snapshot_y[p][lane] = self.state.y[p][lane];
+                    self.snapshot_vx[p][lane] = self.state.vx[p][lane];
+                    self.snapshot_vy[p][lane] = self.state.vy[p][lane];
                 }
             }
         }
@@ -209,10 +230,38 @@ impl<const L: usize> Batch<L> {
         }
     }
 
+    /// Lane `lane`'s velocities of object `object` as EvoGym's
+    /// `object_vel_at_time(get_time())` reports them: voxel units per second, last
+    /// completed step.
+    pub fn object_velocities(&self, lane: usize, object: usize, vxs: &mut [f64], vys: &mut [f64]) {
+        let range = self.model.objects[object].points.clone();
+        for ((p, vx), vy) in range.zip(vxs.iter_mut()).zip(vys.iter_mut()) {
+            *vx = self.snapshot_vx[p][lane] / VOXEL_SIZE;
+            *vy = self.snapshot_vy[p][lane] / VOXEL_SIZE;
+        }
+    }
+
     /// Lane `lane`'s robot positions as [`Self::object_positions`] reports them.
     pub fn robot_positions(&self, lane: usize, xs: &mut [f64], ys: &mut [f64]) {
         if let Some(r) = self.plan.robot {
             self.object_positions(lane, r, xs, ys);
+        }
+    }
+
+    /// Lane `lane`'s current state of every point (internal units, load order): positions
+    /// into `x`, `y` and RK4 velocities into `vx`, `vy`. After a completed step it is the
+    /// reported state; after a self-collision abort, where the step stopped.
+    pub fn lane_state(
+        &self,
+        lane: usize,
+        (x, y): (&mut [f64], &mut [f64]),
+        (vx, vy): (&mut [f64], &mut [f64]),
+    ) {
+        for p in 0..self.model.point_count() {
+            x[p] = self.state.x[p][lane];
+            y[p] = self.state.y[p][lane];
+            vx[p] = self.state.vx[p][lane];
+            vy[p] = self.state.vy[p][lane];
         }
     }
 
@@ -260,8 +309,23 @@ impl<const L: usize> Batch<L> {
             self.last_y[p][lane] = y[p];
             self.snapshot_x[p][lane] = x[p];
             self.snapshot_y[p][lane] = y[p];
+            self.snapshot_vx[p][lane] = vx[p];
+            self.snapshot_vy[p][lane] = vy[p];
         }
         self.time[lane] = time;
+    }
+
+    /// Lane `lane` back at time 0, as EvoGym's `reset`: the model's initial positions, at
+    /// rest. Goals stay what the last action made them.
+    pub fn reset_lane(&mut self, lane: usize) {
+        let model = Arc::clone(&self.model);
+        let zeros = vec![0.0; model.point_count()];
+        self.restore_lane(
+            lane,
+            0,
+            (&model.initial_x, &model.initial_y),
+            (&zeros, &zeros),
+        );
     }
 
     /// Lane `lane`'s tree-node boxes from the last substep's contact pass, per object.
