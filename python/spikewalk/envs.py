@@ -23,9 +23,6 @@ from .world import EvoWorld, WorldObject
 
 __all__ = ["WalkerEnv", "UbotPlatformEnv", "register_envs"]
 
-_VOXEL_SIZE = 0.1
-
-
 def _data(name: str) -> str:
     from . import data_path
 
@@ -37,11 +34,13 @@ class WalkerEnv(gym.Env):
     structure array, row 0 at the top) with ``connections`` (default: all side-by-side
     voxels) at voxel (1, 1) on a ground of 100 fixed voxels.
 
-    Units follow EvoGym's benchmark environments: positions and velocities in internal
-    units (voxel units times 0.1). ``step`` clips the action to [0.6, 1.6]; the reward is
-    the x displacement of the mean point, minus 3 when the self-collision test fires, plus
-    1 (and the episode ends) once the mean x passes 99 voxels. Registered with gymnasium's
-    500-step time limit.
+    The engine's ``Walker-v0`` task runs it, on the episode stepper every spikewalk episode
+    runs on, equal to EvoGym's environment to the bit. Units follow EvoGym's benchmark
+    environments: positions and velocities in internal units (voxel units times 0.1).
+    ``step`` clips the action to [0.6, 1.6]; the reward is the x displacement of the mean
+    point, minus 3 when the self-collision test fires (which ends the episode), plus 1 (and
+    the episode ends) once the mean x passes 99 voxels. Registered with gymnasium's 500-step
+    time limit. ``sim`` is the ``EvoSim`` the environment steps.
     """
 
     metadata: Dict[str, Any] = {"render_modes": []}
@@ -51,62 +50,36 @@ class WalkerEnv(gym.Env):
         self.world = EvoWorld.from_json(_data("Walker-v0.json"))
         self.world.add_from_array("robot", body, 1, 1, connections=connections)
         self._sim = EvoSim(self.world)
-        actuators = self._sim.get_dim_action_space("robot")
-        points = self._sim.object_pos_at_time(0, "robot").shape[1]
-        self.action_space = spaces.Box(low=0.6, high=1.6, shape=(actuators,), dtype=np.float64)
+        self._env = _native.Env.walker(self._sim._sim)
+        self.action_space = spaces.Box(
+            low=0.6, high=1.6, shape=(self._env.action_size,), dtype=np.float64
+        )
         self.observation_space = spaces.Box(
-            low=-100.0, high=100.0, shape=(2 + 2 * points,), dtype=np.float64
+            low=-100.0, high=100.0, shape=(self._env.observation_size,), dtype=np.float64
         )
 
     @property
     def sim(self) -> EvoSim:
         return self._sim
 
-    # EvoGym's benchmark readers: EvoSim's voxel units times 0.1.
-    def _pos(self) -> np.ndarray:
-        return self._sim.object_pos_at_time(self._sim.get_time(), "robot") * _VOXEL_SIZE
-
-    def _observation(self) -> np.ndarray:
-        time = self._sim.get_time()
-        velocity = self._sim.object_vel_at_time(time, "robot")
-        mean_velocity = np.mean(velocity, axis=1)
-        velocity_obs = np.array([mean_velocity[0], mean_velocity[1]]) * _VOXEL_SIZE
-        points = self._sim.object_pos_at_time(time, "robot")
-        centre = np.mean(points, axis=1)
-        relative = (points - np.array([centre]).T).flatten() * _VOXEL_SIZE
-        return np.concatenate((velocity_obs, relative))
-
     def step(self, action):
-        pos_1 = self._pos()
-        a = np.clip(action, 0.6, 1.6)
-        a[abs(a) < 1e-8] = 0
-        self._sim.set_action("robot", a)
-        unstable = self._sim.step()
-        pos_2 = self._pos()
-        observation = self._observation()
-        com_1 = np.mean(pos_1, 1)
-        com_2 = np.mean(pos_2, 1)
-        reward = com_2[0] - com_1[0]
-        done = unstable
+        observation, reward, terminated, truncated, unstable = self._env.step(_action(action))
         if unstable:
+            # EvoGym's environment says so on stdout too.
             print("SIMULATION UNSTABLE... TERMINATING")
-            reward -= 3.0
-        if com_2[0] > 99 * _VOXEL_SIZE:
-            done = True
-            reward += 1.0
-        return observation, reward, done, False, {}
+        return observation, reward, terminated, truncated, {}
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         # The environment has no randomness; seeding gymnasium's generator (which EvoGym
         # skips) changes nothing but lets gymnasium's checker pass.
         super().reset(seed=seed)
-        self._sim.reset()
-        return self._observation(), {}
+        return self._env.reset(), {}
 
 
 class UbotPlatformEnv(gym.Env):
     """The paper's task: the preset's robot (the Ubot) on its world (the platform) at its
-    placement, stepped one physics step per ``step``.
+    placement, stepped one physics step per ``step`` by the engine's ``UbotPlatform-v0``
+    task, the one ``spikewalk evolve`` scores its controllers with.
 
     Observation: the raw telemetry the spiking controllers read, per actuator in action
     order (``corners``: distances of the actuator's centre to the robot's top-left and
@@ -122,29 +95,31 @@ class UbotPlatformEnv(gym.Env):
 
     def __init__(self, preset: str = "paper") -> None:
         super().__init__()
-        self._task = _native.PaperTask(preset)
+        self._env = _native.Env.platform(preset)
         self.action_space = spaces.Box(
-            low=0.6, high=1.6, shape=(self._task.action_size,), dtype=np.float64
+            low=0.6, high=1.6, shape=(self._env.action_size,), dtype=np.float64
         )
         self.observation_space = spaces.Box(
-            low=0.0, high=1000.0, shape=(self._task.observation_size,), dtype=np.float64
+            low=0.0, high=1000.0, shape=(self._env.observation_size,), dtype=np.float64
         )
-        self.max_steps = self._task.max_steps
+        self.max_steps = self._env.max_steps
 
     def step(self, action):
-        values = np.ascontiguousarray(np.asarray(action, dtype=np.float64).reshape(-1))
-        observation, reward, finite, collided = self._task.step(values)
-        info = {"displacement": self._task.displacement(), "self_collision": collided}
-        truncated = finite and self._task.get_time() >= self.max_steps
-        return observation, float(reward), not finite, truncated, info
+        observation, reward, terminated, truncated, collided = self._env.step(_action(action))
+        info = {"displacement": self._env.displacement(), "self_collision": collided}
+        return observation, float(reward), terminated, truncated, info
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         super().reset(seed=seed)
-        return self._task.reset(), {"displacement": 0.0}
+        return self._env.reset(), {"displacement": 0.0}
 
     def robot_positions(self) -> np.ndarray:
         """The robot's points now, (2, n), voxel units."""
-        return self._task.robot_positions()
+        return self._env.robot_positions()
+
+
+def _action(action) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(action, dtype=np.float64).reshape(-1))
 
 
 def register_envs() -> None:

@@ -3,6 +3,7 @@
 //! Every error is a Python exception; nothing here panics on user input.
 
 mod batch;
+mod env;
 mod scene;
 mod sim;
 mod tasks;
@@ -14,7 +15,7 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::Sim>()?;
     m.add_class::<batch::SimBatch>()?;
-    m.add_class::<tasks::PaperTask>()?;
+    m.add_class::<env::Env>()?;
     m.add_function(wrap_pyfunction!(tasks::evaluate_genome, m)?)?;
     m.add("ENGINE_VERSION", spikewalk_engine::VERSION)?;
     Ok(())

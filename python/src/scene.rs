@@ -60,6 +60,17 @@ impl BuiltWorld {
         }
     }
 
+    /// A world the engine built (a preset's), its objects under their engine names.
+    pub fn from_model(model: Arc<Model>) -> Self {
+        let names = model.objects.iter().map(|o| o.name.clone()).collect();
+        let robot = model.object_index(ROBOT_NAME);
+        BuiltWorld {
+            model,
+            names,
+            robot,
+        }
+    }
+
     /// Builds the world from the objects the Python side passes.
     pub fn from_specs(specs: Vec<ObjectSpec<'_>>) -> PyResult<Self> {
         let mut shapes = Vec::with_capacity(specs.len());

@@ -8,7 +8,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use spikewalk_engine::physics::constants::VOXEL_SIZE;
-use spikewalk_engine::physics::Simulation;
+use spikewalk_engine::physics::Lockstep;
 
 use crate::scene::{BuiltWorld, ObjectSpec};
 
@@ -22,15 +22,17 @@ struct Snapshot {
 }
 
 impl Snapshot {
-    fn of(sim: &Simulation) -> Self {
-        let (x, y) = sim.current_positions();
-        let (vx, vy) = sim.current_velocities();
-        Snapshot {
-            x: x.to_vec(),
-            y: y.to_vec(),
-            vx: vx.to_vec(),
-            vy: vy.to_vec(),
-        }
+    /// The state of a one-lane batch after a completed step.
+    fn of(world: &Lockstep) -> Self {
+        let n = world.model().point_count();
+        let mut s = Snapshot {
+            x: vec![0.0; n],
+            y: vec![0.0; n],
+            vx: vec![0.0; n],
+            vy: vec![0.0; n],
+        };
+        world.lane_state(0, (&mut s.x, &mut s.y), (&mut s.vx, &mut s.vy));
+        s
     }
 }
 
@@ -65,11 +67,12 @@ pub fn check_action(action: &[f64], expected: usize, robot: &str) -> PyResult<()
     Ok(())
 }
 
-/// The native simulator behind `spikewalk.EvoSim`.
+/// The native simulator behind `spikewalk.EvoSim`: one world, a lockstep batch of one
+/// lane, which the environments (`Env`) also step.
 #[pyclass(module = "spikewalk._native")]
 pub struct Sim {
     world: BuiltWorld,
-    sim: Simulation,
+    sim: Lockstep,
     history: Vec<Snapshot>,
 }
 
@@ -88,6 +91,42 @@ impl Sim {
         let object = self.world.object(name)?;
         Ok(self.sim.model().objects[object].points.clone())
     }
+
+    /// A simulator of `world` at time 0.
+    pub fn of_world(world: BuiltWorld) -> Self {
+        let sim = Lockstep::new(world.model.clone(), 1);
+        let history = vec![Snapshot::of(&sim)];
+        Sim {
+            world,
+            sim,
+            history,
+        }
+    }
+
+    /// The world's names and robot.
+    pub fn world(&self) -> &BuiltWorld {
+        &self.world
+    }
+
+    /// The batch an environment steps; [`Sim::record_step`] must follow each step.
+    pub fn bodies(&mut self) -> &mut Lockstep {
+        &mut self.sim
+    }
+
+    /// Keeps the snapshot of a step taken on [`Sim::bodies`] (none for one that the
+    /// self-collision test aborted: the time did not advance).
+    pub fn record_step(&mut self, self_collision: bool) {
+        if !self_collision {
+            self.history.push(Snapshot::of(&self.sim));
+        }
+    }
+
+    /// Back to time 0 (actions stay, as EvoGym's `reset`).
+    pub fn reset_to_start(&mut self) {
+        self.history.truncate(1);
+        let s = &self.history[0];
+        self.sim.restore_lane(0, 0, (&s.x, &s.y), (&s.vx, &s.vy));
+    }
 }
 
 #[pymethods]
@@ -95,14 +134,7 @@ impl Sim {
     /// Builds the world from `(name, x, y, structure, connections)` tuples.
     #[new]
     fn new(objects: Vec<ObjectSpec<'_>>) -> PyResult<Self> {
-        let world = BuiltWorld::from_specs(objects)?;
-        let sim = Simulation::new(world.model.clone());
-        let history = vec![Snapshot::of(&sim)];
-        Ok(Sim {
-            world,
-            sim,
-            history,
-        })
+        Ok(Sim::of_world(BuiltWorld::from_specs(objects)?))
     }
 
     /// Object names in load order (robot first, then the others by name).
@@ -184,20 +216,18 @@ impl Sim {
         self.world.robot_named(robot_name)?;
         let action = action.as_slice()?;
         check_action(action, self.sim.actuators().len(), robot_name)?;
-        self.sim
-            .set_action(action)
-            .map_err(|e| PyValueError::new_err(e.to_string()))
+        self.sim.set_lane_action(0, action);
+        Ok(())
     }
 
     /// One step (30 substeps); true if the self-collision abort fired, in which case the
     /// time does not advance and no snapshot is taken.
     fn step(&mut self, py: Python<'_>) -> bool {
         let sim = &mut self.sim;
-        let outcome = py.allow_threads(|| sim.step());
-        if !outcome.self_collision {
-            self.history.push(Snapshot::of(&self.sim));
-        }
-        outcome.self_collision
+        let mut collided = [false];
+        py.allow_threads(|| sim.step(&mut collided));
+        self.record_step(collided[0]);
+        collided[0]
     }
 
     /// `set_action(robot_name, actions[t])` then `step()` for every row t of a (T, k)
@@ -225,14 +255,14 @@ impl Sim {
         let (sim, history) = (&mut self.sim, &mut self.history);
         let flags = py.allow_threads(|| {
             let mut flags = Vec::with_capacity(rows);
+            let mut collided = [false];
             for row in &rows_of_values {
-                sim.set_action(row)
-                    .expect("checked: one value per actuator");
-                let collided = sim.step().self_collision;
-                if !collided {
+                sim.set_lane_action(0, row);
+                sim.step(&mut collided);
+                if !collided[0] {
                     history.push(Snapshot::of(sim));
                 }
-                flags.push(collided);
+                flags.push(collided[0]);
             }
             flags
         });
@@ -248,8 +278,7 @@ impl Sim {
         self.history.truncate(t + 1);
         let s = &self.history[t];
         self.sim
-            .restore(t as u64, (&s.x, &s.y), (&s.vx, &s.vy))
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            .restore_lane(0, t as u64, (&s.x, &s.y), (&s.vx, &s.vy));
         Ok(true)
     }
 

@@ -12,7 +12,8 @@ use spikewalk_engine::bench::{
     physics_rates, Figure,
 };
 use spikewalk_engine::config::Config;
-use spikewalk_engine::evaluate::{Evaluator, MAX_LOCKSTEP_WIDTH};
+use spikewalk_engine::evaluate::Evaluator;
+use spikewalk_engine::physics::Lockstep;
 use spikewalk_engine::world::{Model, Scene};
 use spikewalk_viz::bench::replay_wall_times;
 
@@ -85,7 +86,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     figures.push(lockstep_episode_time(&evaluator, args.runs)?);
     // Whole lockstep batches of the widest width per thread for every thread count
     // measured, so that the speed-up compares like with like.
-    let batch = MAX_LOCKSTEP_WIDTH * threads.max(2);
+    let batch = Lockstep::MAX_WIDTH * threads.max(2);
     progress("evaluation throughput");
     figures.push(evaluation_throughput(&evaluator, 1, batch, args.runs)?);
     if threads > 1 {

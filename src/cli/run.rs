@@ -7,7 +7,7 @@ use clap::Args;
 
 use spikewalk_engine::config::Config;
 use spikewalk_engine::episode::Termination;
-use spikewalk_engine::evaluate::Evaluator;
+use spikewalk_engine::evaluate::{Evaluator, Job};
 use spikewalk_engine::genome::{read_published_csv, CsvRow, GenomeFile};
 use spikewalk_engine::numeric::Readable;
 use spikewalk_engine::stored_scene::StoredScene;
@@ -153,7 +153,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             let mut controller = evaluator.snn_controller()?.with_context(|| {
                 "--log-csv writes spiking-network logs, but this config uses the sine controller"
             })?;
-            let outcome = evaluator.evaluate_with(&mut controller, &genome, false)?;
+            let outcome = evaluator
+                .run(Job::one(&genome).controller(&mut controller))?
+                .remove(0);
             let file = std::fs::File::create(path)
                 .with_context(|| format!("cannot create {}", path.display()))?;
             controller
@@ -161,7 +163,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
                 .with_context(|| format!("cannot write {}", path.display()))?;
             outcome
         }
-        None => evaluator.evaluate(&genome, false)?,
+        None => evaluator.run(Job::one(&genome))?.remove(0),
     };
     println!("fitness {}", Readable(outcome.fitness));
     println!(

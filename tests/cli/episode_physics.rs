@@ -7,13 +7,20 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use spikewalk_engine::config::{Config, ControllerKind};
-use spikewalk_engine::episode::Termination;
-use spikewalk_engine::evaluate::Evaluator;
+use spikewalk_engine::episode::{EpisodeOutcome, EpisodeRecord, Termination};
+use spikewalk_engine::evaluate::{Evaluator, Job};
 use spikewalk_engine::genome::GenomeFile;
 
 fn genome(len: usize, seed: u64) -> Vec<f64> {
     let mut rng = StdRng::seed_from_u64(seed);
     (0..len).map(|_| StandardNormal.sample(&mut rng)).collect()
+}
+
+/// One episode of `genome`, with its record if `record`.
+fn evaluate(evaluator: &Evaluator, genome: &[f64], record: bool) -> EpisodeOutcome {
+    let job = Job::one(genome);
+    let job = if record { job.record() } else { job };
+    evaluator.run(job).unwrap().remove(0)
 }
 
 fn evaluator(preset: &str) -> Evaluator {
@@ -29,8 +36,8 @@ fn both_presets_evaluate_a_72_gene_genome_with_their_own_cadence() {
     let mut differs = false;
     for seed in 0..6 {
         let g = genome(72, seed);
-        let a = paper.evaluate(&g, false).unwrap();
-        let b = framework.evaluate(&g, false).unwrap();
+        let a = evaluate(&paper, &g, false);
+        let b = evaluate(&framework, &g, false);
         assert_eq!(a.termination, Termination::Completed);
         assert_eq!((a.steps_taken, a.control_updates), (1000, 84));
         assert_eq!((b.steps_taken, b.control_updates), (1000, 1000));
@@ -45,18 +52,18 @@ fn both_presets_evaluate_a_72_gene_genome_with_their_own_cadence() {
 fn the_same_genome_gives_the_same_fitness_bit_for_bit() {
     let paper = evaluator("paper");
     let g = genome(72, 11);
-    let first = paper.evaluate(&g, false).unwrap().fitness;
+    let first = evaluate(&paper, &g, false).fitness;
     let handles: Vec<_> = (0..2)
         .map(|_| {
             let (paper, g) = (paper.clone(), g.clone());
-            std::thread::spawn(move || paper.evaluate(&g, false).unwrap().fitness)
+            std::thread::spawn(move || evaluate(&paper, &g, false).fitness)
         })
         .collect();
     for handle in handles {
         assert_eq!(handle.join().unwrap().to_bits(), first.to_bits());
     }
     assert_eq!(
-        paper.evaluate(&g, true).unwrap().fitness.to_bits(),
+        evaluate(&paper, &g, true).fitness.to_bits(),
         first.to_bits()
     );
 }
@@ -69,7 +76,7 @@ fn the_sine_controller_runs_through_the_same_runner() {
     let sine = Evaluator::new(&config).unwrap();
     assert_eq!(sine.genome_len(), 24);
     let g: Vec<f64> = (0..8).flat_map(|a| [2.0, 0.5, a as f64]).collect();
-    let outcome = sine.evaluate(&g, true).unwrap();
+    let outcome = evaluate(&sine, &g, true);
     assert_eq!(outcome.termination, Termination::Completed);
     let record = outcome.record.unwrap();
     assert_ne!(
@@ -82,7 +89,7 @@ fn the_sine_controller_runs_through_the_same_runner() {
 #[test]
 fn a_genome_of_the_wrong_length_names_both_lengths_and_the_settings() {
     let message = evaluator("paper")
-        .evaluate(&[0.0; 70], false)
+        .run(Job::one(&[0.0; 70]))
         .unwrap_err()
         .to_string();
     assert!(message.contains("70"), "{message}");
@@ -103,11 +110,7 @@ fn run_prints_the_fitness_of_a_genome_file_and_writes_neuron_logs() {
     std::fs::create_dir_all(&dir).unwrap();
     let config = Config::builtin("paper").unwrap();
     let g = genome(72, 5);
-    let expected = Evaluator::new(&config)
-        .unwrap()
-        .evaluate(&g, false)
-        .unwrap()
-        .fitness;
+    let expected = evaluate(&Evaluator::new(&config).unwrap(), &g, false).fitness;
     let path = dir.join("genome.json");
     GenomeFile::new(config, g).write(&path).unwrap();
     let logs = dir.join("logs.csv");
@@ -162,17 +165,22 @@ fn an_observed_episode_announces_each_record_row_once_in_order_and_all_at_the_en
     let g = genome(72, 5);
     let mut announced = Vec::new();
     let mut complete = true;
+    let mut observe = |_: usize, record: &EpisodeRecord, rows: usize| {
+        let actions = record.actions.len() / record.actuator_count;
+        // Row t needs its positions, fitness so far and the action in force from t (or the
+        // last one).
+        complete &= record.position_rows() >= rows
+            && record.fitness.len() >= rows
+            && actions >= rows.min(1000);
+        announced.push(rows);
+    };
     let outcome = paper
-        .evaluate_observed(&g, &mut |record, rows| {
-            let actions = record.actions.len() / record.actuator_count;
-            // Row t needs its positions and the action in force from t (or the last one).
-            complete &= record.position_rows() >= rows && actions >= rows.min(1000);
-            announced.push(rows);
-        })
-        .unwrap();
+        .run(Job::one(&g).observe(&mut observe))
+        .unwrap()
+        .remove(0);
     assert!(complete, "a row was announced before it was complete");
     assert_eq!(announced, (1..=1001).collect::<Vec<_>>());
-    let plain = paper.evaluate(&g, true).unwrap();
+    let plain = evaluate(&paper, &g, true);
     assert_eq!(outcome.fitness.to_bits(), plain.fitness.to_bits());
     assert_eq!(outcome.record, plain.record);
 }

@@ -10,7 +10,13 @@ use serde_json::Value;
 use spikewalk_engine::control::snn::Homeostasis;
 use spikewalk_engine::control::telemetry::ActuatorAxis;
 use spikewalk_engine::control::{SnnInput, SnnSettings};
-use spikewalk_engine::episode::Body;
+use std::sync::Arc;
+
+use spikewalk_engine::control::Controller;
+use spikewalk_engine::episode::{
+    run_lanes, Bodies, EpisodeError, EpisodeOutcome, EpisodeSettings, FallPenalty,
+};
+use spikewalk_engine::task::{PlatformTask, Task};
 
 /// A reference file from `tests/reference/`.
 pub fn reference(name: &str) -> Value {
@@ -175,7 +181,11 @@ impl InchwormBody {
     }
 }
 
-impl Body for InchwormBody {
+impl Bodies for InchwormBody {
+    fn lanes(&self) -> usize {
+        1
+    }
+
     fn point_count(&self) -> usize {
         2 * (self.voxels + 1)
     }
@@ -193,7 +203,7 @@ impl Body for InchwormBody {
         vec![ActuatorAxis::Horizontal; self.voxels]
     }
 
-    fn read_positions(&self, xs: &mut [f64], ys: &mut [f64]) {
+    fn read_positions(&self, _lane: usize, xs: &mut [f64], ys: &mut [f64]) {
         if self.nan_after.is_some_and(|after| self.steps >= after) {
             xs.fill(f64::NAN);
             ys.fill(f64::NAN);
@@ -212,7 +222,12 @@ impl Body for InchwormBody {
         }
     }
 
-    fn set_action(&mut self, action: &[f64]) {
+    fn read_velocities(&self, _lane: usize, vxs: &mut [f64], vys: &mut [f64]) {
+        vxs.fill(0.0);
+        vys.fill(0.0);
+    }
+
+    fn set_action(&mut self, _lane: usize, action: &[f64]) {
         self.targets.copy_from_slice(action);
         if self.log_calls {
             self.set_action_at.push(self.steps);
@@ -220,7 +235,18 @@ impl Body for InchwormBody {
         }
     }
 
-    fn step(&mut self) -> bool {
+    fn reset(&mut self, _lane: usize) {
+        *self = InchwormBody {
+            nan_after: self.nan_after,
+            self_collision_at: std::mem::take(&mut self.self_collision_at),
+            log_calls: self.log_calls,
+            lift_per_step: self.lift_per_step,
+            feet_lift_per_step: self.feet_lift_per_step,
+            ..InchwormBody::new(self.voxels)
+        };
+    }
+
+    fn step(&mut self, self_collided: &mut [bool]) {
         let before: f64 = self.widths.iter().sum();
         for (width, target) in self.widths.iter_mut().zip(&self.targets) {
             *width += 0.2 * (target - *width);
@@ -230,8 +256,47 @@ impl Body for InchwormBody {
             self.left_x += before - after;
         }
         self.lift += self.lift_per_step;
-        let collided = self.self_collision_at.contains(&self.steps);
+        self_collided[0] = self.self_collision_at.contains(&self.steps);
         self.steps += 1;
-        collided
     }
+}
+
+/// One episode of `body` under the paper's task with fall penalty `penalty`, as the library
+/// runs a lone world: `run_lanes` over its one lane.
+pub fn run_penalised(
+    body: &mut InchwormBody,
+    controller: &mut dyn Controller,
+    genome: &[f64],
+    settings: &EpisodeSettings,
+    penalty: FallPenalty,
+) -> Result<EpisodeOutcome, EpisodeError> {
+    let n = body.point_count();
+    let (mut xs, mut ys) = (vec![0.0; n], vec![0.0; n]);
+    body.read_positions(0, &mut xs, &mut ys);
+    let task: Arc<dyn Task> = Arc::new(PlatformTask::new(
+        SnnInput::Corners,
+        penalty,
+        body.actuator_corners(),
+        (&xs, &ys),
+    ));
+    let outcomes = run_lanes(
+        body,
+        &task,
+        &mut [controller],
+        &[genome],
+        settings,
+        &mut |_, _, _| {},
+        None,
+    )?;
+    Ok(outcomes.expect("no cancel flag").remove(0))
+}
+
+/// [`run_penalised`] without a fall penalty.
+pub fn run_episode(
+    body: &mut InchwormBody,
+    controller: &mut dyn Controller,
+    genome: &[f64],
+    settings: &EpisodeSettings,
+) -> Result<EpisodeOutcome, EpisodeError> {
+    run_penalised(body, controller, genome, settings, FallPenalty::None)
 }

@@ -1,16 +1,23 @@
-//! Shared helpers of the `viz_*` tests: a short replay driven by the real physics with a
+//! Shared helpers of the recording tests: a short replay of the real physics driven by a
 //! made-up spiking controller, a made-up evolution, and readers for logged chunks.
 #![allow(dead_code)]
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+use std::sync::atomic::AtomicBool;
+
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::{StoreKind, TimelineName};
+use spikewalk_engine::config::Config;
+use spikewalk_engine::control::{ControlError, ControlProbe, Controller};
+use spikewalk_engine::episode::EpisodeOutcome;
+use spikewalk_engine::evaluate::{Evaluator, Job};
 use spikewalk_physics::world::Scene;
 use spikewalk_physics::Simulation;
-use spikewalk_viz::{ControllerSample, ReplayRecorder, RunInfo, VizError, VizMsg, VizSender};
+use spikewalk_viz::replay::{send_record, RecordedEpisode, ReplayError};
+use spikewalk_viz::{RunInfo, VizError, VizMsg, VizSender};
 
 /// The paper's world: the 100-voxel platform with the Ubot at (3, 1).
 pub fn ubot_sim() -> Simulation {
@@ -24,12 +31,15 @@ pub fn ubot_sim() -> Simulation {
     Simulation::from_scene(&scene)
 }
 
-/// Steps between the made-up controller's input samples (the paper's cadence).
+/// Steps between the made-up controller's updates, at which it samples its inputs (the
+/// paper's cadence, the `paper` preset's `control_every`).
 pub const SAMPLE_EVERY: u64 = 12;
 /// The Ubot's actuators, one network each.
 pub const MAX_ACTUATORS: usize = 8;
 /// Neurons of each made-up network: two hidden, one output (the paper's shape).
 pub const NEURONS_PER_NETWORK: usize = 3;
+/// Inputs of each made-up network: the two corner distances.
+const INPUTS_PER_NETWORK: usize = 2;
 
 /// What a synthetic replay produced, to compare with what was logged.
 #[derive(Debug, Default)]
@@ -45,43 +55,73 @@ pub struct ReplayTruth {
 }
 
 /// A made-up but spiking controller: each network integrates its two corner distances into
-/// three leaky neurons with different gains; the output neuron's spikes flip its actuator.
+/// three leaky neurons with different gains; the output neuron's spikes flip its actuator,
+/// and a travelling wave on top makes the robot move. It is a real [`Controller`], so its
+/// replay takes the path every replay takes (an episode record sent by `send_record`).
 struct Toy {
+    corners: Vec<[usize; 4]>,
     level: [f64; MAX_ACTUATORS * NEURONS_PER_NETWORK],
     target: [f64; MAX_ACTUATORS],
-    inputs: [[f64; 2]; MAX_ACTUATORS],
+    inputs: [f64; MAX_ACTUATORS * INPUTS_PER_NETWORK],
+    spikes: [f64; MAX_ACTUATORS * NEURONS_PER_NETWORK],
+    levels: [f64; MAX_ACTUATORS * NEURONS_PER_NETWORK],
+    thresholds: [f64; MAX_ACTUATORS * NEURONS_PER_NETWORK],
 }
 
 impl Toy {
-    fn new() -> Self {
+    fn new(corners: &[[usize; 4]]) -> Self {
         Toy {
+            corners: corners.to_vec(),
             level: [0.0; MAX_ACTUATORS * NEURONS_PER_NETWORK],
             target: [1.6; MAX_ACTUATORS],
-            inputs: [[0.0; 2]; MAX_ACTUATORS],
+            inputs: [0.0; MAX_ACTUATORS * INPUTS_PER_NETWORK],
+            spikes: [0.0; MAX_ACTUATORS * NEURONS_PER_NETWORK],
+            levels: [0.0; MAX_ACTUATORS * NEURONS_PER_NETWORK],
+            thresholds: [2.0; MAX_ACTUATORS * NEURONS_PER_NETWORK],
         }
     }
+}
 
-    /// Corner distances of every actuator centre, as in docs/control.md §5.2.
-    fn sample(&mut self, sim: &Simulation, xs: &mut [f64], ys: &mut [f64]) {
-        sim.robot_positions(xs, ys);
+impl Controller for Toy {
+    fn actuator_count(&self) -> usize {
+        MAX_ACTUATORS
+    }
+
+    fn genome_len(&self) -> usize {
+        0
+    }
+
+    fn reset(&mut self, _genome: &[f64], _xs: &[f64], _ys: &[f64]) -> Result<(), ControlError> {
+        *self = Toy::new(&self.corners);
+        Ok(())
+    }
+
+    fn act(
+        &mut self,
+        step: usize,
+        xs: &[f64],
+        ys: &[f64],
+        actions: &mut [f64],
+    ) -> Result<(), ControlError> {
+        // Corner distances of every actuator centre, as in docs/control.md §5.2.
         let last = xs.len() - 1;
-        for (a, actuator) in sim.actuators().iter().enumerate() {
-            let cx = actuator.corners.iter().map(|&p| xs[p]).sum::<f64>() / 4.0;
-            let cy = actuator.corners.iter().map(|&p| ys[p]).sum::<f64>() / 4.0;
+        for (a, corners) in self.corners.iter().enumerate() {
+            let cx = corners.iter().map(|&p| xs[p]).sum::<f64>() / 4.0;
+            let cy = corners.iter().map(|&p| ys[p]).sum::<f64>() / 4.0;
             let d = |p: usize| ((cx - xs[p]).powi(2) + (cy - ys[p]).powi(2)).sqrt();
-            self.inputs[a] = [d(0), d(last)];
+            self.inputs[a * INPUTS_PER_NETWORK] = d(0);
+            self.inputs[a * INPUTS_PER_NETWORK + 1] = d(last);
         }
-    }
-
-    fn update(&mut self, step: u64, sample: &mut ControllerSample, threshold: f64) {
         for a in 0..MAX_ACTUATORS {
-            let drive = self.inputs[a][0] * 0.02 + self.inputs[a][1] * 0.01;
+            let drive = self.inputs[a * INPUTS_PER_NETWORK] * 0.02
+                + self.inputs[a * INPUTS_PER_NETWORK + 1] * 0.01;
             for k in 0..NEURONS_PER_NETWORK {
                 let n = a * NEURONS_PER_NETWORK + k;
                 let gain = 1.0 + 0.35 * k as f64 + 0.1 * a as f64;
-                self.level[n] = self.level[n] * 0.98 + drive * gain;
-                let spiked = self.level[n] >= threshold;
-                sample.set_neuron(n, self.level[n], threshold, spiked);
+                self.level[n] = self.level[n] * 0.98 + drive * gain * 12.0;
+                self.levels[n] = self.level[n];
+                let spiked = self.level[n] >= self.thresholds[n];
+                self.spikes[n] = if spiked { 1.0 } else { 0.0 };
                 if spiked {
                     self.level[n] = 0.0;
                     if k == NEURONS_PER_NETWORK - 1 {
@@ -90,21 +130,95 @@ impl Toy {
                 }
             }
         }
-        // A travelling wave on top, so that the robot actually moves.
         for a in 0..MAX_ACTUATORS {
-            let phase = step / 25 + a as u64;
+            let phase = step / 25 + a;
             if phase.is_multiple_of(2) {
                 self.target[a] = 1.6;
             } else if phase % 4 == 1 {
                 self.target[a] = 0.6;
             }
         }
-        sample.set_targets(&self.target);
+        actions.copy_from_slice(&self.target);
+        Ok(())
+    }
+
+    fn probe(&self) -> ControlProbe<'_> {
+        ControlProbe {
+            raw_inputs: &self.inputs,
+            fed_inputs: &self.inputs,
+            inputs_per_actuator: INPUTS_PER_NETWORK,
+            spikes: &self.spikes,
+            levels: &self.levels,
+            thresholds: &self.thresholds,
+            neurons_per_actuator: NEURONS_PER_NETWORK,
+        }
     }
 }
 
-/// Simulates `steps` steps of the Ubot with the made-up controller and sends every frame
-/// under `prefix`.
+/// A controller that holds every actuator at one target.
+pub struct Constant(pub f64);
+
+impl Controller for Constant {
+    fn actuator_count(&self) -> usize {
+        MAX_ACTUATORS
+    }
+
+    fn genome_len(&self) -> usize {
+        0
+    }
+
+    fn reset(&mut self, _genome: &[f64], _xs: &[f64], _ys: &[f64]) -> Result<(), ControlError> {
+        Ok(())
+    }
+
+    fn act(
+        &mut self,
+        _step: usize,
+        _xs: &[f64],
+        _ys: &[f64],
+        actions: &mut [f64],
+    ) -> Result<(), ControlError> {
+        actions.fill(self.0);
+        Ok(())
+    }
+}
+
+/// Simulates `steps` steps of the Ubot (the `paper` preset's world and cadence) driven by
+/// `controller` and sends the replay under `prefix`, as every replay is sent (the episode's
+/// record, through `send_record`). Returns the episode's outcome, its record included.
+pub fn replay_with(
+    viz: &VizSender,
+    prefix: &str,
+    generation: u64,
+    steps: u64,
+    every: u32,
+    controller: &mut dyn Controller,
+) -> Result<EpisodeOutcome, VizError> {
+    let mut config = Config::builtin("paper").expect("the paper preset");
+    config.steps = steps as usize;
+    let evaluator = Evaluator::new(&config).expect("the paper preset builds");
+    let outcome = evaluator
+        .run(Job::one(&[]).record().controller(controller))
+        .expect("the controller drives the Ubot")
+        .remove(0);
+    let record = outcome.record.as_ref().expect("a recorded job keeps it");
+    let result = RecordedEpisode {
+        fitness: outcome.fitness,
+        displacement: outcome.displacement,
+        evaluated_fitness: Some(outcome.fitness),
+    };
+    let never = AtomicBool::new(false);
+    send_record(
+        viz, &evaluator, prefix, generation, record, &result, every, &never,
+    )
+    .map_err(|error| match error {
+        ReplayError::Viz(error) => error,
+        other => panic!("the replay's episode failed: {other}"),
+    })?;
+    Ok(outcome)
+}
+
+/// [`replay_with`] the made-up spiking controller; returns what it did.
 pub fn synthetic_replay(
     viz: &VizSender,
     prefix: &str,
@@ -112,44 +226,33 @@ pub fn synthetic_replay(
     steps: u64,
     every: u32,
 ) -> Result<ReplayTruth, VizError> {
-    let mut sim = ubot_sim();
-    let n = sim.robot_point_count();
-    let (mut xs, mut ys) = (vec![0.0; n], vec![0.0; n]);
-    let mut replay =
-        ReplayRecorder::start(viz, prefix, generation, every, &sim, 2, NEURONS_PER_NETWORK)?;
-    let mut sample = ControllerSample::new(replay.layout());
-    let mut toy = Toy::new();
+    let corners = {
+        let config = Config::builtin("paper").expect("the paper preset");
+        Evaluator::new(&config)
+            .expect("the paper preset builds")
+            .actuator_corners()
+            .to_vec()
+    };
+    let outcome = replay_with(
+        viz,
+        prefix,
+        generation,
+        steps,
+        every,
+        &mut Toy::new(&corners),
+    )?;
+    let record = outcome.record.as_ref().expect("a recorded job keeps it");
     let mut truth = ReplayTruth {
         spikes: vec![0; MAX_ACTUATORS * NEURONS_PER_NETWORK],
-        ..ReplayTruth::default()
+        samples: record.control_steps.iter().map(|&s| s as u64).collect(),
+        first_point: [record.xs[0] as f32, record.ys[0] as f32],
+        fitness: outcome.fitness,
     };
-    sim.robot_positions(&mut xs, &mut ys);
-    truth.first_point = [xs[0] as f32, ys[0] as f32];
-    let mean_x0 = xs.iter().sum::<f64>() / n as f64;
-    let mut fitness = 100.0;
-    for step in 0..=steps {
-        sample.clear();
-        if step.is_multiple_of(SAMPLE_EVERY) {
-            toy.sample(&sim, &mut xs, &mut ys);
-            for (a, inputs) in toy.inputs.iter().enumerate() {
-                sample.set_inputs(a, inputs);
-            }
-            truth.samples.push(step);
-        }
-        toy.update(step, &mut sample, 2.0);
-        for (count, &spiked) in truth.spikes.iter_mut().zip(&sample.spikes) {
-            *count += usize::from(spiked);
-        }
-        sim.robot_positions(&mut xs, &mut ys);
-        fitness = 100.0 - (xs.iter().sum::<f64>() / n as f64 - mean_x0);
-        replay.record(&sim, step, &sample, fitness)?;
-        if step < steps {
-            sim.set_action(&toy.target).expect("8 actuators");
-            sim.step();
+    for update in 0..record.control_steps.len() {
+        for (count, &spike) in truth.spikes.iter_mut().zip(record.spikes_at(update)) {
+            *count += usize::from(spike == 1.0);
         }
     }
-    truth.fitness = fitness;
-    replay.end(fitness, 100.0 - fitness, steps, Some(fitness))?;
     Ok(truth)
 }
 

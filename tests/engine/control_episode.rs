@@ -1,13 +1,15 @@
 //! The episode runner and the fitness (docs/control.md §6, §9, §9.1), on a mock body.
 
-use crate::support::control::{seeded_genome, snn_settings, InchwormBody};
+use crate::support::control::{
+    run_episode, run_penalised, seeded_genome, snn_settings, InchwormBody,
+};
 use spikewalk_engine::config::Config;
 use spikewalk_engine::control::{
     ControlError, ControlProbe, Controller, SineController, SnnController, SnnInput,
 };
 use spikewalk_engine::episode::{
-    run_episode, score, Body, EpisodeError, EpisodeSettings, FallPenalty, Termination,
-    TARGET_DISTANCE, WORST_FITNESS,
+    score, Bodies, EpisodeError, EpisodeSettings, FallPenalty, Termination, TARGET_DISTANCE,
+    WORST_FITNESS,
 };
 
 const STEPS: usize = 1000;
@@ -54,7 +56,6 @@ fn settings(control_every: usize, record: bool) -> EpisodeSettings {
     EpisodeSettings {
         steps: STEPS,
         control_every,
-        fall_penalty: FallPenalty::None,
         record,
     }
 }
@@ -238,11 +239,14 @@ fn penalised(penalty: FallPenalty, lift_all: f64, lift_feet: f64) -> (f64, f64, 
     body.lift_per_step = lift_all;
     body.feet_lift_per_step = lift_feet;
     let (mut controller, genome) = swinging_sine();
-    let episode = EpisodeSettings {
-        fall_penalty: penalty,
-        ..settings(12, false)
-    };
-    let outcome = run_episode(&mut body, &mut controller, &genome, &episode).unwrap();
+    let outcome = run_penalised(
+        &mut body,
+        &mut controller,
+        &genome,
+        &settings(12, false),
+        penalty,
+    )
+    .unwrap();
     (
         outcome.fitness,
         outcome.displacement,

@@ -3,10 +3,11 @@
 //! own, so the test harness's threads (or another test) cannot disturb a measurement.
 
 use crate::support::alloc::allocations_so_far;
-use crate::support::control::{seeded_genome, snn_settings, InchwormBody};
+use crate::support::control::{run_penalised, seeded_genome, snn_settings, InchwormBody};
 use spikewalk_engine::control::snn::Homeostasis;
 use spikewalk_engine::control::{Controller, SineController, SnnController, SnnInput, SnnSettings};
-use spikewalk_engine::episode::{run_episode, Body, EpisodeSettings, FallPenalty};
+use spikewalk_engine::episode::{Bodies, EpisodeSettings, FallPenalty};
+use spikewalk_engine::evaluate::Job;
 
 #[derive(Clone, Copy, Debug)]
 enum Kind {
@@ -49,11 +50,12 @@ fn allocations_of_episode(kind: Kind, control_every: usize, steps: usize, record
     let settings = EpisodeSettings {
         steps,
         control_every,
-        fall_penalty: FallPenalty::FeetUpUnlessAirborne,
         record,
     };
+    let penalty = FallPenalty::FeetUpUnlessAirborne;
     let before = allocations_so_far();
-    let outcome = run_episode(&mut body, &mut controller, &genome, &settings).unwrap();
+    let outcome =
+        run_penalised(&mut body, controller.as_mut(), &genome, &settings, penalty).unwrap();
     let after = allocations_so_far();
     assert_eq!(outcome.steps_taken, steps);
     after - before
@@ -82,7 +84,7 @@ fn allocations_of_physics_episode(steps: usize) -> usize {
     let evaluator = spikewalk_engine::evaluate::Evaluator::new(&config).unwrap();
     let genome = seeded_genome(evaluator.genome_len(), 3);
     let before = allocations_so_far();
-    let outcome = evaluator.evaluate(&genome, false).unwrap();
+    let outcome = evaluator.run(Job::one(&genome)).unwrap().remove(0);
     let after = allocations_so_far();
     assert_eq!(outcome.steps_taken, steps);
     after - before
@@ -108,7 +110,7 @@ fn allocations_of_lockstep_episodes(steps: usize) -> usize {
         .collect();
     let refs: Vec<&[f64]> = genomes.iter().map(Vec::as_slice).collect();
     let before = allocations_so_far();
-    let outcomes = evaluator.evaluate_lockstep(&refs).unwrap();
+    let outcomes = evaluator.run(Job::many(&refs)).unwrap();
     let after = allocations_so_far();
     assert!(outcomes.iter().all(|o| o.steps_taken == steps));
     after - before

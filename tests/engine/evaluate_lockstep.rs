@@ -2,7 +2,8 @@
 
 use spikewalk_engine::config::{Config, ControllerKind};
 use spikewalk_engine::episode::FallPenalty;
-use spikewalk_engine::evaluate::{lockstep_width, Evaluator};
+use spikewalk_engine::evaluate::{Evaluator, Job};
+use spikewalk_engine::physics::Lockstep;
 
 /// Genes spread over a wide range, from a small deterministic generator.
 fn genomes(count: usize, len: usize, seed: u64) -> Vec<Vec<f64>> {
@@ -16,10 +17,10 @@ fn assert_lockstep_matches_one_at_a_time(config: &Config, count: usize) {
     let evaluator = Evaluator::new(config).unwrap();
     let genomes = genomes(count, evaluator.genome_len(), 5);
     let refs: Vec<&[f64]> = genomes.iter().map(Vec::as_slice).collect();
-    let together = evaluator.evaluate_lockstep(&refs).unwrap();
+    let together = evaluator.run(Job::many(&refs)).unwrap();
     assert_eq!(together.len(), count);
     for (i, (genome, batched)) in genomes.iter().zip(&together).enumerate() {
-        let alone = evaluator.evaluate(genome, false).unwrap();
+        let alone = evaluator.run(Job::one(genome)).unwrap().remove(0);
         assert_eq!(
             batched.fitness.to_bits(),
             alone.fitness.to_bits(),
@@ -50,7 +51,7 @@ fn lockstep_batches_score_the_sine_controller_as_alone() {
 fn batch_widths_cover_any_count_greedily() {
     let widths: Vec<usize> = [0, 1, 2, 3, 4, 7, 8, 9, 15, 16, 17, 100]
         .iter()
-        .map(|&n| lockstep_width(n))
+        .map(|&n| Lockstep::width_for(n))
         .collect();
     assert_eq!(widths, [1, 1, 2, 2, 4, 4, 8, 8, 8, 16, 16, 16]);
 }

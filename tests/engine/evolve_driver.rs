@@ -228,7 +228,10 @@ fn short_evolution_improves_on_generation_zero() {
     // best.json replays to its recorded fitness.
     let file = GenomeFile::read(&dir.join("best.json")).unwrap();
     let evaluator = spikewalk_engine::evaluate::Evaluator::new(&file.config).unwrap();
-    assert_eq!(evaluator.fitness(&file.genome).unwrap(), best.fitness);
+    let outcomes = evaluator
+        .run(spikewalk_engine::evaluate::Job::one(&file.genome))
+        .unwrap();
+    assert_eq!(outcomes[0].fitness, best.fitness);
     assert_eq!(file.generation, Some(best.generation));
     fs::remove_dir_all(dir).unwrap();
 }

@@ -6,6 +6,7 @@ use crate::support::lesion::{
 };
 use spikewalk_engine::control::{REST_ACTION, SPIKE_ACTION};
 use spikewalk_engine::episode::EpisodeRecord;
+use spikewalk_engine::evaluate::Job;
 use spikewalk_engine::lesion::{LesionError, LesionMode, Lesioned, NEUTRAL_ACTION};
 
 /// The output spike train of `network` in a record (the output neuron is its last).
@@ -20,7 +21,10 @@ fn output_spikes(record: &EpisodeRecord, network: usize) -> Vec<f64> {
 fn a_lesion_holds_one_value_while_the_silenced_network_keeps_running() {
     let evaluator = evaluator(&config("exp-framework"));
     let genome = snn_genome(9);
-    let intact = evaluator.evaluate(&genome, true).unwrap().record.unwrap();
+    let intact = evaluator.run(Job::one(&genome).record()).unwrap()[0]
+        .record
+        .clone()
+        .unwrap();
     for (mode, actuator) in [
         (LesionMode::Hold, 0),
         (LesionMode::Neutral, 4),
@@ -28,8 +32,9 @@ fn a_lesion_holds_one_value_while_the_silenced_network_keeps_running() {
     ] {
         let mut lesioned = Lesioned::new(evaluator.controller().unwrap(), actuator, mode).unwrap();
         let record = evaluator
-            .evaluate_with(&mut lesioned, &genome, true)
+            .run(Job::one(&genome).record().controller(&mut lesioned))
             .unwrap()
+            .remove(0)
             .record
             .unwrap();
         let expected = match mode {
@@ -63,15 +68,19 @@ fn hold_takes_each_episodes_own_first_action() {
     never[threshold] = 1e9;
     let mut reused = Lesioned::new(evaluator.controller().unwrap(), 2, LesionMode::Hold).unwrap();
     evaluator
-        .evaluate_with(&mut reused, &always, false)
+        .run(Job::one(&always).controller(&mut reused))
         .unwrap();
     assert_eq!(reused.held_action(), Some(SPIKE_ACTION));
-    let second = evaluator.evaluate_with(&mut reused, &never, false).unwrap();
+    let second = evaluator
+        .run(Job::one(&never).controller(&mut reused))
+        .unwrap();
     assert_eq!(reused.held_action(), Some(REST_ACTION));
     let mut fresh = Lesioned::new(evaluator.controller().unwrap(), 2, LesionMode::Hold).unwrap();
     assert_eq!(
         second,
-        evaluator.evaluate_with(&mut fresh, &never, false).unwrap()
+        evaluator
+            .run(Job::one(&never).controller(&mut fresh))
+            .unwrap()
     );
 }
 

@@ -189,7 +189,7 @@ fn voxels_take_their_material_colour_and_actuators_a_tint_of_theirs() {
         synthetic_replay(viz, "replay/gen000", 0, 60, 1).map(|_| ())
     });
     let chunks = recording_chunks(&msgs);
-    let topology = spikewalk_viz::robot_topology(&ubot_sim(), 2, 3).unwrap();
+    let topology = spikewalk_viz::robot_topology(ubot_sim().model(), 2, 3).unwrap();
     for step in [0, 60] {
         let colours = body_colors_at(&chunks, "replay/gen000/robot/body", step);
         assert_eq!(colours.len(), 4 * 17);
@@ -327,7 +327,11 @@ fn a_replay_logs_every_entity_of_the_spec_with_one_row_per_step() {
             assert_eq!(rows[&format!("{r}/inputs/a{i}/{d}")], truth.samples.len());
         }
     }
-    assert_eq!(truth.samples.len(), 6, "inputs sampled every 12 steps");
+    assert_eq!(
+        truth.samples,
+        [0, 12, 24, 36, 48],
+        "inputs sampled every 12 steps (the control updates before step 60)"
+    );
     let statics = static_entities(&chunks);
     for entity in [
         "world/terrain".to_owned(),
@@ -650,7 +654,8 @@ fn an_interruption_logs_a_warning_and_the_stream_still_closes_cleanly() {
 fn a_replay_that_does_not_reproduce_its_fitness_logs_a_warning() {
     let msgs = record(replay_options("mismatch"), |viz| {
         let sim = ubot_sim();
-        let replay = spikewalk_viz::ReplayRecorder::start(viz, "replay/genome", 0, 1, &sim, 2, 3)?;
+        let replay =
+            spikewalk_viz::ReplayRecorder::start(viz, "replay/genome", 0, 1, sim.model(), 2, 3)?;
         replay.end(93.25, 6.75, 0, Some(93.5))
     });
     let events = events(&recording_chunks(&msgs));
@@ -725,10 +730,14 @@ fn an_interruption_mid_replay_keeps_the_frames_already_sent() {
     let msgs = record(replay_options("cut replay"), |viz| {
         let mut sim = ubot_sim();
         let mut replay =
-            spikewalk_viz::ReplayRecorder::start(viz, "replay/gen000", 0, 1, &sim, 2, 3)?;
-        let sample = spikewalk_viz::ControllerSample::new(replay.layout());
+            spikewalk_viz::ReplayRecorder::start(viz, "replay/gen000", 0, 1, sim.model(), 2, 3)?;
+        let n = sim.robot_point_count();
+        let (mut xs, mut ys) = (vec![0.0; n], vec![0.0; n]);
         for step in 0..40 {
-            replay.record(&sim, step, &sample, 100.0 - step as f64)?;
+            sim.robot_positions(&mut xs, &mut ys);
+            let mut frame = replay.next_frame(step)?;
+            frame.set_positions(&xs, &ys);
+            frame.set_fitness(100.0 - step as f64);
             sim.step();
         }
         // Frames go out a block at a time: what the interrupted replay made is sent first.
@@ -798,7 +807,10 @@ fn a_replay_streamed_while_simulating_logs_what_its_stored_record_logs() {
             .map(|_| ())
             .map_err(viz_error)
     });
-    let outcome = evaluator.evaluate(&genome, true).unwrap();
+    let outcome = evaluator
+        .run(spikewalk_engine::evaluate::Job::one(&genome).record())
+        .unwrap()
+        .remove(0);
     let stored = record(replay_options("stored"), |viz| {
         let result = RecordedEpisode {
             fitness: outcome.fitness,

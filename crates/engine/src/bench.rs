@@ -10,9 +10,9 @@ use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::evaluate::{lockstep_chunks, EvaluateError, Evaluator, MAX_LOCKSTEP_WIDTH};
+use crate::evaluate::{lockstep_chunks, EvaluateError, Evaluator, Job};
 use crate::physics::constants::SUBSTEPS_PER_STEP;
-use crate::physics::{Batch, Simd, Simulation};
+use crate::physics::{Batch, Lockstep, Simd, Simulation};
 use crate::world::Model;
 
 /// One benchmark figure: the median of `runs` and the runs themselves.
@@ -167,22 +167,22 @@ pub fn episode_latency(evaluator: &Evaluator, runs: usize) -> Result<Figure, Eva
     let mut times = Vec::with_capacity(runs);
     for genome in &genomes {
         let start = Instant::now();
-        evaluator.fitness(genome)?;
+        evaluator.run(Job::one(genome))?;
         times.push(start.elapsed().as_secs_f64() * 1e3);
     }
     Ok(Figure::new("episode latency, one thread", "ms", times))
 }
 
 /// Single-thread time per episode (ms) when episodes run in lockstep in the widest batch
-/// evolution uses ([`MAX_LOCKSTEP_WIDTH`]), `runs` batches.
+/// evolution uses ([`Lockstep::MAX_WIDTH`]), `runs` batches.
 pub fn lockstep_episode_time(evaluator: &Evaluator, runs: usize) -> Result<Figure, EvaluateError> {
-    let width = MAX_LOCKSTEP_WIDTH;
+    let width = Lockstep::MAX_WIDTH;
     let genomes = sample_genomes(width, evaluator.genome_len(), 7);
     let refs: Vec<&[f64]> = genomes.iter().map(Vec::as_slice).collect();
     let mut times = Vec::with_capacity(runs);
     for _ in 0..runs {
         let start = Instant::now();
-        evaluator.evaluate_lockstep(&refs)?;
+        evaluator.run(Job::many(&refs))?;
         times.push(start.elapsed().as_secs_f64() * 1e3 / width as f64);
     }
     Ok(Figure::new(
@@ -213,7 +213,7 @@ pub fn evaluation_throughput(
         pool.install(|| {
             chunks
                 .par_iter()
-                .map(|chunk| evaluator.evaluate_lockstep(chunk))
+                .map(|chunk| evaluator.run(Job::many(chunk)))
                 .collect::<Result<Vec<_>, _>>()
         })?;
         rates.push(batch as f64 / start.elapsed().as_secs_f64());

@@ -669,12 +669,11 @@ impl Config {
         })
     }
 
-    /// The episode settings of this config.
+    /// The episode settings of this config (its fall penalty belongs to its task).
     pub fn episode_settings(&self, record: bool) -> EpisodeSettings {
         EpisodeSettings {
             steps: self.steps,
             control_every: self.control_every,
-            fall_penalty: self.fall_penalty,
             record,
         }
     }

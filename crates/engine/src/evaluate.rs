@@ -1,19 +1,20 @@
-//! Evaluating genomes: a configuration's world, robot and controller put together once and
-//! run as many episodes as asked, from any number of threads.
+//! Evaluating genomes: a configuration's world, robot, controller and task put together
+//! once, and run as many episodes as asked, from any number of threads, through one entry
+//! ([`Evaluator::run`]: a [`Job`] in, one outcome per genome out).
 
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use crate::config::{Config, ConfigError, ControllerKind};
-use crate::control::telemetry::ActuatorAxis;
 use crate::control::{ControlError, Controller, SnnController};
 use crate::episode::{run_lanes, Bodies, EpisodeError, EpisodeOutcome, EpisodeRecord};
 use crate::genome::{check_genome_length, GenomeError};
 use crate::limits::MAX_GENOME_LEN;
-use crate::physics::{Actuator, Batch, Simulation};
+use crate::physics::Lockstep;
 use crate::stored_scene::StoredScene;
-use crate::world::{Model, VoxelType, WorldError};
+use crate::task::{PlatformTask, Task};
+use crate::world::{Model, WorldError};
 
 /// Why a genome could not be evaluated.
 #[derive(Debug, thiserror::Error)]
@@ -36,6 +37,15 @@ pub enum EvaluateError {
     /// A thread pool could not be started.
     #[error("cannot start the thread pool: {0}")]
     Pool(String),
+    /// The job's cancel flag was set: its episodes were given up.
+    #[error("the evaluation was cancelled")]
+    Cancelled,
+    /// A job gave its own controller for more than one genome.
+    #[error("a job with its own controller runs one genome, not {genomes}")]
+    OneControllerManyGenomes {
+        /// Genomes of the job.
+        genomes: usize,
+    },
     /// The robot file describes nothing to control.
     #[error("{}: the robot has no actuators, so there is nothing to control", path.display())]
     NoActuators {
@@ -64,6 +74,7 @@ pub struct Evaluator {
     corners: Vec<[usize; 4]>,
     point_count: usize,
     genome_len: usize,
+    task: Arc<dyn Task>,
 }
 
 impl Evaluator {
@@ -79,13 +90,13 @@ impl Evaluator {
         config.validate("config")?;
         let at = (config.at[0] as i64, config.at[1] as i64);
         let scene = files.scene(at)?;
-        let sim = Simulation::from_scene(&scene);
-        if sim.actuators().is_empty() {
+        let world = Lockstep::new(Arc::new(Model::build(&scene)), 1);
+        if world.actuators().is_empty() {
             return Err(EvaluateError::NoActuators {
                 path: config.robot.clone(),
             });
         }
-        let actuators = sim.actuators().len();
+        let actuators = world.actuators().len();
         let genome_len = config.genome_len(actuators)?;
         // Before a controller of that size is built.
         if genome_len > MAX_GENOME_LEN {
@@ -94,14 +105,24 @@ impl Evaluator {
                 determined_by: config.genome_length_basis(actuators)?,
             });
         }
-        let corners = sim.actuators().iter().map(|a| a.corners).collect();
+        let corners = world.actuator_corners();
+        let point_count = world.point_count();
+        let (mut xs, mut ys) = (vec![0.0; point_count], vec![0.0; point_count]);
+        world.read_positions(0, &mut xs, &mut ys);
+        let task = PlatformTask::new(
+            config.snn_input,
+            config.fall_penalty,
+            corners.clone(),
+            (&xs, &ys),
+        );
         let evaluator = Evaluator {
             config: config.clone(),
             files: Arc::new(files),
-            model: sim.shared_model(),
+            model: world.shared_model(),
             corners,
-            point_count: sim.robot_point_count(),
+            point_count,
             genome_len,
+            task: Arc::new(task),
         };
         evaluator.controller()?;
         Ok(evaluator)
@@ -140,11 +161,6 @@ impl Evaluator {
     /// Genome length the configuration requires for this robot.
     pub fn genome_len(&self) -> usize {
         self.genome_len
-    }
-
-    /// A fresh simulation of the world at time 0.
-    pub fn simulation(&self) -> Simulation {
-        Simulation::new(Arc::clone(&self.model))
     }
 
     /// A fresh controller of the configured kind.
@@ -192,244 +208,181 @@ impl Evaluator {
         }
     }
 
-    /// Runs one episode of `genome`; with `record`, keeps the per-step record.
-    pub fn evaluate(&self, genome: &[f64], record: bool) -> Result<EpisodeOutcome, EvaluateError> {
-        let mut controller = self.controller()?;
-        self.evaluate_with(controller.as_mut(), genome, record)
+    /// The task every episode of this configuration runs.
+    pub fn task(&self) -> &Arc<dyn Task> {
+        &self.task
     }
 
-    /// Runs one episode of `genome` with a controller the caller keeps (to read its logs).
-    pub fn evaluate_with(
-        &self,
-        controller: &mut dyn Controller,
-        genome: &[f64],
-        record: bool,
-    ) -> Result<EpisodeOutcome, EvaluateError> {
-        let outcome = self.run_lone(controller, genome, record, &mut |_, _| {}, None)?;
-        Ok(outcome.expect("an episode without a cancel flag runs to its end"))
-    }
-
-    /// As [`Evaluator::evaluate_with`], giving up (`None`) within a step once `cancel` is
-    /// set.
-    pub fn evaluate_with_until(
-        &self,
-        controller: &mut dyn Controller,
-        genome: &[f64],
-        record: bool,
-        cancel: &AtomicBool,
-    ) -> Result<Option<EpisodeOutcome>, EvaluateError> {
-        self.run_lone(controller, genome, record, &mut |_, _| {}, Some(cancel))
-    }
-
-    /// Runs one episode of `genome` with its record, shown to `observer` row by row as it
-    /// grows ([`run_lanes`]).
-    pub fn evaluate_observed(
-        &self,
-        genome: &[f64],
-        observer: &mut dyn FnMut(&EpisodeRecord, usize),
-    ) -> Result<EpisodeOutcome, EvaluateError> {
-        let mut controller = self.controller()?;
-        let outcome = self.run_lone(controller.as_mut(), genome, true, observer, None)?;
-        Ok(outcome.expect("an episode without a cancel flag runs to its end"))
-    }
-
-    /// As [`Evaluator::evaluate_observed`], giving up (`None`) within a step once `cancel`
-    /// is set.
-    pub fn evaluate_observed_until(
-        &self,
-        genome: &[f64],
-        observer: &mut dyn FnMut(&EpisodeRecord, usize),
-        cancel: &AtomicBool,
-    ) -> Result<Option<EpisodeOutcome>, EvaluateError> {
-        let mut controller = self.controller()?;
-        self.run_lone(controller.as_mut(), genome, true, observer, Some(cancel))
-    }
-
-    /// One episode of `genome` on a fresh world of this evaluator: a lockstep batch of one,
-    /// which is what a [`Simulation`] steps.
-    fn run_lone(
-        &self,
-        controller: &mut dyn Controller,
-        genome: &[f64],
-        record: bool,
-        observer: &mut dyn FnMut(&EpisodeRecord, usize),
-        cancel: Option<&AtomicBool>,
-    ) -> Result<Option<EpisodeOutcome>, EvaluateError> {
-        self.check_genome(genome)?;
-        let mut world: Batch<1> = Batch::new(Arc::clone(&self.model));
-        let settings = self.config.episode_settings(record);
-        let outcomes = run_lanes(
-            &mut world,
-            &mut [controller],
-            &[genome],
-            &settings,
-            &mut |_, record, rows| observer(record, rows),
-            cancel,
-        )?;
-        Ok(outcomes.and_then(|mut outcomes| outcomes.pop()))
-    }
-
-    /// The fitness of `genome` (minimised; the worst value for a diverging episode).
-    pub fn fitness(&self, genome: &[f64]) -> Result<f64, EvaluateError> {
-        Ok(self.evaluate(genome, false)?.fitness)
-    }
-
-    /// Runs one episode of each genome, several worlds in lockstep ([`Batch`]) so the
-    /// physics can use SIMD across them. Each outcome is bit for bit the one
-    /// [`Evaluator::evaluate`] gives (without a record); outcomes come in `genomes` order.
-    pub fn evaluate_lockstep(
-        &self,
-        genomes: &[&[f64]],
-    ) -> Result<Vec<EpisodeOutcome>, EvaluateError> {
-        let never = AtomicBool::new(false);
-        Ok(self
-            .evaluate_lockstep_until(genomes, &never)?
-            .expect("never cancelled"))
-    }
-
-    /// As [`Evaluator::evaluate_lockstep`], giving up (`None`) soon after `cancel` is set.
-    pub fn evaluate_lockstep_until(
-        &self,
-        genomes: &[&[f64]],
-        cancel: &AtomicBool,
-    ) -> Result<Option<Vec<EpisodeOutcome>>, EvaluateError> {
-        let mut outcomes = Vec::with_capacity(genomes.len());
-        let mut rest = genomes;
-        while !rest.is_empty() {
-            let (chunk, tail) = rest.split_at(lockstep_width(rest.len()));
-            let done = match chunk.len() {
-                MAX_LOCKSTEP_WIDTH => self.run_lockstep::<MAX_LOCKSTEP_WIDTH>(chunk, cancel)?,
-                8 => self.run_lockstep::<8>(chunk, cancel)?,
-                4 => self.run_lockstep::<4>(chunk, cancel)?,
-                2 => self.run_lockstep::<2>(chunk, cancel)?,
-                _ => self.run_lockstep::<1>(chunk, cancel)?,
-            };
-            let Some(done) = done else {
-                return Ok(None);
-            };
-            outcomes.extend(done);
-            rest = tail;
-        }
-        Ok(Some(outcomes))
-    }
-
-    /// The fitness of each genome as [`Evaluator::evaluate_lockstep`] scores them, or `None`
-    /// if `cancel` was set before they were all done.
-    pub fn fitness_lockstep(
-        &self,
-        genomes: &[&[f64]],
-        cancel: &AtomicBool,
-    ) -> Result<Option<Vec<f64>>, EvaluateError> {
-        Ok(self
-            .evaluate_lockstep_until(genomes, cancel)?
-            .map(|outcomes| outcomes.into_iter().map(|o| o.fitness).collect()))
-    }
-
-    /// [`run_lanes`] for exactly `L` genomes at once, one per lane of a [`Batch`].
-    fn run_lockstep<const L: usize>(
-        &self,
-        genomes: &[&[f64]],
-        cancel: &AtomicBool,
-    ) -> Result<Option<Vec<EpisodeOutcome>>, EvaluateError> {
-        debug_assert_eq!(genomes.len(), L);
-        for genome in genomes {
-            self.check_genome(genome)?;
-        }
-        let mut batch: Batch<L> = Batch::new(Arc::clone(&self.model));
-        let mut controllers = (0..L)
-            .map(|_| self.controller())
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut lanes: Vec<&mut (dyn Controller + Send)> =
-            controllers.iter_mut().map(|c| c.as_mut()).collect();
-        let settings = self.config.episode_settings(false);
-        Ok(run_lanes(
-            &mut batch,
-            &mut lanes,
+    /// Runs `job`: one episode per genome on a fresh world, several worlds in lockstep
+    /// ([`Lockstep::plan`]) so that the physics can use SIMD across them, each outcome bit
+    /// for bit the one the genome gets alone. Outcomes come in genome order. Once
+    /// `job`'s cancel flag is set, the episodes in flight are given up within a step and
+    /// the job ends with [`EvaluateError::Cancelled`].
+    pub fn run(&self, job: Job<'_>) -> Result<Vec<EpisodeOutcome>, EvaluateError> {
+        let Job {
             genomes,
-            &settings,
-            &mut |_, _, _| {},
-            Some(cancel),
-        )?)
-    }
-}
-
-/// The widest lockstep batch. Sixteen lanes are two AVX-512 registers per value: while one
-/// half waits on the divider the other has work, and an episode costs ~8 % less than in
-/// eight lanes.
-pub const MAX_LOCKSTEP_WIDTH: usize = 16;
-
-/// How many genomes to run in the next lockstep batch: the widest of 16, 8, 4, 2, 1 that
-/// fits.
-pub fn lockstep_width(remaining: usize) -> usize {
-    match remaining {
-        MAX_LOCKSTEP_WIDTH.. => MAX_LOCKSTEP_WIDTH,
-        8..MAX_LOCKSTEP_WIDTH => 8,
-        4..=7 => 4,
-        2..=3 => 2,
-        _ => 1,
-    }
-}
-
-/// The lockstep batch as the episode loop sees it: lane by lane, the robot's points in
-/// voxel units, as EvoGym's `object_pos_at_time(get_time())` reports them.
-impl<const L: usize> Bodies for Batch<L> {
-    fn lanes(&self) -> usize {
-        L
-    }
-
-    fn point_count(&self) -> usize {
-        self.robot_point_count()
-    }
-
-    fn actuator_count(&self) -> usize {
-        self.actuators().len()
-    }
-
-    fn actuator_corners(&self) -> Vec<[usize; 4]> {
-        self.actuators().iter().map(|a| a.corners).collect()
-    }
-
-    fn actuator_axes(&self) -> Vec<ActuatorAxis> {
-        self.actuators().iter().map(actuator_axis).collect()
-    }
-
-    fn read_positions(&self, lane: usize, xs: &mut [f64], ys: &mut [f64]) {
-        self.robot_positions(lane, xs, ys);
-    }
-
-    fn set_action(&mut self, lane: usize, action: &[f64]) {
-        self.set_lane_action(lane, action);
-    }
-
-    fn step(&mut self, self_collided: &mut [bool]) {
-        self_collided.copy_from_slice(&Batch::step(self));
-    }
-}
-
-/// Which edge pair an actuator drives.
-fn actuator_axis(actuator: &Actuator) -> ActuatorAxis {
-    match actuator.kind {
-        VoxelType::HorizontalActuator => ActuatorAxis::Horizontal,
-        _ => ActuatorAxis::Vertical,
-    }
-}
-
-/// Splits `genomes` into lockstep batches for `threads` threads: one nearly equal share per
-/// thread, each share cut into batches of 16, 8, 4, 2 and 1, so that the threads finish
-/// together. The grouping changes no fitness (every lane is bit for bit a lone episode).
-pub fn lockstep_chunks<'a>(genomes: &[&'a [f64]], threads: usize) -> Vec<Vec<&'a [f64]>> {
-    let threads = threads.max(1);
-    let mut chunks = Vec::new();
-    let mut start = 0;
-    for share in 0..threads {
-        let end = genomes.len() * (share + 1) / threads;
-        let mut rest = &genomes[start..end];
-        while !rest.is_empty() {
-            let (chunk, tail) = rest.split_at(lockstep_width(rest.len()));
-            chunks.push(chunk.to_vec());
-            rest = tail;
+            record,
+            mut observer,
+            controller,
+            cancel,
+        } = job;
+        let genomes = genomes.as_slice();
+        // A caller's own controller checks its genome itself when it is reset.
+        if controller.is_none() {
+            for genome in genomes.iter() {
+                self.check_genome(genome)?;
+            }
         }
-        start = end;
+        let settings = self.config.episode_settings(record);
+        let mut no_observer = |_: usize, _: &EpisodeRecord, _: usize| {};
+        let observer: &mut dyn FnMut(usize, &EpisodeRecord, usize) = match &mut observer {
+            Some(observer) => *observer,
+            None => &mut no_observer,
+        };
+        if let Some(controller) = controller {
+            let [genome] = genomes else {
+                return Err(EvaluateError::OneControllerManyGenomes {
+                    genomes: genomes.len(),
+                });
+            };
+            let mut world = Lockstep::new(Arc::clone(&self.model), 1);
+            let outcomes = run_lanes(
+                &mut world,
+                &self.task,
+                &mut [controller],
+                &[genome],
+                &settings,
+                observer,
+                cancel,
+            )?;
+            return outcomes.ok_or(EvaluateError::Cancelled);
+        }
+        let mut outcomes = Vec::with_capacity(genomes.len());
+        for batch in Lockstep::plan(genomes.len(), 1) {
+            let first = batch.start;
+            let mut world = Lockstep::new(Arc::clone(&self.model), batch.len());
+            let mut controllers = batch
+                .clone()
+                .map(|_| self.controller())
+                .collect::<Result<Vec<_>, _>>()?;
+            let mut lanes: Vec<&mut (dyn Controller + Send)> =
+                controllers.iter_mut().map(|c| c.as_mut()).collect();
+            let done = run_lanes(
+                &mut world,
+                &self.task,
+                &mut lanes,
+                &genomes[batch],
+                &settings,
+                &mut |lane, record, rows| observer(first + lane, record, rows),
+                cancel,
+            )?;
+            outcomes.extend(done.ok_or(EvaluateError::Cancelled)?);
+        }
+        Ok(outcomes)
     }
-    chunks
+}
+
+/// The genomes of a [`Job`]: one, kept inline, or a caller's slice.
+#[derive(Debug, Clone, Copy)]
+enum Genomes<'a> {
+    One([&'a [f64]; 1]),
+    Many(&'a [&'a [f64]]),
+}
+
+impl<'a> Genomes<'a> {
+    fn as_slice(&self) -> &[&'a [f64]] {
+        match self {
+            Genomes::One(one) => one,
+            Genomes::Many(many) => many,
+        }
+    }
+}
+
+/// What hears a job's records grow: `(genome, record, rows complete)`.
+pub type RecordObserver<'a> = dyn FnMut(usize, &EpisodeRecord, usize) + 'a;
+
+/// What to evaluate and how: the genomes (one episode each), whether to keep each
+/// episode's per-step record and show it to an observer while it grows, a controller the
+/// caller keeps (to read its logs, or a lesioned one), and a flag that cancels the job.
+/// Build it with [`Job::one`] or [`Job::many`] and the methods below, then give it to
+/// [`Evaluator::run`].
+pub struct Job<'a> {
+    genomes: Genomes<'a>,
+    record: bool,
+    observer: Option<&'a mut RecordObserver<'a>>,
+    controller: Option<&'a mut dyn Controller>,
+    cancel: Option<&'a AtomicBool>,
+}
+
+impl std::fmt::Debug for Job<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Job")
+            .field("genomes", &self.genomes.as_slice().len())
+            .field("record", &self.record)
+            .field("observed", &self.observer.is_some())
+            .field("own_controller", &self.controller.is_some())
+            .field("cancellable", &self.cancel.is_some())
+            .finish()
+    }
+}
+
+impl<'a> Job<'a> {
+    /// One episode of `genome`.
+    pub fn one(genome: &'a [f64]) -> Self {
+        Self::with_genomes(Genomes::One([genome]))
+    }
+
+    /// One episode of each of `genomes`.
+    pub fn many(genomes: &'a [&'a [f64]]) -> Self {
+        Self::with_genomes(Genomes::Many(genomes))
+    }
+
+    fn with_genomes(genomes: Genomes<'a>) -> Self {
+        Job {
+            genomes,
+            record: false,
+            observer: None,
+            controller: None,
+            cancel: None,
+        }
+    }
+
+    /// Keeps every episode's per-step record in its outcome.
+    pub fn record(mut self) -> Self {
+        self.record = true;
+        self
+    }
+
+    /// Keeps the records and shows them to `observer` as they grow: `observer(genome,
+    /// record, rows)` hears that the first `rows` rows of genome `genome`'s record are
+    /// complete ([`run_lanes`]).
+    pub fn observe(mut self, observer: &'a mut RecordObserver<'a>) -> Self {
+        self.record = true;
+        self.observer = Some(observer);
+        self
+    }
+
+    /// Runs the (one) episode with `controller` instead of a fresh controller of the
+    /// configured kind; it must drive this robot.
+    pub fn controller(mut self, controller: &'a mut dyn Controller) -> Self {
+        self.controller = Some(controller);
+        self
+    }
+
+    /// Gives the job up within a step once `flag` is set.
+    pub fn cancel(mut self, flag: &'a AtomicBool) -> Self {
+        self.cancel = Some(flag);
+        self
+    }
+}
+
+/// Splits `genomes` into lockstep batches for `threads` threads ([`Lockstep::plan`]): one
+/// nearly equal share per thread, each share cut into the widest batches, so that the
+/// threads finish together. The grouping changes no fitness (every lane is bit for bit a
+/// lone episode).
+pub fn lockstep_chunks<'a>(genomes: &[&'a [f64]], threads: usize) -> Vec<Vec<&'a [f64]>> {
+    Lockstep::plan(genomes.len(), threads)
+        .into_iter()
+        .map(|batch| genomes[batch].to_vec())
+        .collect()
 }

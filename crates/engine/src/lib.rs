@@ -21,6 +21,7 @@ pub mod numeric;
 pub mod optim;
 pub mod stored_scene;
 pub mod study;
+pub mod task;
 
 pub use spikewalk_physics as physics;
 pub use spikewalk_physics::{step_ranges, trace, world};

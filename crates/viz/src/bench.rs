@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use spikewalk_engine::bench::{sample_genomes, Figure};
-use spikewalk_engine::evaluate::Evaluator;
+use spikewalk_engine::evaluate::{Evaluator, Job};
 
 use crate::replay::{record_replay, ReplayError, ReplayRequest};
 use crate::{Recorder, RecorderOptions, Sink};
@@ -27,7 +27,7 @@ pub fn replay_wall_times(
     let mut sizes = Vec::with_capacity(runs);
     for _ in 0..runs {
         let start = Instant::now();
-        evaluator.evaluate(&genome, true)?;
+        evaluator.run(Job::one(&genome).record())?;
         plain.push(start.elapsed().as_secs_f64() * 1e3);
 
         let start = Instant::now();

@@ -37,9 +37,7 @@ pub mod replay;
 use std::path::PathBuf;
 
 pub use blueprint::blueprint;
-pub use frames::{
-    platform, robot_topology, world_voxels, ControllerSample, ReplayRecorder, FRAME_BLOCK,
-};
+pub use frames::{platform, robot_topology, world_voxels, ReplayRecorder, FRAME_BLOCK};
 pub use look::{ColorBy, Look};
 pub use messages::{
     EventLevel, FrameBlock, FrameLayout, FrameMut, FrameRef, MatrixPlot, Rect, ReplayId,

@@ -4,9 +4,8 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::{FrameMut, ReplayRecorder, VizError, VizSender};
-use spikewalk_engine::episode::{EpisodeOutcome, EpisodeRecord, TARGET_DISTANCE};
-use spikewalk_engine::evaluate::{EvaluateError, Evaluator};
-use spikewalk_engine::numeric::numpy_mean;
+use spikewalk_engine::episode::{EpisodeOutcome, EpisodeRecord};
+use spikewalk_engine::evaluate::{EvaluateError, Evaluator, Job};
 
 /// Why a replay failed.
 #[derive(Debug, thiserror::Error)]
@@ -52,14 +51,15 @@ pub fn record_replay(
         every,
         cancel,
     );
-    let outcome = evaluator.evaluate_observed_until(
-        &request.genome,
-        &mut |record, rows| stream.send(record, rows),
-        cancel,
-    )?;
-    let Some(outcome) = outcome else {
-        stream.interrupt()?;
-        return Ok(None);
+    let mut send = |_: usize, record: &EpisodeRecord, rows: usize| stream.send(record, rows);
+    let job = Job::one(&request.genome).observe(&mut send).cancel(cancel);
+    let outcome = match evaluator.run(job) {
+        Ok(mut outcomes) => outcomes.pop().expect("one outcome per genome"),
+        Err(EvaluateError::Cancelled) => {
+            stream.interrupt()?;
+            return Ok(None);
+        }
+        Err(error) => return Err(error.into()),
     };
     let result = RecordedEpisode {
         fitness: outcome.fitness,
@@ -69,7 +69,7 @@ pub fn record_replay(
     let record = outcome
         .record
         .as_ref()
-        .expect("evaluate_observed keeps the record");
+        .expect("an observed job keeps the record");
     let stopped = stream.finish(record, &result)?;
     Ok(stopped.is_none().then_some(outcome))
 }
@@ -107,8 +107,8 @@ pub fn send_record(
 /// Turns the rows of an episode record into replay frames, as they become complete. A row
 /// maps to a frame as: the robot's points; the action in force; actuator lengths; at
 /// control-update steps the spikes (bit `n = neurons·actuator + neuron`) and the fed
-/// inputs; membrane = level ÷ threshold, held between updates; fitness so far =
-/// 100 − (mean x(t) − mean x(0)). The replay starts with the first row. Frames go to the
+/// inputs; membrane = level ÷ threshold, held between updates; the fitness so far the
+/// task scored for the row. The replay starts with the first row. Frames go to the
 /// channel in blocks of [`crate::FRAME_BLOCK`], reused, so any robot records without
 /// an allocation per frame. A failure or a raised `cancel` stops the sending;
 /// [`FrameStream::finish`] sends the frames already made and reports it. Nothing is made
@@ -128,7 +128,6 @@ struct FrameStream<'a> {
     update: usize,
     /// Membrane levels ÷ threshold of the last control update, held between updates.
     membrane: Vec<f32>,
-    initial_mean: f64,
     /// The first step not sent because `cancel` was raised.
     stopped: Option<u64>,
     error: Option<ReplayError>,
@@ -154,7 +153,6 @@ impl<'a> FrameStream<'a> {
             sent: 0,
             update: 0,
             membrane: Vec::new(),
-            initial_mean: 0.0,
             stopped: None,
             error: None,
         }
@@ -207,7 +205,7 @@ impl<'a> FrameStream<'a> {
                 self.update += 1;
             }
             frame.membrane_mut().copy_from_slice(&self.membrane);
-            frame.set_fitness(TARGET_DISTANCE - (numpy_mean(xs) - self.initial_mean));
+            frame.set_fitness(record.fitness[t]);
             self.sent = t + 1;
         }
         Ok(())
@@ -215,19 +213,17 @@ impl<'a> FrameStream<'a> {
 
     /// Announces the replay, sized by the record's first row.
     fn start(&mut self, record: &EpisodeRecord) -> Result<(), ReplayError> {
-        let sim = self.evaluator.simulation();
         let replay = ReplayRecorder::start(
             self.sender,
             self.prefix,
             self.generation,
             self.every,
-            &sim,
+            self.evaluator.model(),
             record.inputs_per_actuator,
             record.neurons_per_actuator,
         )?;
         self.membrane = vec![0.0; replay.layout().neurons()];
         self.replay = Some(replay);
-        self.initial_mean = numpy_mean(record.positions(0).0);
         Ok(())
     }
 
@@ -323,7 +319,10 @@ mod tests {
         config.steps = 80;
         let evaluator = Evaluator::new(&config).expect("the paper preset builds");
         let genome = vec![0.5; evaluator.genome_len()];
-        let outcome = evaluator.evaluate(&genome, true).expect("the episode runs");
+        let outcome = evaluator
+            .run(Job::one(&genome).record())
+            .expect("the episode runs")
+            .remove(0);
         let record = outcome.record.as_ref().expect("asked for the record");
         let (sender, take) = crate::capture();
         let cancel = AtomicBool::new(false);

@@ -1,44 +1,29 @@
 //! Episodes (docs/control.md §6) and their fitness (docs/control.md §9, §9.1).
 //!
-//! One loop runs every episode ([`run_lanes`]): it drives any [`Bodies`], one world or
-//! several stepped in lockstep, with one [`Controller`] per world, queries the controllers
-//! every `control_every` steps, holds the actions in between, and scores the displacement
-//! of each robot's mean x. The per-step [`EpisodeRecord`] is optional and can be watched
-//! while it grows. It is generic over the bodies so that it does not depend on the physics
-//! engine; the simulation and the lockstep batch implement the traits.
+//! One [`Stepper`] advances every episode: it steps any [`Bodies`] (the physics' lockstep
+//! batch, one world or several), clips actions, and hears per step the
+//! [task](crate::task)'s reward, its termination and the truncation at the step limit. The
+//! controllers' loop ([`run_lanes`]) drives it with one [`crate::control::Controller`] per
+//! world, queried every `control_every` steps, the actions held in between, and scores each
+//! lane with the task; the Python environments drive it one step at a time. The per-step
+//! [`EpisodeRecord`] is optional and can be watched while it grows.
 
+mod bodies;
 mod lanes;
 mod record;
+mod stepper;
 
-pub use lanes::{run_lanes, Bodies, Lone};
+pub use bodies::Bodies;
+pub use lanes::run_lanes;
 pub use record::EpisodeRecord;
+pub use stepper::{LaneStep, Stepper};
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::telemetry::ActuatorAxis;
-use crate::control::{ControlError, Controller};
+use crate::control::ControlError;
 use crate::limits::MAX_RECORD_MEMORY;
 use crate::numeric::{bytes, numpy_mean};
 use crate::step_ranges::StepRanges;
-
-/// What the runner needs from a simulated robot. Points are the robot's own point masses
-/// (robot-local indices), positions are in voxel units.
-pub trait Body {
-    /// Number of robot point masses.
-    fn point_count(&self) -> usize;
-    /// Number of actuators (the action length).
-    fn actuator_count(&self) -> usize;
-    /// Per actuator, in action order, its corner point indices `[TL, TR, BL, BR]`.
-    fn actuator_corners(&self) -> Vec<[usize; 4]>;
-    /// Per actuator, in action order, which edge pair it drives (for recorded lengths).
-    fn actuator_axes(&self) -> Vec<ActuatorAxis>;
-    /// Writes the current positions of the robot's points into `xs`, `ys`.
-    fn read_positions(&self, xs: &mut [f64], ys: &mut [f64]);
-    /// Sets the actuator targets (length `actuator_count`, action order) until the next call.
-    fn set_action(&mut self, action: &[f64]);
-    /// One physics step; true if EvoGym's self-collision abort fired during it.
-    fn step(&mut self) -> bool;
-}
 
 /// Distance to the far end of the standard 100-voxel platform: a robot that does not move
 /// scores this.
@@ -70,8 +55,6 @@ pub struct EpisodeSettings {
     pub steps: usize,
     /// Cadence k ≥ 1: a control update at every step with `step % k == 0`.
     pub control_every: usize,
-    /// Fall penalty variant.
-    pub fall_penalty: FallPenalty,
     /// Keep a per-step [`EpisodeRecord`].
     pub record: bool,
 }
@@ -94,9 +77,9 @@ impl EpisodeSettings {
         neurons: usize,
     ) -> u64 {
         let n = |value: usize| value as u64;
-        // Positions and lengths per row, an action and a flag per step; per control update
-        // its step, raw and fed inputs, and spikes, levels and thresholds.
-        let per_row = 8 * (2 * n(point_count) + n(actuator_count));
+        // Positions, lengths and the fitness so far per row, an action and a flag per step;
+        // per control update its step, raw and fed inputs, and spikes, levels and thresholds.
+        let per_row = 8 * (2 * n(point_count) + n(actuator_count) + 1);
         let per_step = 8 * n(actuator_count) + 1;
         let per_update = n(actuator_count)
             .saturating_mul(n(inputs).saturating_mul(2) + n(neurons).saturating_mul(3))
@@ -141,6 +124,11 @@ impl EpisodeSettings {
 pub enum Termination {
     /// All steps were taken.
     Completed,
+    /// The task ended the episode before its last step (EvoGym's `terminated`).
+    Task {
+        /// Steps taken.
+        after_steps: usize,
+    },
     /// A position became NaN or infinite; the episode stopped there with [`WORST_FITNESS`].
     NonFinitePosition {
         /// Steps taken when it was seen (0: already in the initial positions).
@@ -240,55 +228,6 @@ fn record_limit_message(episodes: usize, steps: usize, needed: u64, max_steps: u
         bytes(needed),
         bytes(MAX_RECORD_MEMORY)
     )
-}
-
-/// Runs one episode of `genome` (docs/control.md §6) and scores it (docs/control.md §9):
-/// [`run_lanes`] over the lone `body`.
-///
-/// Allocates its buffers once up front; the step loop itself allocates nothing (with a record,
-/// its rows are reserved in advance too). A NaN or infinite position ends the episode with
-/// [`Termination::NonFinitePosition`] and [`WORST_FITNESS`]; it is not an error.
-pub fn run_episode<B, C>(
-    body: &mut B,
-    controller: &mut C,
-    genome: &[f64],
-    settings: &EpisodeSettings,
-) -> Result<EpisodeOutcome, EpisodeError>
-where
-    B: Body + ?Sized,
-    C: Controller + ?Sized,
-{
-    run_episode_observed(body, controller, genome, settings, &mut |_, _| {})
-}
-
-/// [`run_episode`], showing the record to `observer` while it grows (with
-/// `settings.record`; otherwise `observer` is never called). `observer(record, rows)` says
-/// that the first `rows` rows are complete: row `t`'s positions, the action in force from
-/// `t` on (the last row shows the last action) and the control update at step `t`, if any.
-/// Every row is announced exactly once, in order; the last call announces them all. A
-/// replay uses this to send its frames while the episode still runs.
-pub fn run_episode_observed<B, C>(
-    body: &mut B,
-    controller: &mut C,
-    genome: &[f64],
-    settings: &EpisodeSettings,
-    observer: &mut dyn FnMut(&EpisodeRecord, usize),
-) -> Result<EpisodeOutcome, EpisodeError>
-where
-    B: Body + ?Sized,
-    C: Controller + ?Sized,
-{
-    let outcomes = run_lanes(
-        &mut Lone(body),
-        &mut [controller],
-        &[genome],
-        settings,
-        &mut |_, record, rows| observer(record, rows),
-        None,
-    )?;
-    Ok(outcomes
-        .and_then(|mut outcomes| outcomes.pop())
-        .expect("an episode without a cancel flag runs to its end"))
 }
 
 /// Fitness of an episode from its initial and final positions (docs/control.md §9, §9.1):

@@ -22,6 +22,9 @@ pub struct EpisodeRecord {
     pub actions: Vec<f64>,
     /// Actuator length ÷ rest length after t steps (mean of the actuated edge pair).
     pub actuator_lengths: Vec<f64>,
+    /// The task's fitness so far after t steps: the fitness the episode would have if it
+    /// ended there (what a replay shows step by step).
+    pub fitness: Vec<f64>,
     /// Whether the self-collision abort fired in step t → t + 1.
     pub self_collision: Vec<bool>,
     /// Physics step of each control update.
@@ -56,6 +59,7 @@ impl EpisodeRecord {
             ys: Vec::with_capacity(rows * point_count),
             actions: Vec::with_capacity(settings.steps * actuator_count),
             actuator_lengths: Vec::with_capacity(rows * actuator_count),
+            fitness: Vec::with_capacity(rows),
             self_collision: Vec::with_capacity(settings.steps),
             control_steps: Vec::with_capacity(settings.control_updates()),
             inputs_per_actuator: 0,
@@ -85,9 +89,11 @@ impl EpisodeRecord {
         ys: &[f64],
         corners: &[[usize; 4]],
         axes: &[ActuatorAxis],
+        fitness: f64,
     ) {
         self.xs.extend_from_slice(xs);
         self.ys.extend_from_slice(ys);
+        self.fitness.push(fitness);
         for (corners, &axis) in corners.iter().zip(axes) {
             self.actuator_lengths
                 .push(telemetry::actuator_length(xs, ys, corners, axis));

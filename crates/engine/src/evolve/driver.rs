@@ -25,7 +25,7 @@ use super::outputs::{
     RUN_FORMAT_VERSION, SUMMARY_HEADER,
 };
 use crate::config::{Config, OptimizerKind};
-use crate::evaluate::{lockstep_chunks, EvaluateError, Evaluator};
+use crate::evaluate::{lockstep_chunks, EvaluateError, Evaluator, Job};
 use crate::genome::GenomeFile;
 use crate::optim::{
     Bounds, Cma, CmaOptions, Initializer, OptimError, Optimizer, OptimizerState, Rmhc, RmhcOptions,
@@ -990,14 +990,19 @@ impl Evolution {
                             }
                             // A diverged episode already scores +inf; NaN must not reach
                             // the statistics either.
-                            let Some(fitness) = evaluator.fitness_lockstep(chunk, cancel)? else {
-                                return Ok(vec![None; chunk.len()]);
+                            let outcomes = match evaluator.run(Job::many(chunk).cancel(cancel)) {
+                                Ok(outcomes) => outcomes,
+                                Err(EvaluateError::Cancelled) => {
+                                    return Ok(vec![None; chunk.len()]);
+                                }
+                                Err(error) => return Err(error),
                             };
                             for _ in chunk.iter() {
                                 let _ = done_sender.send(());
                             }
-                            Ok(fitness
+                            Ok(outcomes
                                 .into_iter()
+                                .map(|o| o.fitness)
                                 .map(|f| Some(if f.is_nan() { f64::INFINITY } else { f }))
                                 .collect())
                         })

@@ -29,7 +29,7 @@ use super::LesionError;
 use crate::config::Config;
 use crate::control::{Controller, SnnController};
 use crate::episode::{EpisodeOutcome, EpisodeRecord, Termination};
-use crate::evaluate::Evaluator;
+use crate::evaluate::{EvaluateError, Evaluator, Job};
 
 /// Default van Rossum time constant, in control updates: the length of a neuron's duty-cycle
 /// window (its fire ring, docs/control.md §1), the time scale on which the networks keep
@@ -295,17 +295,24 @@ fn run_episode(
     cancel: &AtomicBool,
 ) -> Result<Option<StudyRun>, LesionError> {
     let controller = evaluator.controller()?;
+    let job = |controller: &mut dyn Controller| match evaluator.run(
+        Job::one(genome)
+            .record()
+            .controller(controller)
+            .cancel(cancel),
+    ) {
+        Ok(mut outcomes) => Ok(outcomes.pop()),
+        Err(EvaluateError::Cancelled) => Ok(None),
+        Err(error) => Err(error),
+    };
     let (outcome, held_action) = match lesioned {
         None => {
             let mut controller = controller;
-            (
-                evaluator.evaluate_with_until(controller.as_mut(), genome, true, cancel)?,
-                None,
-            )
+            (job(controller.as_mut())?, None)
         }
         Some(actuator) => {
             let mut lesioned = Lesioned::new(controller, actuator, mode)?;
-            let outcome = evaluator.evaluate_with_until(&mut lesioned, genome, true, cancel)?;
+            let outcome = job(&mut lesioned)?;
             (outcome, lesioned.held_action())
         }
     };
@@ -315,7 +322,7 @@ fn run_episode(
     let record = outcome
         .record
         .take()
-        .expect("evaluate_with_until(record = true) keeps the record");
+        .expect("a recorded job keeps the record");
     Ok(Some(StudyRun {
         outcome,
         record,

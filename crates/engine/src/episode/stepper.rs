@@ -1,0 +1,299 @@
+//! [`Stepper`]: the one way an episode advances. It keeps what a task needs of every lane
+//! of some [`Bodies`] (the robot's points now, before the last step and at time 0, and
+//! velocities where the task reads them) and steps them: set an action, take a step, and
+//! hear per lane the reward, EvoGym's `terminated` and `truncated` (kept apart), the
+//! self-collision flag and whether a position became non-finite. Observations are computed
+//! on request. The stepper holds no borrow of the bodies between calls, so a caller may keep
+//! the bodies elsewhere (the Python simulator keeps them in its `EvoSim`).
+
+use std::sync::Arc;
+
+use crate::control::clip_action;
+use crate::task::{LaneView, StepView, Task};
+
+use super::{first_non_finite, Bodies, EpisodeError, Score};
+
+/// What one step did in one lane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneStep {
+    /// The task's reward for the step.
+    pub reward: f64,
+    /// The step ended the episode: the task says so, or a position became non-finite and
+    /// the task ends on that ([`Task::ends_on_non_finite`]).
+    pub terminated: bool,
+    /// The episode has reached its step limit.
+    pub truncated: bool,
+    /// EvoGym's self-collision test ended the step early: the robot did not move.
+    pub self_collision: bool,
+    /// The first robot point whose position is NaN or infinite, if any.
+    pub non_finite: Option<usize>,
+}
+
+/// An episode in progress over the lanes of some [`Bodies`], for one [`Task`]. See the
+/// [module](self) documentation.
+#[derive(Debug)]
+pub struct Stepper {
+    task: Arc<dyn Task>,
+    lanes: usize,
+    points: usize,
+    actuators: usize,
+    max_steps: Option<usize>,
+    time: usize,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    xs_before: Vec<f64>,
+    ys_before: Vec<f64>,
+    initial_xs: Vec<f64>,
+    initial_ys: Vec<f64>,
+    vxs: Vec<f64>,
+    vys: Vec<f64>,
+    /// The clipped action in force in each lane.
+    actions: Vec<f64>,
+    collided: Vec<bool>,
+    steps: Vec<LaneStep>,
+    returns: Vec<f64>,
+}
+
+impl Stepper {
+    /// Starts an episode of `task` on `bodies` as they are now (time 0, for the step
+    /// count), truncated after `max_steps` steps if given.
+    pub fn new<B: Bodies + ?Sized>(
+        bodies: &B,
+        task: Arc<dyn Task>,
+        max_steps: Option<usize>,
+    ) -> Result<Self, EpisodeError> {
+        let lanes = bodies.lanes();
+        let points = bodies.point_count();
+        if points == 0 {
+            return Err(EpisodeError::NoPoints);
+        }
+        let actuators = bodies.actuator_count();
+        let all = points * lanes;
+        let velocities = if task.reads_velocities() { all } else { 0 };
+        let mut stepper = Stepper {
+            task,
+            lanes,
+            points,
+            actuators,
+            max_steps,
+            time: 0,
+            xs: vec![0.0; all],
+            ys: vec![0.0; all],
+            xs_before: vec![0.0; all],
+            ys_before: vec![0.0; all],
+            initial_xs: vec![0.0; all],
+            initial_ys: vec![0.0; all],
+            vxs: vec![0.0; velocities],
+            vys: vec![0.0; velocities],
+            actions: vec![0.0; actuators * lanes],
+            collided: vec![false; lanes],
+            steps: vec![
+                LaneStep {
+                    reward: 0.0,
+                    terminated: false,
+                    truncated: false,
+                    self_collision: false,
+                    non_finite: None,
+                };
+                lanes
+            ],
+            returns: vec![0.0; lanes],
+        };
+        stepper.restart(bodies);
+        Ok(stepper)
+    }
+
+    /// Starts a new episode from the bodies as they are now (the caller has put them back
+    /// at time 0 itself): reads every lane's state as its time 0.
+    pub fn restart<B: Bodies + ?Sized>(&mut self, bodies: &B) {
+        for lane in 0..self.lanes {
+            self.read_lane(bodies, lane);
+        }
+        self.initial_xs.copy_from_slice(&self.xs);
+        self.initial_ys.copy_from_slice(&self.ys);
+        self.xs_before.copy_from_slice(&self.xs);
+        self.ys_before.copy_from_slice(&self.ys);
+        self.time = 0;
+        self.returns.fill(0.0);
+        for lane in 0..self.lanes {
+            let range = self.range(lane);
+            self.steps[lane] = LaneStep {
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+                self_collision: false,
+                non_finite: first_non_finite(&self.xs[range.clone()], &self.ys[range]),
+            };
+        }
+    }
+
+    fn range(&self, lane: usize) -> std::ops::Range<usize> {
+        lane * self.points..(lane + 1) * self.points
+    }
+
+    fn read_lane<B: Bodies + ?Sized>(&mut self, bodies: &B, lane: usize) {
+        let range = self.range(lane);
+        bodies.read_positions(
+            lane,
+            &mut self.xs[range.clone()],
+            &mut self.ys[range.clone()],
+        );
+        if !self.vxs.is_empty() {
+            bodies.read_velocities(lane, &mut self.vxs[range.clone()], &mut self.vys[range]);
+        }
+    }
+
+    /// Every lane back at time 0 ([`Bodies::reset`]), a new episode.
+    pub fn reset<B: Bodies + ?Sized>(&mut self, bodies: &mut B) {
+        for lane in 0..self.lanes {
+            bodies.reset(lane);
+        }
+        self.restart(bodies);
+    }
+
+    /// The task.
+    pub fn task(&self) -> &Arc<dyn Task> {
+        &self.task
+    }
+
+    /// Lanes stepped.
+    pub fn lanes(&self) -> usize {
+        self.lanes
+    }
+
+    /// Robot points per lane.
+    pub fn point_count(&self) -> usize {
+        self.points
+    }
+
+    /// Actuators (the action length).
+    pub fn actuator_count(&self) -> usize {
+        self.actuators
+    }
+
+    /// The step limit, if any: `truncated` from that step on.
+    pub fn max_steps(&self) -> Option<usize> {
+        self.max_steps
+    }
+
+    /// Steps taken since the episode started.
+    pub fn time(&self) -> usize {
+        self.time
+    }
+
+    /// Sets lane `lane`'s action until the next call: each value clipped to the action
+    /// range (docs/control.md §6), as the paper's loop and EvoGym's environments do.
+    pub fn set_action<B: Bodies + ?Sized>(&mut self, bodies: &mut B, lane: usize, action: &[f64]) {
+        let held = &mut self.actions[lane * self.actuators..(lane + 1) * self.actuators];
+        for (slot, &value) in held.iter_mut().zip(action) {
+            *slot = clip_action(value);
+        }
+        bodies.set_action(lane, held);
+    }
+
+    /// Lane `lane`'s action in force (clipped).
+    pub fn action(&self, lane: usize) -> &[f64] {
+        &self.actions[lane * self.actuators..(lane + 1) * self.actuators]
+    }
+
+    /// One physics step of every lane, then what it did in each ([`Stepper::finish_step`]).
+    pub fn step<B: Bodies + ?Sized>(&mut self, bodies: &mut B) -> &[LaneStep] {
+        let mut collided = std::mem::take(&mut self.collided);
+        bodies.step(&mut collided);
+        self.finish_step(bodies, &collided);
+        self.collided = collided;
+        &self.steps
+    }
+
+    /// Reads the lanes after a physics step the caller took itself (`self_collided` per
+    /// lane, as [`Bodies::step`] reported it) and rewards it.
+    pub fn finish_step<B: Bodies + ?Sized>(
+        &mut self,
+        bodies: &B,
+        self_collided: &[bool],
+    ) -> &[LaneStep] {
+        std::mem::swap(&mut self.xs, &mut self.xs_before);
+        std::mem::swap(&mut self.ys, &mut self.ys_before);
+        self.time += 1;
+        let truncated = self.max_steps.is_some_and(|max| self.time >= max);
+        for (lane, &self_collision) in self_collided.iter().enumerate().take(self.lanes) {
+            self.read_lane(bodies, lane);
+            let range = self.range(lane);
+            let non_finite = first_non_finite(&self.xs[range.clone()], &self.ys[range.clone()]);
+            let view = StepView {
+                after: self.view(lane),
+                xs_before: &self.xs_before[range.clone()],
+                ys_before: &self.ys_before[range],
+                self_collision,
+            };
+            let reward = self.task.reward(&view);
+            self.returns[lane] += reward.value;
+            self.steps[lane] = LaneStep {
+                reward: reward.value,
+                terminated: reward.terminated
+                    || (non_finite.is_some() && self.task.ends_on_non_finite()),
+                truncated,
+                self_collision,
+                non_finite,
+            };
+        }
+        &self.steps
+    }
+
+    /// What the last step did in each lane (at time 0: nothing, and whether a starting
+    /// position is already non-finite).
+    pub fn last_steps(&self) -> &[LaneStep] {
+        &self.steps
+    }
+
+    /// Lane `lane` as the task sees it.
+    pub fn view(&self, lane: usize) -> LaneView<'_> {
+        let range = self.range(lane);
+        let velocities = if self.vxs.is_empty() {
+            0..0
+        } else {
+            range.clone()
+        };
+        LaneView {
+            xs: &self.xs[range.clone()],
+            ys: &self.ys[range.clone()],
+            vxs: &self.vxs[velocities.clone()],
+            vys: &self.vys[velocities],
+            initial_xs: &self.initial_xs[range.clone()],
+            initial_ys: &self.initial_ys[range],
+            time: self.time,
+        }
+    }
+
+    /// Lane `lane`'s robot positions now (voxel units).
+    pub fn positions(&self, lane: usize) -> (&[f64], &[f64]) {
+        let range = self.range(lane);
+        (&self.xs[range.clone()], &self.ys[range])
+    }
+
+    /// Lane `lane`'s robot positions at time 0.
+    pub fn initial_positions(&self, lane: usize) -> (&[f64], &[f64]) {
+        let range = self.range(lane);
+        (&self.initial_xs[range.clone()], &self.initial_ys[range])
+    }
+
+    /// Length of an observation.
+    pub fn observation_len(&self) -> usize {
+        self.task.observation_len()
+    }
+
+    /// Writes lane `lane`'s observation now into `out`.
+    pub fn observe(&self, lane: usize, out: &mut [f64]) {
+        self.task.observe(&self.view(lane), out);
+    }
+
+    /// Lane `lane`'s return: the sum of its rewards so far, in step order.
+    pub fn episode_return(&self, lane: usize) -> f64 {
+        self.returns[lane]
+    }
+
+    /// Lane `lane`'s fitness so far, as the task scores it.
+    pub fn score(&self, lane: usize) -> Score {
+        self.task.score(&self.view(lane))
+    }
+}

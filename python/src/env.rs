@@ -1,0 +1,182 @@
+//! `Env`: a task of the engine stepped from Python, one physics step per `step`, through the
+//! engine's episode stepper (the same one the spiking controllers' episodes run on). The
+//! world is a native `Sim`, the one behind an `EvoSim`, so that an environment's simulator
+//! can be read, reverted and drawn as EvoGym's can.
+
+use std::sync::Arc;
+
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use spikewalk_engine::config::Config;
+use spikewalk_engine::episode::Stepper;
+use spikewalk_engine::evaluate::Evaluator;
+use spikewalk_engine::task::{Task, WalkerTask};
+
+use crate::scene::BuiltWorld;
+use crate::sim::{check_action, Sim};
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// An episode of a task on a native simulator (`spikewalk._native.Env`).
+#[pyclass(module = "spikewalk._native")]
+pub struct Env {
+    sim: Py<Sim>,
+    stepper: Stepper,
+    observation: Vec<f64>,
+}
+
+impl Env {
+    fn start(
+        py: Python<'_>,
+        sim: Py<Sim>,
+        task: Arc<dyn Task>,
+        max_steps: Option<usize>,
+    ) -> PyResult<Self> {
+        let stepper = {
+            let mut native = sim.borrow_mut(py);
+            if native.world().robot.is_none() {
+                return Err(PyValueError::new_err("the world has no robot to step"));
+            }
+            Stepper::new(native.bodies(), task, max_steps).map_err(value_error)?
+        };
+        let observation = vec![0.0; stepper.observation_len()];
+        Ok(Env {
+            sim,
+            stepper,
+            observation,
+        })
+    }
+
+    fn observe<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.stepper.observe(0, &mut self.observation);
+        self.observation.clone().into_pyarray(py)
+    }
+}
+
+#[pymethods]
+impl Env {
+    /// EvoGym's `Walker-v0` on `sim` (the robot on Walker-v0's ground).
+    #[staticmethod]
+    fn walker(py: Python<'_>, sim: Py<Sim>) -> PyResult<Self> {
+        let points = {
+            let native = sim.borrow(py);
+            let world = native.world();
+            let robot = world
+                .robot
+                .ok_or_else(|| PyValueError::new_err("Walker-v0 needs a robot with actuators"))?;
+            world.model.objects[robot].points.len()
+        };
+        Self::start(py, sim, Arc::new(WalkerTask::new(points)), None)
+    }
+
+    /// The paper's task under `preset` (a built-in name or a config file): its robot on its
+    /// world, its telemetry as observations, truncated after its episode length.
+    #[staticmethod]
+    fn platform(py: Python<'_>, preset: &str) -> PyResult<Self> {
+        let config = Config::from_preset_arg(preset).map_err(value_error)?;
+        let evaluator = Evaluator::new(&config).map_err(value_error)?;
+        let world = BuiltWorld::from_model(Arc::clone(evaluator.model()));
+        let sim = Py::new(py, Sim::of_world(world))?;
+        Self::start(py, sim, Arc::clone(evaluator.task()), Some(config.steps))
+    }
+
+    /// The simulator the environment steps.
+    #[getter]
+    fn sim(&self, py: Python<'_>) -> Py<Sim> {
+        self.sim.clone_ref(py)
+    }
+
+    /// The task's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.stepper.task().name().to_owned()
+    }
+
+    /// Number of actuators (the action length).
+    #[getter]
+    fn action_size(&self) -> usize {
+        self.stepper.actuator_count()
+    }
+
+    /// Length of an observation.
+    #[getter]
+    fn observation_size(&self) -> usize {
+        self.stepper.observation_len()
+    }
+
+    /// The step limit (`truncated` from there on), or `None`.
+    #[getter]
+    fn max_steps(&self) -> Option<usize> {
+        self.stepper.max_steps()
+    }
+
+    /// Steps taken since the episode started.
+    fn get_time(&self) -> usize {
+        self.stepper.time()
+    }
+
+    /// A fresh episode (the simulator back at time 0); returns the first observation.
+    fn reset<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        {
+            let mut native = self.sim.borrow_mut(py);
+            native.reset_to_start();
+            self.stepper.restart(native.bodies());
+        }
+        self.observe(py)
+    }
+
+    /// One physics step under `action` (clipped to the action range): returns the
+    /// observation, the reward, `terminated`, `truncated` and whether the self-collision
+    /// test fired.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool, bool, bool)> {
+        let action = action.as_slice()?;
+        check_action(action, self.stepper.actuator_count(), "robot")?;
+        let done = {
+            let mut native = self.sim.borrow_mut(py);
+            let stepper = &mut self.stepper;
+            let bodies = native.bodies();
+            stepper.set_action(bodies, 0, action);
+            let done = py.allow_threads(|| stepper.step(bodies)[0]);
+            native.record_step(done.self_collision);
+            done
+        };
+        Ok((
+            self.observe(py),
+            done.reward,
+            done.terminated,
+            done.truncated,
+            done.self_collision,
+        ))
+    }
+
+    /// The displacement of the robot's mean x since time 0 (voxels), as the paper's fitness
+    /// (100 minus it) counts it.
+    fn displacement(&self) -> f64 {
+        self.stepper.score(0).displacement
+    }
+
+    /// The task's fitness of the episode so far (minimised).
+    fn fitness(&self) -> f64 {
+        self.stepper.score(0).fitness
+    }
+
+    /// The robot's positions now, (2, n) voxel units.
+    fn robot_positions<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        let (xs, ys) = self.stepper.positions(0);
+        let mut out = numpy::ndarray::Array2::<f64>::zeros((2, xs.len()));
+        for i in 0..xs.len() {
+            out[(0, i)] = xs[i];
+            out[(1, i)] = ys[i];
+        }
+        out.into_pyarray(py)
+    }
+}
