@@ -13,9 +13,10 @@ use super::progress::stderr_observer;
 use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
 use spikewalk_engine::config::Config;
-use spikewalk_engine::evolve::outputs::{utc_dir_name, BEST_FILE, MANIFEST_FILE, RECORDING_FILE};
 use spikewalk_engine::evolve::{Evolution, EvolutionSettings, RunOutcome, RunStatus};
 use spikewalk_engine::numeric::Readable;
+use spikewalk_engine::runs::layout::{BEST_FILE, MANIFEST_FILE, RECORDING_FILE};
+use spikewalk_engine::runs::time::utc_dir_name;
 use spikewalk_viz::evolution::RecordingObserver;
 use spikewalk_viz::{Look, Recorder, RecorderOptions, Sink};
 
@@ -348,7 +349,7 @@ fn report(outcome: &RunOutcome, stop: &StopRequests) -> anyhow::Result<()> {
     let best_file = match outcome.population_index {
         Some(index) => outcome
             .out_dir
-            .join(spikewalk_engine::evolve::outputs::task_dir_name(index))
+            .join(spikewalk_engine::runs::layout::task_dir_name(index))
             .join(BEST_FILE),
         None => outcome.out_dir.join(BEST_FILE),
     };

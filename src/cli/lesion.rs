@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 
-use super::run::{load_genome, set_steps};
+use super::run::{evaluator_of, load_genome, set_steps};
 use super::signals::StopRequests;
 use super::viz_args::LookArgs;
 use spikewalk_engine::lesion::output::write_outputs;
@@ -107,7 +107,7 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| default_out_dir(&args.genome, mode));
-    let evaluator = loaded.evaluator()?;
+    let evaluator = evaluator_of(&loaded)?;
     let genome = loaded.genome;
     let settings = LesionSettings {
         mode,

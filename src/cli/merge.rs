@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::bail;
 use clap::Args;
 
-use spikewalk_engine::evolve::merge;
+use spikewalk_engine::runs::merge;
 
 /// Arguments of `spikewalk merge`.
 #[derive(Debug, Args)]

@@ -8,8 +8,8 @@ use clap::Args;
 use spikewalk_engine::config::Config;
 use spikewalk_engine::episode::Termination;
 use spikewalk_engine::evaluate::{Evaluator, Job};
-use spikewalk_engine::genome::{read_published_csv, CsvRow, GenomeFile};
 use spikewalk_engine::numeric::Readable;
+use spikewalk_engine::runs::genome_source::{self, GenomeSource, ResolvedEvaluator};
 use spikewalk_engine::stored_scene::StoredScene;
 
 /// Arguments of `spikewalk run`.
@@ -37,99 +37,40 @@ pub struct RunArgs {
     pub log_csv: Option<PathBuf>,
 }
 
-/// A genome and the configuration to run it under.
-pub struct LoadedGenome {
-    /// The configuration.
-    pub config: Config,
-    /// The genes.
-    pub genome: Vec<f64>,
-    /// The world and robot files stored with the genome (genome files of format 2).
-    pub scene: Option<StoredScene>,
-    /// Where the genome (and its config) came from, for messages.
-    pub origin: PathBuf,
-}
-
-impl LoadedGenome {
-    /// The evaluator of the genome: over the robot and world stored with it when its config
-    /// names them (with a note for each file that has changed on disk since), else over
-    /// the files the config names.
-    pub fn evaluator(&self) -> anyhow::Result<Evaluator> {
-        evaluator_for(&self.config, self.scene.as_ref(), &self.origin)
+/// Prints the notes of a resolved evaluator (stored robot or world files changed on disk
+/// since) and hands the evaluator back.
+fn with_notes(resolved: ResolvedEvaluator) -> Evaluator {
+    for note in resolved.notes {
+        eprintln!("note: {note}");
     }
+    resolved.evaluator
 }
 
-/// The evaluator of `config`: over `stored` (the robot and world files a genome file or
-/// run directory keeps) when the config names those files, else over the files on disk.
-/// `origin` is where the config came from, named in notes and errors.
+/// The evaluator of `config` over `stored` when the config names those files, else over the
+/// files on disk (the library's [`genome_source::evaluator_for`]), its notes printed.
 pub fn evaluator_for(
     config: &Config,
     stored: Option<&StoredScene>,
     origin: &Path,
 ) -> anyhow::Result<Evaluator> {
-    if let Some(scene) = stored.filter(|s| s.names(&config.world, &config.robot)) {
-        for change in scene.changes_on_disk() {
-            eprintln!(
-                "note: {change} since {} was written; using the copy stored in it",
-                origin.display()
-            );
-        }
-        return Ok(Evaluator::from_files(config, scene.clone())?);
-    }
-    Evaluator::new(config).with_context(|| {
-        format!(
-            "the world {} and robot {} named by the config of {} (paths relative to the \
-             working directory)",
-            config.world.display(),
-            config.robot.display(),
-            origin.display()
-        )
-    })
+    Ok(with_notes(genome_source::evaluator_for(
+        config, stored, origin,
+    )?))
+}
+
+/// The evaluator of a loaded genome, its length checked, its notes printed.
+pub fn evaluator_of(loaded: &GenomeSource) -> anyhow::Result<Evaluator> {
+    Ok(with_notes(loaded.evaluator()?))
 }
 
 /// Reads a genome (JSON genome file or published CSV) and resolves its configuration:
-/// `preset` wins, then the file's own, then `paper`.
+/// `preset` wins, then the file's own, then `paper` ([`GenomeSource::load`]).
 pub fn load_genome(
     path: &Path,
     preset: Option<&str>,
     generation: Option<usize>,
-) -> anyhow::Result<LoadedGenome> {
-    let is_csv = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
-    let preset_config = preset.map(Config::from_preset_arg).transpose()?;
-    if is_csv {
-        let row = generation.map_or(CsvRow::Best, CsvRow::Generation);
-        let csv = read_published_csv(path, row)?;
-        let config = match preset_config {
-            Some(config) => config,
-            None => Config::builtin("paper")?,
-        };
-        return Ok(LoadedGenome {
-            config,
-            genome: csv.genome,
-            scene: None,
-            origin: match preset {
-                Some(preset) => PathBuf::from(preset),
-                None => PathBuf::from("preset paper"),
-            },
-        });
-    }
-    if generation.is_some() {
-        anyhow::bail!(
-            "--generation selects a row of a CSV genome; {} is a genome file",
-            path.display()
-        );
-    }
-    let file = GenomeFile::read(path)?;
-    Ok(LoadedGenome {
-        origin: match preset {
-            Some(preset) => PathBuf::from(preset),
-            None => path.to_path_buf(),
-        },
-        config: preset_config.unwrap_or(file.config),
-        genome: file.genome,
-        scene: file.scene,
-    })
+) -> anyhow::Result<GenomeSource> {
+    Ok(GenomeSource::load(path, preset, generation)?)
 }
 
 /// Lays `--steps` over `config` and checks it against the limits.
@@ -145,9 +86,8 @@ pub fn set_steps(config: &mut Config, steps: Option<usize>) -> anyhow::Result<()
 pub fn run(args: RunArgs) -> anyhow::Result<()> {
     let mut loaded = load_genome(&args.genome, args.preset.as_deref(), args.generation)?;
     set_steps(&mut loaded.config, args.steps)?;
-    let evaluator = loaded.evaluator()?;
+    let evaluator = evaluator_of(&loaded)?;
     let genome = loaded.genome;
-    evaluator.check_genome(&genome)?;
     let outcome = match &args.log_csv {
         Some(path) => {
             let mut controller = evaluator.snn_controller()?.with_context(|| {

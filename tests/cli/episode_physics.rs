@@ -9,7 +9,7 @@ use rand_distr::{Distribution, StandardNormal};
 use spikewalk_engine::config::{Config, ControllerKind};
 use spikewalk_engine::episode::{EpisodeOutcome, EpisodeRecord, Termination};
 use spikewalk_engine::evaluate::{Evaluator, Job};
-use spikewalk_engine::genome::GenomeFile;
+use spikewalk_engine::runs::genome_file::GenomeFile;
 
 fn genome(len: usize, seed: u64) -> Vec<f64> {
     let mut rng = StdRng::seed_from_u64(seed);

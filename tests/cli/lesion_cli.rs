@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use crate::support::lesion::{config, snn_genome};
-use spikewalk_engine::genome::GenomeFile;
+use spikewalk_engine::runs::genome_file::GenomeFile;
 
 /// A fresh, empty scratch directory for one test.
 fn scratch(name: &str) -> PathBuf {

@@ -10,8 +10,8 @@ use crate::support::lesion::{evaluator, snn_genome, UBOT_ACTUATORS};
 use crate::support::viz::{events, path_of, recording_chunks, temp_dir, temporal_rows};
 use rerun::log::Chunk;
 use spikewalk_engine::config::Config;
-use spikewalk_engine::genome::GenomeFile;
 use spikewalk_engine::lesion::{run_lesion_study, LesionMode, LesionSettings, LesionStudy};
+use spikewalk_engine::runs::genome_file::GenomeFile;
 use spikewalk_viz::lesion::{record_study, replay_prefixes, Recorded};
 use spikewalk_viz::{paths, Recorder, RecorderOptions, Sink};
 

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use crate::support::plot::svg_texts;
-use spikewalk_engine::history::Spread;
+use spikewalk_engine::runs::history::Spread;
 use spikewalk_plot::{render_png, render_svg, run_figure};
 
 const HEADER: &str = "generation,population,best,mean,median,worst,best_so_far,sigma";

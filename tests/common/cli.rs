@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use spikewalk_engine::config::Config;
-use spikewalk_engine::genome::GenomeFile;
+use spikewalk_engine::runs::genome_file::GenomeFile;
 
 /// Runs the `spikewalk` binary with `args` in the project root.
 pub fn spikewalk(args: &[&str]) -> Output {

@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use crate::support::control::seeded_genome;
-use spikewalk_engine::config::Config;
-use spikewalk_engine::genome::{
-    check_genome_length, read_published_csv, CsvRow, GenomeError, GenomeFile, GENOME_FORMAT_VERSION,
+use spikewalk_engine::config::{Config, ConfigError};
+use spikewalk_engine::runs::genome_file::{
+    read_published_csv, CsvRow, GenomeError, GenomeFile, GENOME_FORMAT_VERSION,
 };
 
 /// A fresh scratch directory for one test.
@@ -82,8 +82,8 @@ fn non_finite_fitness_is_stored_as_absent() {
 #[test]
 fn genome_length_mismatch_names_both_lengths_and_the_settings() {
     let config = Config::builtin("paper").unwrap();
-    let err = check_genome_length(&config, 8, &vec![0.0; 152]).unwrap_err();
-    let GenomeError::Length(mismatch) = &err else {
+    let err = config.check_genome_length(8, &vec![0.0; 152]).unwrap_err();
+    let ConfigError::GenomeLength(mismatch) = &err else {
         panic!("expected a length error, got {err}");
     };
     assert_eq!((mismatch.expected, mismatch.found), (72, 152));
@@ -101,7 +101,8 @@ fn genome_length_mismatch_names_both_lengths_and_the_settings() {
         );
     }
     let sine = Config::from_json_str(r#"{"controller": "sine"}"#, "t").unwrap();
-    let message = check_genome_length(&sine, 8, &[0.0; 72])
+    let message = sine
+        .check_genome_length(8, &[0.0; 72])
         .unwrap_err()
         .to_string();
     assert!(

@@ -7,12 +7,13 @@ use std::sync::atomic::AtomicBool;
 use crate::support::evolution_settings as settings;
 use crate::support::{assert_same_run_files, fresh_dir, small_evolution_config, CancelDuring};
 use spikewalk_engine::config::{Config, OptimizerKind};
-use spikewalk_engine::evolve::checkpoint::Checkpoint;
 use spikewalk_engine::evolve::{
-    merge, population_seed, EvaluationProgress, Evolution, EvolutionObserver, EvolutionSettings,
+    population_seed, EvaluationProgress, Evolution, EvolutionObserver, EvolutionSettings,
     EvolveError, GenerationReport, Manifest, NoObserver, RunEvent, RunOutcome, RunStart, RunStatus,
 };
-use spikewalk_engine::genome::{read_published_csv, CsvRow, GenomeFile};
+use spikewalk_engine::runs::checkpoint::Checkpoint;
+use spikewalk_engine::runs::genome_file::{read_published_csv, CsvRow, GenomeFile};
+use spikewalk_engine::runs::{merge, RunError};
 
 fn run_to_end(settings: EvolutionSettings) -> RunOutcome {
     let outcome = Evolution::create(settings)
@@ -137,15 +138,21 @@ fn resume_refuses_a_different_config_and_a_directory_without_checkpoint() {
     other.optimizer.sigma = 0.5;
     let error = Evolution::resume(settings(&other, &dir, 1)).unwrap_err();
     assert!(
-        matches!(&error, EvolveError::ConfigMismatch { differences, .. }
+        matches!(&error, EvolveError::Run(RunError::ConfigMismatch { differences, .. })
             if differences.contains("optimizer.sigma")),
         "{error}"
     );
     let empty = fresh_dir("driver-resume-empty");
     let error = Evolution::resume(settings(&config, &empty, 1)).unwrap_err();
-    assert!(matches!(error, EvolveError::NoCheckpoint { .. }), "{error}");
+    assert!(
+        matches!(error, EvolveError::Run(RunError::NoCheckpoint { .. })),
+        "{error}"
+    );
     let error = Evolution::create(settings(&config, &dir, 1)).unwrap_err();
-    assert!(matches!(error, EvolveError::AlreadyARun { .. }), "{error}");
+    assert!(
+        matches!(error, EvolveError::Run(RunError::AlreadyARun { .. })),
+        "{error}"
+    );
     for dir in [dir, empty] {
         fs::remove_dir_all(dir).unwrap();
     }
@@ -201,7 +208,7 @@ fn merge_names_missing_populations_and_refuses_a_directory_without_tasks() {
     assert_eq!(report.manifest.status, RunStatus::Interrupted);
     assert_eq!(report.best.unwrap().population, 1);
     let empty = fresh_dir("driver-merge-empty");
-    assert!(matches!(merge(&empty), Err(EvolveError::Invalid { .. })));
+    assert!(matches!(merge(&empty), Err(RunError::Invalid { .. })));
     for dir in [tasks, empty] {
         fs::remove_dir_all(dir).unwrap();
     }

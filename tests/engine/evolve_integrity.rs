@@ -9,9 +9,10 @@ use std::sync::atomic::AtomicBool;
 use crate::support::{assert_same_run_files, fresh_dir, small_evolution_config};
 use spikewalk_engine::config::Config;
 use spikewalk_engine::evolve::{
-    merge, Evolution, EvolutionObserver, EvolutionSettings, EvolveError, GenerationReport,
-    Manifest, NoObserver, RunOutcome, RunStatus,
+    Evolution, EvolutionObserver, EvolutionSettings, EvolveError, GenerationReport, Manifest,
+    NoObserver, RunOutcome, RunStatus,
 };
+use spikewalk_engine::runs::{merge, RunError};
 
 fn settings(config: &Config, dir: &Path, task: Option<usize>) -> EvolutionSettings {
     EvolutionSettings {
@@ -57,9 +58,10 @@ fn a_second_writer_of_a_run_is_refused_with_the_holders_pid_and_host() {
     // A task of the same run and a merge are refused too while the whole run writes.
     assert!(matches!(
         Evolution::resume(settings(&config, &dir, Some(0))),
-        Err(EvolveError::Locked { .. }) | Err(EvolveError::NoCheckpoint { .. })
+        Err(EvolveError::Run(RunError::Locked { .. }))
+            | Err(EvolveError::Run(RunError::NoCheckpoint { .. }))
     ));
-    assert!(matches!(merge(&dir), Err(EvolveError::Locked { .. })));
+    assert!(matches!(merge(&dir), Err(RunError::Locked { .. })));
     first.run(&mut NoObserver, &AtomicBool::new(false)).unwrap();
     // Once it has ended, the run can be continued again.
     let mut longer = config.clone();
@@ -95,7 +97,7 @@ fn tasks_of_one_array_run_side_by_side_but_never_twice_or_beside_a_whole_run() {
         whole.contains("--population-index 0") && whole.contains("--population-index 1"),
         "{whole}"
     );
-    assert!(matches!(merge(&dir), Err(EvolveError::Locked { .. })));
+    assert!(matches!(merge(&dir), Err(RunError::Locked { .. })));
     for task in [zero, one] {
         task.run(&mut NoObserver, &AtomicBool::new(false)).unwrap();
     }
@@ -315,7 +317,7 @@ fn the_run_identity_is_the_same_in_manifest_checkpoint_and_every_task() {
     let id = Manifest::read(&whole.join("manifest.json")).unwrap().run_id;
     assert_eq!(id.len(), 64);
     let checkpoint =
-        spikewalk_engine::evolve::checkpoint::Checkpoint::read(&whole.join("checkpoint")).unwrap();
+        spikewalk_engine::runs::checkpoint::Checkpoint::read(&whole.join("checkpoint")).unwrap();
     assert_eq!(checkpoint.run_id, id);
     assert_eq!(
         Manifest::read(&tasks.join("manifest.json")).unwrap().run_id,

@@ -1,4 +1,4 @@
-//! Pruning (docs/optimizer.md §8.8) through the library: which populations are replaced and
+//! Pruning (docs/optimizer.md §8.3) through the library: which populations are replaced and
 //! by which donors, the copy's fresh random stream, the records the checkpoint and manifest
 //! keep, reproducibility over thread counts and resume, and the refusals.
 
@@ -8,12 +8,12 @@ use std::sync::atomic::AtomicBool;
 use crate::support::evolution_settings as settings;
 use crate::support::{assert_same_run_files, fresh_dir, small_evolution_config, CancelDuring};
 use spikewalk_engine::config::{Config, PruningConfig};
-use spikewalk_engine::evolve::checkpoint::Checkpoint;
 use spikewalk_engine::evolve::{
     pruning_seed, Evolution, EvolutionObserver, EvolutionSettings, EvolveError, Manifest,
     NoObserver, PruneRecord, RunEvent, RunStatus,
 };
 use spikewalk_engine::optim::OptimizerState;
+use spikewalk_engine::runs::checkpoint::Checkpoint;
 
 fn run(settings: EvolutionSettings, observer: &mut dyn EvolutionObserver) {
     let outcome = Evolution::create(settings)

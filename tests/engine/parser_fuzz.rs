@@ -12,9 +12,9 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config as ProptestConfig, RngSeed, TestCaseError, TestRunner};
 
 use spikewalk_engine::config::{Config, EXP_FRAMEWORK_PRESET_JSON, PAPER_PRESET_JSON};
-use spikewalk_engine::genome::{parse_published_csv, CsvRow, GenomeFile};
 use spikewalk_engine::limits::MAX_GENOME_LEN;
 use spikewalk_engine::physics::Simulation;
+use spikewalk_engine::runs::genome_file::{parse_published_csv, CsvRow, GenomeFile};
 use spikewalk_engine::trace::parse_actions;
 use spikewalk_engine::world::json::parse_str;
 use spikewalk_engine::world::Scene;

@@ -122,7 +122,10 @@ fn an_undeformed_actuator_has_length_one_and_a_driven_one_grows() {
     let record = outcome.unwrap().record.unwrap();
     // Frames hold positions as f32.
     assert_eq!(
-        (record.positions(0).0[0] as f32, record.positions(0).1[0] as f32),
+        (
+            record.positions(0).0[0] as f32,
+            record.positions(0).1[0] as f32
+        ),
         (3.0, 6.0),
         "point 0 of the first frame"
     );

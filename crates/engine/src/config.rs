@@ -73,17 +73,8 @@ pub enum SameKeyword {
     Same,
 }
 
-/// Which optimizer evolves the genomes (docs/optimizer.md).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum OptimizerKind {
-    /// Full CMA-ES.
-    Cma,
-    /// Separable (diagonal) CMA-ES.
-    SepCma,
-    /// Random-mutation hill climber.
-    Rmhc,
-}
+/// Which optimizer evolves the genomes (docs/optimizer.md): the optimizers' own kind.
+pub use crate::optim::OptimizerKind;
 
 /// Box constraints on the genes (docs/control.md §12).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -131,12 +122,12 @@ pub struct OptimizerConfig {
     pub generations: usize,
     /// Base seed of the run.
     pub seed: u64,
-    /// Pruning of unfit populations (docs/optimizer.md §8.8); absent: none.
+    /// Pruning of unfit populations (docs/optimizer.md §8.3); absent: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pruning: Option<PruningConfig>,
 }
 
-/// The pruning the paper proposes (docs/optimizer.md §8.8): once `after` generations are
+/// The pruning the paper proposes (docs/optimizer.md §8.3): once `after` generations are
 /// complete, after every generation, each population whose best so far is not below
 /// `threshold` continues from a copy of a fit population's optimizer state under a fresh
 /// random stream.
@@ -277,6 +268,9 @@ pub enum ConfigError {
     /// The config does not fit the robot.
     #[error(transparent)]
     Control(#[from] ControlError),
+    /// A genome does not have the length the configuration requires.
+    #[error("{0}")]
+    GenomeLength(GenomeLengthMismatch),
 }
 
 impl Config {
@@ -647,6 +641,25 @@ impl Config {
             )),
             ControllerKind::Sine => Ok(GenomeLengthMismatch::sine_basis(actuator_count)),
         }
+    }
+
+    /// Checks that `genome` has the length this configuration requires for
+    /// `actuator_count` actuators; the error names both lengths and the settings that
+    /// determine the expected one.
+    pub fn check_genome_length(
+        &self,
+        actuator_count: usize,
+        genome: &[f64],
+    ) -> Result<(), ConfigError> {
+        let expected = self.genome_len(actuator_count)?;
+        if genome.len() == expected {
+            return Ok(());
+        }
+        Err(ConfigError::GenomeLength(GenomeLengthMismatch {
+            expected,
+            found: genome.len(),
+            determined_by: self.genome_length_basis(actuator_count)?,
+        }))
     }
 
     /// Builds the configured controller for a robot with `point_count` points and the given

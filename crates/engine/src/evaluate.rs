@@ -9,7 +9,6 @@ use std::sync::Arc;
 use crate::config::{Config, ConfigError, ControllerKind};
 use crate::control::{ControlError, Controller, SnnController};
 use crate::episode::{run_lanes, Bodies, EpisodeError, EpisodeOutcome, EpisodeRecord};
-use crate::genome::{check_genome_length, GenomeError};
 use crate::limits::MAX_GENOME_LEN;
 use crate::physics::Lockstep;
 use crate::stored_scene::StoredScene;
@@ -28,9 +27,6 @@ pub enum EvaluateError {
     /// The controller rejected its settings or genome.
     #[error(transparent)]
     Control(#[from] ControlError),
-    /// The genome does not fit the configuration.
-    #[error(transparent)]
-    Genome(#[from] GenomeError),
     /// The episode could not be run.
     #[error(transparent)]
     Episode(#[from] EpisodeError),
@@ -188,11 +184,9 @@ impl Evaluator {
     /// Checks a genome's length against the configuration (the error says which settings
     /// determine the expected length).
     pub fn check_genome(&self, genome: &[f64]) -> Result<(), EvaluateError> {
-        Ok(check_genome_length(
-            &self.config,
-            self.actuator_count(),
-            genome,
-        )?)
+        Ok(self
+            .config
+            .check_genome_length(self.actuator_count(), genome)?)
     }
 
     /// The configured SNN controller as its concrete type (for its neuron logs), or `None`

@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 use super::PlotError;
-use spikewalk_engine::evolve::outputs::SUMMARY_FILE;
-use spikewalk_engine::history::{FitnessHistory, HistoryError};
 use spikewalk_engine::lesion::matrix::LabelledMatrix;
 use spikewalk_engine::lesion::output::{MATRIX_FILES, SUMMARY_FILE as LESION_SUMMARY_FILE};
+use spikewalk_engine::runs::history::{FitnessHistory, HistoryError};
+use spikewalk_engine::runs::layout::SUMMARY_FILE;
 use spikewalk_engine::study::{seed_dir, StudyFile, STUDY_FILE};
 
 /// The kinds of directory `spikewalk plot` draws.

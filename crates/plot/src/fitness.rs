@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::output::{draw_error, Figure, FONT};
-use spikewalk_engine::history::{pooled_spread, FitnessHistory, GenerationSpread};
+use spikewalk_engine::runs::history::{pooled_spread, FitnessHistory, GenerationSpread};
 use spikewalk_engine::study::{REACHED_FITNESS, STUCK_FITNESS};
 
 /// One run's best so far per generation.

@@ -26,7 +26,7 @@ pub use fitness::{FitnessFigure, FitnessLine};
 pub use heatmap::{HeatmapFigure, HeatmapGrid};
 pub use output::{render_png, render_svg, write_figure, Figure};
 
-use spikewalk_engine::history::{FitnessHistory, HistoryError};
+use spikewalk_engine::runs::history::{FitnessHistory, HistoryError};
 use spikewalk_engine::study::StudyError;
 
 /// The figure of a run's or a study's fitness: `fitness.svg` and `fitness.png`.

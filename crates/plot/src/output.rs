@@ -16,6 +16,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use super::PlotError;
+use spikewalk_engine::runs::{write_atomic, RunError};
 
 /// The font family every figure's text uses.
 pub const FONT: &str = "sans-serif";
@@ -124,9 +125,13 @@ pub fn write_figure(
     let mut written = Vec::new();
     for (extension, bytes) in [("svg", svg.into_bytes()), ("png", png)] {
         let path = dir.join(format!("{stem}.{extension}"));
-        std::fs::write(&path, bytes).map_err(|source| PlotError::Io {
-            path: path.clone(),
-            source,
+        // Atomically: an interrupted write or a full disk leaves the old figure or none.
+        write_atomic(&path, &bytes).map_err(|error| match error {
+            RunError::Io { path, source } => PlotError::Io { path, source },
+            other => PlotError::Io {
+                path: path.clone(),
+                source: std::io::Error::other(other.to_string()),
+            },
         })?;
         written.push(path);
     }

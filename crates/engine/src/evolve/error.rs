@@ -1,13 +1,12 @@
-//! Why an evolution run could not start, go on, resume or merge.
-
-use std::path::PathBuf;
+//! Why an evolution run could not start, go on or resume.
 
 use crate::config::ConfigError;
 use crate::evaluate::EvaluateError;
-use crate::genome::GenomeError;
 use crate::optim::OptimError;
+use crate::runs::genome_file::GenomeError;
+use crate::runs::RunError;
 
-/// Errors of the evolution driver, its files and `merge`.
+/// Errors of the evolution driver (its files' own are [`RunError`]s).
 #[derive(Debug, thiserror::Error)]
 pub enum EvolveError {
     /// The configuration is inconsistent.
@@ -44,57 +43,9 @@ pub enum EvolveError {
         /// Populations in the run.
         populations: usize,
     },
-    /// A new run would overwrite an existing one.
-    #[error("{} already holds {what}; continue it with --resume or choose another --out", dir.display())]
-    AlreadyARun {
-        /// The run directory.
-        dir: PathBuf,
-        /// What was found there.
-        what: String,
-    },
-    /// `--resume` of a directory without a checkpoint.
-    #[error("cannot resume {}: no checkpoint at {}", dir.display(), checkpoint.display())]
-    NoCheckpoint {
-        /// The run directory.
-        dir: PathBuf,
-        /// Where the checkpoint was expected.
-        checkpoint: PathBuf,
-    },
-    /// `--resume` with a configuration other than the checkpoint's.
-    #[error(
-        "cannot resume {}: the requested config differs from the checkpoint's in {differences}",
-        dir.display()
-    )]
-    ConfigMismatch {
-        /// The run directory.
-        dir: PathBuf,
-        /// The differing keys, with both values.
-        differences: String,
-    },
-    /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The file or directory.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// A run file is not what this version writes.
-    #[error("{}: {what}", path.display())]
-    Corrupt {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong with it.
-        what: String,
-    },
-    /// Another process holds the run directory's lock.
-    #[error("{}: {message}", dir.display())]
-    Locked {
-        /// The run directory.
-        dir: PathBuf,
-        /// What this process wanted and who holds the lock.
-        message: String,
-    },
+    /// The run directory's files: creating, reading, checking, writing or locking them.
+    #[error(transparent)]
+    Run(#[from] RunError),
     /// The evaluation thread pool could not be built.
     #[error("cannot start {threads} evaluation threads: {reason}")]
     ThreadPool {

@@ -3,13 +3,15 @@
 //! reproducible from one seed and resumable from a checkpoint.
 //!
 //! - [`driver`]: [`Evolution`], the generation loop over all populations.
+//! - [`settings`]: what a run is asked to do ([`EvolutionSettings`]).
+//! - [`population`](mod@population): one population and its optimizer.
+//! - [`pruning`]: the paper's pruning of unfit populations.
 //! - [`observer`]: what a run reports while it runs ([`EvolutionObserver`]); the library
 //!   never prints.
-//! - [`outputs`]: the run directory's files and how they are written.
-//! - [`checkpoint`]: the state a resumed run continues from.
-//! - [`identity`]: the digest that tells one run's files from another's.
-//! - [`lock`]: the file locks that keep two processes from writing one run.
-//! - [`merge`](mod@merge): the run-level files rebuilt from one-population tasks.
+//!
+//! The run directory's files (manifest, CSVs, checkpoint, locks, merge) are
+//! [`crate::runs`]'s; the types a run reports that its files also keep are re-exported
+//! here.
 //!
 //! ```no_run
 //! use std::sync::atomic::AtomicBool;
@@ -24,20 +26,19 @@
 //! println!("best fitness {:?}", outcome.best.map(|b| b.fitness));
 //! ```
 
-pub mod checkpoint;
 pub mod driver;
 mod error;
-pub mod identity;
-pub mod lock;
-pub mod merge;
 pub mod observer;
-pub mod outputs;
+mod population;
+pub mod pruning;
+pub mod settings;
 
-pub use driver::{population_seed, pruning_seed, Evolution, EvolutionSettings};
+pub use crate::runs::{population_seed, Manifest, Program};
+pub use driver::Evolution;
 pub use error::EvolveError;
-pub use merge::{merge, MergeReport};
 pub use observer::{
     BestRecord, EvaluationProgress, EventLevel, EvolutionObserver, FitnessStats, GenerationReport,
     NoObserver, PopulationReport, PruneRecord, RunEvent, RunOutcome, RunStart, RunStatus,
 };
-pub use outputs::{Manifest, OutputLayout, Program};
+pub use pruning::pruning_seed;
+pub use settings::EvolutionSettings;

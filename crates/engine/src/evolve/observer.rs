@@ -7,11 +7,10 @@ use std::fmt;
 use std::path::PathBuf;
 use std::time::Duration;
 
-use serde::{Deserialize, Serialize};
-
-use super::outputs::Program;
 use crate::config::{Config, OptimizerKind};
 use crate::optim::StopReason;
+pub use crate::runs::records::{BestRecord, PruneRecord, RunStatus};
+use crate::runs::Program;
 
 /// Receives a run's progress. Every method has an empty default, so an observer implements
 /// only what it shows. All calls come from the thread that called
@@ -156,29 +155,6 @@ pub struct PopulationReport {
     pub stopped: Option<StopReason>,
 }
 
-/// The best genome found so far, and where.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BestRecord {
-    /// Its fitness (minimised; may be +inf if every episode diverged).
-    #[serde(with = "crate::optim::serde_f64::scalar")]
-    pub fitness: f64,
-    /// The genes.
-    #[serde(with = "crate::optim::serde_f64::vec")]
-    pub genome: Vec<f64>,
-    /// The generation it was evaluated in (0-based).
-    pub generation: usize,
-    /// The population it came from.
-    pub population: usize,
-}
-
-impl BestRecord {
-    /// Whether `self` should replace `current` as the best: strictly lower fitness, so the
-    /// earliest of equal values is kept.
-    pub fn beats(&self, current: Option<&BestRecord>) -> bool {
-        current.is_none_or(|current| self.fitness < current.fitness)
-    }
-}
-
 /// A complete generation over all populations this process runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GenerationReport {
@@ -203,7 +179,7 @@ pub struct GenerationReport {
     pub elapsed: Duration,
     /// Wall time of this process since it started (or resumed).
     pub session_elapsed: Duration,
-    /// The prunings that followed this generation (docs/optimizer.md §8.8).
+    /// The prunings that followed this generation (docs/optimizer.md §8.3).
     pub pruned: Vec<PruneRecord>,
 }
 
@@ -252,7 +228,7 @@ pub enum RunEvent {
         /// Which criterion.
         reason: StopReason,
     },
-    /// Pruning replaced an unfit population by a copy of a fit one (docs/optimizer.md §8.8).
+    /// Pruning replaced an unfit population by a copy of a fit one (docs/optimizer.md §8.3).
     Pruned(PruneRecord),
     /// The run was cancelled; the generation in flight was dropped.
     Interrupted {
@@ -330,54 +306,6 @@ impl fmt::Display for RunEvent {
                  the generation in flight was dropped"
             ),
         }
-    }
-}
-
-/// One pruning (docs/optimizer.md §8.8): after `generation`, population `population`
-/// continued from a copy of population `donor`'s optimizer state under a generator seeded
-/// with `seed`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PruneRecord {
-    /// The generation after which it happened.
-    pub generation: usize,
-    /// The population replaced.
-    pub population: usize,
-    /// Its best so far, not below the threshold.
-    #[serde(with = "crate::optim::serde_f64::scalar")]
-    pub best: f64,
-    /// The population copied.
-    pub donor: usize,
-    /// The donor's best so far.
-    #[serde(with = "crate::optim::serde_f64::scalar")]
-    pub donor_best: f64,
-    /// The seed of the copy's new generator.
-    pub seed: u64,
-}
-
-/// How a run ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RunStatus {
-    /// Still running (or killed without a chance to say so).
-    Running,
-    /// Cancelled; resumable from the checkpoint.
-    Interrupted,
-    /// Every generation ran, or every population's optimizer stopped.
-    Complete,
-    /// Stopped by an error (in the manifest's `error`); resumable from the checkpoint once
-    /// the cause is fixed.
-    Failed,
-}
-
-impl fmt::Display for RunStatus {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            RunStatus::Running => "running",
-            RunStatus::Interrupted => "interrupted",
-            RunStatus::Complete => "complete",
-            RunStatus::Failed => "failed",
-        })
     }
 }
 

@@ -27,6 +27,7 @@ use super::matrix::LabelledMatrix;
 use super::study::{LesionMatrices, LesionStudy, RunSummary};
 use super::LesionError;
 use crate::config::{Config, ControllerKind};
+use crate::runs::{write_atomic, write_atomic_with, RunError};
 
 /// The JSON summary's file name.
 pub const SUMMARY_FILE: &str = "summary.json";
@@ -76,10 +77,7 @@ pub fn write_outputs(
     let summary_path = dir.join(SUMMARY_FILE);
     let text = serde_json::to_string_pretty(&summary(study, genome_source))
         .expect("the summary holds only strings, numbers and maps");
-    fs::write(&summary_path, text + "\n").map_err(|source| LesionError::Write {
-        path: summary_path.clone(),
-        source,
-    })?;
+    write_atomic(&summary_path, (text + "\n").as_bytes()).map_err(write_error)?;
     written.push(summary_path);
     Ok(written)
 }
@@ -212,18 +210,29 @@ fn definitions(van_rossum_tau: f64) -> Value {
     })
 }
 
+/// Writes a CSV atomically (written aside, then renamed over `path`), so that an
+/// interrupted or failed write (a full disk) leaves the old file or none, never a part.
 fn write_csv(
     path: &Path,
-    write: impl FnOnce(&mut csv::Writer<fs::File>) -> Result<(), csv::Error>,
+    write: impl FnOnce(&mut csv::Writer<&mut dyn io::Write>) -> Result<(), csv::Error>,
 ) -> Result<(), LesionError> {
-    let mut writer = csv::Writer::from_path(path).map_err(|source| LesionError::Csv {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    write(&mut writer).map_err(|source| LesionError::Csv {
-        path: path.to_path_buf(),
-        source,
+    write_atomic_with(path, |file| {
+        let mut writer = csv::Writer::from_writer(file);
+        write(&mut writer).map_err(io::Error::other)?;
+        writer.flush()
     })
+    .map_err(write_error)
+}
+
+/// A failed atomic write as the lesion study reports it.
+fn write_error(error: RunError) -> LesionError {
+    match error {
+        RunError::Io { path, source } => LesionError::Write { path, source },
+        other => LesionError::Write {
+            path: PathBuf::new(),
+            source: io::Error::other(other.to_string()),
+        },
+    }
 }
 
 fn remove_if_present(path: &Path) -> Result<(), LesionError> {

@@ -103,7 +103,114 @@ pub enum OptimizerState {
     Ipop(Box<Ipop>),
 }
 
+/// Which optimizer evolves a run's genomes (docs/optimizer.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OptimizerKind {
+    /// Full CMA-ES.
+    Cma,
+    /// Separable (diagonal) CMA-ES.
+    SepCma,
+    /// Random-mutation hill climber.
+    Rmhc,
+}
+
 impl OptimizerState {
+    /// A new optimizer of `kind` at `mean` with step size `sigma`, `popsize` candidates per
+    /// generation (CMA-ES's lambda; the hill climber evaluates one mutant) and optional
+    /// box `bounds` (the CMA-ES variants resample within them; the climber's caller clips),
+    /// its generator seeded with `seed`. For SNN genomes the climber starts from
+    /// N(mean, sigma² I) and resamples mutated genes from the same distribution
+    /// (docs/optimizer.md §7).
+    pub fn new(
+        kind: OptimizerKind,
+        mean: Vec<f64>,
+        sigma: f64,
+        popsize: usize,
+        bounds: Option<Bounds>,
+        seed: u64,
+    ) -> Result<Self, OptimError> {
+        let options = CmaOptions {
+            bounds,
+            population_size: Some(popsize),
+            ..CmaOptions::default()
+        };
+        Ok(match kind {
+            OptimizerKind::Cma => Self::Cma(Cma::new(&mean, sigma, seed, options)?),
+            OptimizerKind::SepCma => Self::SepCma(SepCma::new(&mean, sigma, seed, options)?),
+            OptimizerKind::Rmhc => Self::Rmhc(Rmhc::new(
+                Initializer::Gaussian { mean, sigma },
+                RmhcOptions::default(),
+                seed,
+            )?),
+        })
+    }
+
+    /// The kind of a running optimizer (`None` for IPOP, which an evolution run does not
+    /// run).
+    pub fn kind(&self) -> Option<OptimizerKind> {
+        match self {
+            Self::Cma(_) => Some(OptimizerKind::Cma),
+            Self::SepCma(_) => Some(OptimizerKind::SepCma),
+            Self::Rmhc(_) => Some(OptimizerKind::Rmhc),
+            Self::Ipop(_) => None,
+        }
+    }
+
+    /// Checks the shapes of a (possibly hand-edited) state.
+    pub fn validate(&self) -> Result<(), OptimError> {
+        match self {
+            Self::Cma(o) => o.validate(),
+            Self::SepCma(o) => o.validate(),
+            Self::Rmhc(o) => o.validate(),
+            Self::Ipop(o) => o.validate(),
+        }
+    }
+
+    /// The step size σ the next generation is sampled with (none for the hill climber).
+    pub fn sigma(&self) -> Option<f64> {
+        match self {
+            Self::Cma(o) => Some(o.sigma()),
+            Self::SepCma(o) => Some(o.sigma()),
+            Self::Rmhc(_) | Self::Ipop(_) => None,
+        }
+    }
+
+    /// A copy of this optimizer continuing under a generator seeded with `seed` (what the
+    /// paper's pruning hands a pruned population, docs/optimizer.md §8.3).
+    pub fn copy_reseeded(&self, seed: u64) -> Result<Self, OptimError> {
+        let mut copy = self.clone();
+        match &mut copy {
+            Self::Cma(o) => o.reseed(seed)?,
+            Self::SepCma(o) => o.reseed(seed)?,
+            Self::Rmhc(o) => o.reseed(seed)?,
+            Self::Ipop(_) => {
+                return Err(OptimError::InvalidState {
+                    what: "an IPOP state cannot be copied under a new generator".into(),
+                })
+            }
+        }
+        Ok(copy)
+    }
+
+    fn as_dyn(&self) -> &dyn Optimizer {
+        match self {
+            Self::Cma(o) => o,
+            Self::SepCma(o) => o,
+            Self::Rmhc(o) => o,
+            Self::Ipop(o) => o.as_ref(),
+        }
+    }
+
+    fn as_dyn_mut(&mut self) -> &mut dyn Optimizer {
+        match self {
+            Self::Cma(o) => o,
+            Self::SepCma(o) => o,
+            Self::Rmhc(o) => o,
+            Self::Ipop(o) => o.as_mut(),
+        }
+    }
+
     /// Checks the shapes of a (possibly hand-edited) state and boxes it as an optimizer.
     pub fn into_optimizer(self) -> Result<Box<dyn Optimizer>, OptimError> {
         Ok(match self {
@@ -124,6 +231,38 @@ impl OptimizerState {
                 o
             }
         })
+    }
+}
+
+/// A state is a running optimizer too: an evolution run keeps its populations' optimizers
+/// as states, which checkpoint as they are.
+impl Optimizer for OptimizerState {
+    fn dim(&self) -> usize {
+        self.as_dyn().dim()
+    }
+
+    fn population_size(&self) -> usize {
+        self.as_dyn().population_size()
+    }
+
+    fn generation(&self) -> u64 {
+        self.as_dyn().generation()
+    }
+
+    fn ask(&mut self) -> Vec<f64> {
+        self.as_dyn_mut().ask()
+    }
+
+    fn tell(&mut self, solutions: &[(Vec<f64>, f64)]) -> Result<(), OptimError> {
+        self.as_dyn_mut().tell(solutions)
+    }
+
+    fn stop_reason(&mut self) -> Option<StopReason> {
+        self.as_dyn_mut().stop_reason()
+    }
+
+    fn state(&self) -> OptimizerState {
+        self.clone()
     }
 }
 

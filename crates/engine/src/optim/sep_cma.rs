@@ -124,7 +124,7 @@ impl SepCma {
     }
 
     /// Continues under a fresh random stream: the generator is replaced by a new one of the
-    /// same mode seeded with `seed` (pruning's copies, docs/optimizer.md §8.8); the rest of
+    /// same mode seeded with `seed` (pruning's copies, docs/optimizer.md §8.3); the rest of
     /// the state is kept.
     pub fn reseed(&mut self, seed: u64) -> Result<(), OptimError> {
         self.core.rng = self.core.rng.reseeded(seed)?;

@@ -32,7 +32,8 @@ use std::path::PathBuf;
 use crate::config::ConfigError;
 use crate::evaluate::EvaluateError;
 use crate::evolve::EvolveError;
-use crate::history::HistoryError;
+use crate::runs::history::HistoryError;
+use crate::runs::RunError;
 
 pub mod runner;
 pub mod table;
@@ -49,6 +50,9 @@ pub enum StudyError {
     /// A seed's run failed.
     #[error(transparent)]
     Evolve(#[from] EvolveError),
+    /// A file of the study could not be written or read.
+    #[error(transparent)]
+    Run(#[from] RunError),
     /// A seed's `summary.csv` could not be read.
     #[error(transparent)]
     History(#[from] HistoryError),

@@ -17,10 +17,11 @@ use super::table::StudyTable;
 use super::StudyError;
 use crate::config::Config;
 use crate::evaluate::Evaluator;
-use crate::evolve::checkpoint::resume_differences;
-use crate::evolve::outputs::{write_atomic, Program, CHECKPOINT_FILE, MANIFEST_FILE};
 use crate::evolve::{Evolution, EvolutionObserver, EvolutionSettings, RunOutcome, RunStatus};
-use crate::history::FitnessHistory;
+use crate::runs::checkpoint::resume_differences;
+use crate::runs::history::FitnessHistory;
+use crate::runs::layout::{CHECKPOINT_FILE, MANIFEST_FILE};
+use crate::runs::{write_atomic, Program};
 
 /// The study file's name.
 pub const STUDY_FILE: &str = "study.json";

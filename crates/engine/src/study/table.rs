@@ -19,8 +19,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::evolve::outputs::{format_float, write_atomic};
-use crate::history::{FitnessHistory, Spread};
+use crate::runs::history::{FitnessHistory, Spread};
+use crate::runs::rows::format_float;
+use crate::runs::write_atomic;
 
 use super::StudyError;
 
@@ -181,7 +182,7 @@ impl StudyTable {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::evolve::outputs::SUMMARY_HEADER;
+    use crate::runs::rows::SUMMARY_HEADER;
 
     #[test]
     fn a_seed_row_reports_the_first_generation_below_30_and_the_stuck_populations() {

@@ -20,8 +20,9 @@ use std::time::SystemTime;
 
 use serde::{Deserialize, Serialize};
 
-use super::error::EvolveError;
-use super::outputs::{io_error, task_dir_name, utc_timestamp};
+use super::error::RunError;
+use super::layout::task_dir_name;
+use super::time::utc_timestamp;
 
 /// The lock file's name, in the run directory and in each task directory.
 pub const LOCK_FILE: &str = ".lock";
@@ -86,7 +87,7 @@ pub struct RunLock {
 impl RunLock {
     /// Takes the locks of `scope` on the run directory `dir` (which must exist, as must
     /// `DIR/population_I/` for a task), or says who holds them.
-    pub fn acquire(dir: &Path, scope: LockScope) -> Result<Self, EvolveError> {
+    pub fn acquire(dir: &Path, scope: LockScope) -> Result<Self, RunError> {
         let run_lock = dir.join(LOCK_FILE);
         match scope {
             LockScope::WholeRun | LockScope::Merge => {
@@ -145,24 +146,24 @@ impl Drop for RunLock {
     }
 }
 
-fn open_lock_file(path: &Path) -> Result<File, EvolveError> {
+fn open_lock_file(path: &Path) -> Result<File, RunError> {
     OpenOptions::new()
         .read(true)
         .write(true)
         .create(true)
         .truncate(false)
         .open(path)
-        .map_err(io_error(path))
+        .map_err(RunError::io(path))
 }
 
-fn write_holder(file: &File, path: &Path, scope: LockScope) -> Result<(), EvolveError> {
+fn write_holder(file: &File, path: &Path, scope: LockScope) -> Result<(), RunError> {
     let text = serde_json::to_string(&LockHolder::of_this_process(scope))
         .expect("a lock holder always serialises");
     let mut file = file;
     file.set_len(0)
         .and_then(|()| file.rewind())
         .and_then(|()| file.write_all(format!("{text}\n").as_bytes()))
-        .map_err(io_error(path))
+        .map_err(RunError::io(path))
 }
 
 fn read_holder(path: &Path) -> Option<LockHolder> {
@@ -173,7 +174,7 @@ fn read_holder(path: &Path) -> Option<LockHolder> {
 
 /// Who keeps `DIR/.lock` from being locked exclusively: its exclusive holder, or the tasks
 /// that hold it shared (found by their own task locks).
-fn holders_of_run(dir: &Path, run_lock: &File) -> Result<String, EvolveError> {
+fn holders_of_run(dir: &Path, run_lock: &File) -> Result<String, RunError> {
     if run_lock.try_lock_shared().is_err() {
         // Held exclusively: by a whole-run process or a merge, which wrote its record.
         return Ok(LockHolder::describe(
@@ -182,7 +183,7 @@ fn holders_of_run(dir: &Path, run_lock: &File) -> Result<String, EvolveError> {
     }
     let _ = run_lock.unlock();
     let mut tasks = Vec::new();
-    for entry in std::fs::read_dir(dir).map_err(io_error(dir))?.flatten() {
+    for entry in std::fs::read_dir(dir).map_err(RunError::io(dir))?.flatten() {
         let path: PathBuf = entry.path().join(LOCK_FILE);
         let busy = File::open(&path).is_ok_and(|file| {
             let busy = file.try_lock_shared().is_err();
@@ -200,20 +201,20 @@ fn holders_of_run(dir: &Path, run_lock: &File) -> Result<String, EvolveError> {
     })
 }
 
-fn refused(dir: &Path, scope: LockScope, holder: &str) -> EvolveError {
+fn refused(dir: &Path, scope: LockScope, holder: &str) -> RunError {
     let what = match scope {
         LockScope::WholeRun => "write this run",
         LockScope::Task(_) => "write this population",
         LockScope::Merge => "merge this run",
     };
-    EvolveError::Locked {
+    RunError::Locked {
         dir: dir.to_path_buf(),
         message: format!("cannot {what}: {holder} is writing it; wait for it to end"),
     }
 }
 
-fn unsupported(path: &Path, error: std::io::Error) -> EvolveError {
-    EvolveError::Io {
+fn unsupported(path: &Path, error: std::io::Error) -> RunError {
+    RunError::Io {
         path: path.to_path_buf(),
         source: std::io::Error::new(
             error.kind(),

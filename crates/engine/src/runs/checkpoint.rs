@@ -9,9 +9,10 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use super::error::EvolveError;
-use super::observer::{BestRecord, PruneRecord};
-use super::outputs::{check_format_version, io_error, write_atomic};
+use super::atomic::write_atomic;
+use super::error::RunError;
+use super::manifest::{check_format_version, PopulationProgress};
+use super::records::{BestRecord, PruneRecord};
 use crate::config::Config;
 use crate::optim::{OptimizerState, StopReason};
 use crate::stored_scene::StoredScene;
@@ -36,6 +37,18 @@ pub struct PopulationState {
     pub optimizer: OptimizerState,
 }
 
+impl PopulationState {
+    /// Where the population stands, as the manifest lists it.
+    pub fn progress(&self) -> PopulationProgress {
+        PopulationProgress {
+            population: self.population,
+            seed: self.seed,
+            completed_generations: self.completed_generations,
+            stopped: self.stopped,
+        }
+    }
+}
+
 /// Everything needed to continue a run (or one task of it) exactly where it stopped.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -53,24 +66,22 @@ pub struct Checkpoint {
     pub completed_generations: usize,
     /// The populations this checkpoint covers, by ascending index.
     pub populations: Vec<PopulationState>,
-    /// Every pruning so far, in order (docs/optimizer.md §8.8).
+    /// Every pruning so far, in order (docs/optimizer.md §8.3).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub prunings: Vec<PruneRecord>,
 }
 
 impl Checkpoint {
     /// Reads a checkpoint.
-    pub fn read(path: &Path) -> Result<Self, EvolveError> {
-        let text = fs::read_to_string(path).map_err(io_error(path))?;
+    pub fn read(path: &Path) -> Result<Self, RunError> {
+        let text = fs::read_to_string(path).map_err(RunError::io(path))?;
         check_format_version(path, &text, "checkpoint")?;
-        serde_json::from_str(&text).map_err(|source| EvolveError::Corrupt {
-            path: path.to_path_buf(),
-            what: format!("not a valid checkpoint: {source}"),
-        })
+        serde_json::from_str(&text)
+            .map_err(|source| RunError::corrupt(path, format!("not a valid checkpoint: {source}")))
     }
 
     /// Writes the checkpoint atomically.
-    pub fn write(&self, path: &Path) -> Result<(), EvolveError> {
+    pub fn write(&self, path: &Path) -> Result<(), RunError> {
         let text = serde_json::to_string(self).expect("a checkpoint always serialises");
         write_atomic(path, text.as_bytes())
     }

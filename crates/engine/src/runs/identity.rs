@@ -1,4 +1,4 @@
-//! A run's identity: a digest of everything that determines its results, kept in the
+//! A run's identity, and its populations' seeds: a digest of everything that determines its results, kept in the
 //! manifest and the checkpoint, so that a checkpoint, manifest or CSV file of another run
 //! is never continued by mistake (a file copied from another directory, a mixed-up task).
 //!
@@ -11,9 +11,14 @@
 use serde::Serialize;
 use serde_json::Value;
 
-use super::driver::population_seed;
 use crate::config::Config;
+use crate::optim::RngMode;
 use crate::stored_scene::{sha256_hex, StoredScene};
+
+/// The optimizer seed of population `index` in a run with base seed `base_seed`.
+pub fn population_seed(base_seed: u64, index: usize) -> u64 {
+    RngMode::default().derive_seed(base_seed, index as u64)
+}
 
 /// What the identity digest is taken over, in a fixed field order.
 #[derive(Serialize)]

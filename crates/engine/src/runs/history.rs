@@ -9,10 +9,11 @@
 //! (numpy's default, `quantile(method="linear")`): the median of 4 values is the mean of
 //! the middle two.
 
-use std::fs;
 use std::path::{Path, PathBuf};
 
-use crate::evolve::outputs::{SUMMARY_FILE, SUMMARY_HEADER};
+use super::error::RunError;
+use super::layout::SUMMARY_FILE;
+use super::rows::{parse_summary, read_summary, SummaryRow};
 
 /// Why a run's history could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -39,27 +40,6 @@ pub enum HistoryError {
         /// What is wrong, with the line.
         what: String,
     },
-}
-
-/// One row of `summary.csv`: one population's fitness in one generation.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SummaryRow {
-    /// The generation, from 0.
-    pub generation: usize,
-    /// The population.
-    pub population: usize,
-    /// The generation's best fitness (lowest).
-    pub best: f64,
-    /// The generation's mean fitness.
-    pub mean: f64,
-    /// The generation's median fitness.
-    pub median: f64,
-    /// The generation's worst fitness (highest).
-    pub worst: f64,
-    /// The population's best so far (starts at 100, the robot that stands still).
-    pub best_so_far: f64,
-    /// The step size the generation was sampled with (none for the hill climber).
-    pub sigma: Option<f64>,
 }
 
 /// The minimum, quartiles, median and maximum of some values.
@@ -155,15 +135,15 @@ impl FitnessHistory {
 
     /// Reads a `summary.csv` file.
     pub fn read_file(path: &Path) -> Result<Self, HistoryError> {
-        let text = fs::read_to_string(path).map_err(|source| HistoryError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
         let malformed = |what| HistoryError::Malformed {
             path: path.to_path_buf(),
             what,
         };
-        let rows = parse_rows(&text).map_err(malformed)?;
+        let rows = read_summary(path).map_err(|error| match error {
+            RunError::Io { path, source } => HistoryError::Io { path, source },
+            RunError::Corrupt { what, .. } => malformed(what),
+            other => malformed(other.to_string()),
+        })?;
         if rows.is_empty() {
             return Err(HistoryError::Empty {
                 path: path.to_path_buf(),
@@ -174,7 +154,11 @@ impl FitnessHistory {
 
     /// Parses the text of a `summary.csv`; the error says what is wrong and on which line.
     pub fn parse(text: &str) -> Result<Self, String> {
-        Self::from_rows(parse_rows(text)?)
+        let rows = parse_summary(text, Path::new(SUMMARY_FILE)).map_err(|error| match error {
+            RunError::Corrupt { what, .. } => what,
+            other => other.to_string(),
+        })?;
+        Self::from_rows(rows)
     }
 
     /// A history from rows in generation order (a population at most once per
@@ -301,70 +285,10 @@ pub fn pooled_spread(histories: &[FitnessHistory]) -> Vec<GenerationSpread> {
         .collect()
 }
 
-/// The rows of a `summary.csv`'s text, without a last line that lacks its line end.
-fn parse_rows(text: &str) -> Result<Vec<SummaryRow>, String> {
-    let complete = match text.rfind('\n') {
-        Some(end) => &text[..=end],
-        None => text,
-    };
-    let mut lines = complete.lines().enumerate();
-    let header = lines.next().map(|(_, line)| line.trim_end_matches('\r'));
-    if header != Some(SUMMARY_HEADER) {
-        return Err(format!(
-            "not a run's summary: the header is {:?}, expected {SUMMARY_HEADER:?}",
-            header.unwrap_or_default()
-        ));
-    }
-    let mut rows = Vec::new();
-    for (index, line) in lines {
-        let line = line.trim_end_matches('\r');
-        if line.is_empty() {
-            continue;
-        }
-        let row = parse_row(line).map_err(|what| format!("line {}: {what}", index + 1))?;
-        rows.push(row);
-    }
-    Ok(rows)
-}
-
-fn parse_row(line: &str) -> Result<SummaryRow, String> {
-    let fields: Vec<&str> = line.split(',').collect();
-    let expected = SUMMARY_HEADER.split(',').count();
-    if fields.len() != expected {
-        return Err(format!(
-            "{} fields, expected {expected} ({SUMMARY_HEADER})",
-            fields.len()
-        ));
-    }
-    let index = |column: usize| -> Result<usize, String> {
-        fields[column]
-            .parse()
-            .map_err(|_| format!("{:?} is not a whole number", fields[column]))
-    };
-    let number = |column: usize| -> Result<f64, String> {
-        fields[column]
-            .parse()
-            .map_err(|_| format!("{:?} is not a number", fields[column]))
-    };
-    Ok(SummaryRow {
-        generation: index(0)?,
-        population: index(1)?,
-        best: number(2)?,
-        mean: number(3)?,
-        median: number(4)?,
-        worst: number(5)?,
-        best_so_far: number(6)?,
-        sigma: if fields[7].is_empty() {
-            None
-        } else {
-            Some(number(7)?)
-        },
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::runs::rows::SUMMARY_HEADER;
 
     #[test]
     fn quantiles_interpolate_between_ranks_like_numpy() {

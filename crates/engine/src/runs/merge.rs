@@ -6,14 +6,15 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use super::driver::{best_genome_file, best_of};
-use super::error::EvolveError;
+use super::atomic::write_atomic;
+use super::error::RunError;
+use super::layout::{task_dir_name, RunLayout, MANIFEST_FILE, SUMMARY_FILE};
 use super::lock::{LockScope, RunLock};
-use super::observer::{BestRecord, RunStatus};
-use super::outputs::{
-    io_error, task_dir_name, write_atomic, Manifest, OutputLayout, MANIFEST_FILE, SUMMARY_HEADER,
-};
-use crate::genome::{read_published_csv, CsvRow};
+use super::manifest::Manifest;
+use super::records::{BestRecord, RunStatus};
+use super::rows::{read_lines, SUMMARY_HEADER};
+use super::writer::best_of;
+use crate::runs::genome_file::{read_published_csv, CsvRow};
 
 /// What `merge` found and wrote.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,29 +60,27 @@ impl MergeReport {
 /// what is complete: its status is `complete` only when every population is, and its
 /// `completed_generations` is that of the least advanced population (0 for a missing one).
 /// Takes the run directory's lock, so it never merges files a task is writing.
-pub fn merge(dir: &Path) -> Result<MergeReport, EvolveError> {
+pub fn merge(dir: &Path) -> Result<MergeReport, RunError> {
     if !dir.is_dir() {
-        return Err(EvolveError::Invalid {
+        return Err(RunError::Invalid {
             what: format!("{} is not a directory", dir.display()),
         });
     }
     let _lock = RunLock::acquire(dir, LockScope::Merge)?;
     let tasks = find_tasks(dir)?;
     if tasks.is_empty() {
-        return Err(EvolveError::Invalid {
+        return Err(RunError::Invalid {
             what: format!(
                 "{} has no population_<i>/ directories of --population-index runs to merge",
                 dir.display()
             ),
         });
     }
-    let layouts: Vec<OutputLayout> = tasks
-        .iter()
-        .map(|&index| OutputLayout {
-            dir: dir.to_path_buf(),
-            task: Some(index),
-        })
-        .collect();
+    let top = RunLayout {
+        dir: dir.to_path_buf(),
+        task: None,
+    };
+    let layouts: Vec<RunLayout> = tasks.iter().map(|&index| top.task(index)).collect();
     let manifests = layouts
         .iter()
         .map(|layout| Manifest::read(&layout.manifest()))
@@ -90,10 +89,7 @@ pub fn merge(dir: &Path) -> Result<MergeReport, EvolveError> {
     for (layout, manifest) in layouts.iter().zip(&manifests) {
         let index = layout.task.expect("task layouts");
         let path = layout.manifest();
-        let inconsistent = |what: String| EvolveError::Corrupt {
-            path: path.clone(),
-            what,
-        };
+        let inconsistent = |what: String| RunError::corrupt(&path, what);
         if manifest.run_id != first.run_id || manifest.config != first.config {
             return Err(inconsistent(format!(
                 "its config differs from {}'s; tasks of one run must share it",
@@ -115,7 +111,7 @@ pub fn merge(dir: &Path) -> Result<MergeReport, EvolveError> {
         .collect();
 
     let (summary, summary_rows) = merged_summary(&layouts)?;
-    write_atomic(&dir.join(super::outputs::SUMMARY_FILE), summary.as_bytes())?;
+    write_atomic(&dir.join(SUMMARY_FILE), summary.as_bytes())?;
 
     let mut bests = Vec::new();
     for layout in &layouts {
@@ -125,12 +121,10 @@ pub fn merge(dir: &Path) -> Result<MergeReport, EvolveError> {
         }
     }
     let best = best_of(bests);
-    let top = OutputLayout {
-        dir: dir.to_path_buf(),
-        task: None,
-    };
     if let Some(best) = &best {
-        let text = best_genome_file(&first.config, &first.scene, best).to_json_string();
+        let text = best
+            .genome_file(&first.config, &first.scene)
+            .to_json_string();
         write_atomic(&top.best(), format!("{text}\n").as_bytes())?;
     }
 
@@ -192,11 +186,11 @@ pub fn merge(dir: &Path) -> Result<MergeReport, EvolveError> {
 }
 
 /// The population indices of `dir`'s `population_<i>/` directories, ascending.
-fn find_tasks(dir: &Path) -> Result<Vec<usize>, EvolveError> {
-    let entries = fs::read_dir(dir).map_err(io_error(dir))?;
+fn find_tasks(dir: &Path) -> Result<Vec<usize>, RunError> {
+    let entries = fs::read_dir(dir).map_err(RunError::io(dir))?;
     let mut tasks = Vec::new();
     for entry in entries {
-        let entry = entry.map_err(io_error(dir))?;
+        let entry = entry.map_err(RunError::io(dir))?;
         let name = entry.file_name();
         let Some(index) = name
             .to_str()
@@ -219,25 +213,19 @@ fn find_tasks(dir: &Path) -> Result<Vec<usize>, EvolveError> {
 
 /// All tasks' summary rows, ordered by generation and then population as a run of all
 /// populations writes them; the rows are copied verbatim.
-fn merged_summary(layouts: &[OutputLayout]) -> Result<(String, usize), EvolveError> {
+fn merged_summary(layouts: &[RunLayout]) -> Result<(String, usize), RunError> {
     let mut rows: Vec<((usize, usize), String)> = Vec::new();
     for layout in layouts {
         let path = layout.summary();
-        let text = fs::read_to_string(&path).map_err(io_error(&path))?;
-        let mut lines = text.split_inclusive('\n');
-        if lines.next().map(str::trim_end) != Some(SUMMARY_HEADER) {
-            return Err(corrupt(
-                &path,
-                "does not start with the summary header".into(),
-            ));
-        }
-        for line in lines.filter(|line| line.ends_with('\n')) {
-            let mut fields = line.split(',');
-            let mut number = || fields.next().and_then(|field| field.parse::<usize>().ok());
-            let (Some(generation), Some(population)) = (number(), number()) else {
-                return Err(corrupt(&path, format!("bad row `{}`", line.trim_end())));
+        for line in read_lines(&path, SUMMARY_HEADER)? {
+            let number = |i: usize| line.record.get(i).and_then(|f| f.parse::<usize>().ok());
+            let (Some(generation), Some(population)) = (number(0), number(1)) else {
+                return Err(RunError::corrupt(
+                    &path,
+                    format!("line {}: bad row `{}`", line.number, line.text.trim_end()),
+                ));
             };
-            rows.push(((generation, population), line.to_owned()));
+            rows.push(((generation, population), line.text));
         }
     }
     rows.sort_by_key(|(key, _)| *key);
@@ -250,8 +238,8 @@ fn merged_summary(layouts: &[OutputLayout]) -> Result<(String, usize), EvolveErr
 
 /// Population `index`'s best genome from its published-layout CSV (the earliest of the
 /// lowest `best_fitness` rows), or `None` if it has no rows yet.
-fn population_best(path: &PathBuf, index: usize) -> Result<Option<BestRecord>, EvolveError> {
-    let text = fs::read_to_string(path).map_err(io_error(path))?;
+fn population_best(path: &PathBuf, index: usize) -> Result<Option<BestRecord>, RunError> {
+    let text = fs::read_to_string(path).map_err(RunError::io(path))?;
     if text.lines().nth(1).is_none() {
         return Ok(None);
     }
@@ -262,11 +250,4 @@ fn population_best(path: &PathBuf, index: usize) -> Result<Option<BestRecord>, E
         generation: row.generation,
         population: index,
     }))
-}
-
-fn corrupt(path: &Path, what: String) -> EvolveError {
-    EvolveError::Corrupt {
-        path: path.to_path_buf(),
-        what,
-    }
 }

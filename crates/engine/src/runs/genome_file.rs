@@ -251,35 +251,29 @@ impl GenomeFile {
 
     /// Writes the genome file.
     pub fn write(&self, path: &Path) -> Result<(), GenomeError> {
-        std::fs::write(path, self.to_json_string()).map_err(|source| GenomeError::Io {
-            path: path.to_path_buf(),
-            source,
+        super::write_atomic(path, self.to_json_string().as_bytes()).map_err(|error| match error {
+            super::RunError::Io { path, source } => GenomeError::Io { path, source },
+            other => GenomeError::Io {
+                path: path.to_path_buf(),
+                source: std::io::Error::other(other.to_string()),
+            },
         })
     }
 
     /// Checks the genome's length against its configuration for a robot with
     /// `actuator_count` actuators.
     pub fn check_length(&self, actuator_count: usize) -> Result<(), GenomeError> {
-        check_genome_length(&self.config, actuator_count, &self.genome)
+        self.config
+            .check_genome_length(actuator_count, &self.genome)
+            .map_err(|error| match error {
+                ConfigError::GenomeLength(mismatch) => GenomeError::Length(mismatch),
+                ConfigError::Control(error) => GenomeError::Control(error),
+                other => GenomeError::Config {
+                    path: PathBuf::from("the genome file"),
+                    source: other,
+                },
+            })
     }
-}
-
-/// Checks that `genome` has the length `config` requires for `actuator_count` actuators; the
-/// error names both lengths and the settings that determine the expected one.
-pub fn check_genome_length(
-    config: &Config,
-    actuator_count: usize,
-    genome: &[f64],
-) -> Result<(), GenomeError> {
-    let expected = config.genome_len(actuator_count)?;
-    if genome.len() == expected {
-        return Ok(());
-    }
-    Err(GenomeError::Length(GenomeLengthMismatch {
-        expected,
-        found: genome.len(),
-        determined_by: config.genome_length_basis(actuator_count)?,
-    }))
 }
 
 /// Python's spellings of the non-finite floats, as its `json` module writes them.
