@@ -150,6 +150,13 @@ pub fn run(args: LesionArgs) -> anyhow::Result<()> {
         keep_records: recording,
         ..settings
     };
+    // Progress, and the sign that the episodes are under way.
+    eprintln!(
+        "lesion study: {} episodes of {} steps (intact, then each of {} actuators silenced)",
+        evaluator.actuator_count() + 1,
+        evaluator.config().steps,
+        evaluator.actuator_count()
+    );
     let study = run_lesion_study_until(&evaluator, &genome, &settings, &cancel)?;
     let Some(study) = study.filter(|_| !cancel.load(std::sync::atomic::Ordering::SeqCst)) else {
         return Err(stop.interrupted(format!(

@@ -104,6 +104,12 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
             genome: replay.genome.clone(),
             evaluated_fitness: replay.evaluated_fitness.filter(|_| check_fitness),
         };
+        // Progress, and the sign that the episode is under way.
+        eprintln!(
+            "{}: simulating {} steps",
+            replay.prefix,
+            evaluator.config().steps
+        );
         match record_replay(&sender, &evaluator, &request, args.every, &cancel) {
             Ok(Some(outcome)) => {
                 let check = match request.evaluated_fitness {

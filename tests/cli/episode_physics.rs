@@ -1,7 +1,7 @@
 //! Episodes on the real physics: both presets, the sine controller through the same runner,
 //! determinism, and the `spikewalk run` command.
 
-use std::process::Command;
+use crate::support::cli::spikewalk;
 
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -97,17 +97,9 @@ fn a_genome_of_the_wrong_length_names_both_lengths_and_the_settings() {
     assert!(message.contains("hidden"), "{message}");
 }
 
-fn spikewalk(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_spikewalk"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn run_prints_the_fitness_of_a_genome_file_and_writes_neuron_logs() {
-    let dir = std::env::temp_dir().join(format!("spikewalk-run-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::support::fresh_dir("run");
     let config = Config::builtin("paper").unwrap();
     let g = genome(72, 5);
     let expected = evaluate(&Evaluator::new(&config).unwrap(), &g, false).fitness;

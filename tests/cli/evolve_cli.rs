@@ -1,22 +1,13 @@
 //! `spikewalk evolve` and `spikewalk merge` as a user runs them: help texts, clear errors,
 //! identical files whatever the thread count, and resuming after Ctrl-C or a kill.
 
-use std::path::{Path, PathBuf};
+use crate::support::cli::arg as path_arg;
+use crate::support::cli::spikewalk;
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::Duration;
 
 use crate::support::{assert_same_run_files, fresh_dir, read_json, robot_file};
-
-fn spikewalk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spikewalk"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn path_arg(path: &Path) -> String {
-    path.display().to_string()
-}
 
 /// A small run: the shipped Ubot world, 150-step episodes, 2 populations of 4.
 fn small_run_args(generations: usize, out: &Path) -> Vec<String> {
@@ -171,7 +162,7 @@ fn bad_evolve_input_is_a_clear_error_not_a_panic() {
 }
 
 /// An uninterrupted 8-generation small run into a fresh directory named `name`.
-fn reference_run(name: &str) -> PathBuf {
+fn reference_run(name: &str) -> crate::support::TestDir {
     let dir = fresh_dir(name);
     run_ok(&small_run_args(8, &dir));
     dir

@@ -8,11 +8,8 @@ use crate::support::lesion::{config, snn_genome};
 use spikewalk_engine::runs::genome_file::GenomeFile;
 
 /// A fresh, empty scratch directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("spikewalk-lesion-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn scratch(name: &str) -> crate::support::TestDir {
+    crate::support::fresh_dir(&format!("lesion-{name}"))
 }
 
 fn genome_file(dir: &Path) -> PathBuf {

@@ -2,22 +2,13 @@
 //! merged --population-index run, the heatmaps of a real small lesion study, and one-line
 //! errors for directories it cannot draw.
 
+use crate::support::cli::arg as path_arg;
+use crate::support::cli::spikewalk;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use crate::support::plot::{decode_png, read_svg_texts};
 use crate::support::{fresh_dir, robot_file};
-
-fn spikewalk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spikewalk"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn path_arg(path: &Path) -> String {
-    path.display().to_string()
-}
 
 fn run_ok(args: &[&str]) -> Output {
     let out = spikewalk(args);

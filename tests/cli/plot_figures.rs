@@ -1,8 +1,6 @@
 //! The figures' data and drawing, through the library: the fitness figure's quartiles on a
 //! hand-made summary.csv, and figures that render to the same bytes every time.
 
-use std::path::PathBuf;
-
 use crate::support::plot::svg_texts;
 use spikewalk_engine::runs::history::Spread;
 use spikewalk_plot::{render_png, render_svg, run_figure};
@@ -17,10 +15,8 @@ const HEADER: &str = "generation,population,best,mean,median,worst,best_so_far,s
 /// | 0   | 90 | 80 | 100 | 60 |
 /// | 1   | 70 | 80 | 95  | (60) |
 /// | 2   | 70 | 50 | 95  | (60) |
-fn hand_made_run(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("spikewalk-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+fn hand_made_run(name: &str) -> crate::support::TestDir {
+    let dir = crate::support::fresh_dir(name);
     let rows = [
         "0,0,90.0,95.0,95.0,99.0,90.0,1.0",
         "0,1,80.0,95.0,95.0,99.0,80.0,1.0",

@@ -37,7 +37,7 @@ fn stop(mut child: Child, name: &str) -> std::process::Output {
 }
 
 fn spikewalk() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_spikewalk"))
+    crate::support::cli::command()
 }
 
 fn signal(child: &Child, name: &str) {
@@ -56,6 +56,64 @@ fn has_footer(path: &Path) -> bool {
         let _ = msg.expect("decodes");
     }
     !messages.rrd_manifests().expect("manifests").is_empty()
+}
+
+/// Waits until the command has written a stderr line holding `marker` (its sign that the
+/// work to be stopped is under way), and returns what it wrote so far; the rest of its
+/// stderr is read on and handed back with its output by [`stop_read`].
+fn wait_for_line(child: &mut Child, marker: &str) -> std::sync::mpsc::Receiver<String> {
+    let stderr = child.stderr.take().expect("stderr is piped");
+    let (lines, received) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        use std::io::BufRead;
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            if lines.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let start = Instant::now();
+    let mut seen = String::new();
+    loop {
+        match received.recv_timeout(Duration::from_millis(20)) {
+            Ok(line) => {
+                let found = line.contains(marker);
+                seen.push_str(&line);
+                seen.push('\n');
+                if found {
+                    let (rest, forwarded) = std::sync::mpsc::channel();
+                    let _ = rest.send(seen);
+                    std::thread::spawn(move || {
+                        for line in received {
+                            if rest.send(format!("{line}\n")).is_err() {
+                                break;
+                            }
+                        }
+                    });
+                    return forwarded;
+                }
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                panic!("the command ended before writing {marker:?}: {seen}")
+            }
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "timed out: {seen}"
+        );
+    }
+}
+
+/// [`stop`] for a command whose stderr [`wait_for_line`] reads: its output, stderr included.
+fn stop_read(
+    child: Child,
+    name: &str,
+    stderr: std::sync::mpsc::Receiver<String>,
+) -> std::process::Output {
+    let mut out = stop(child, name);
+    out.stderr = stderr.iter().collect::<String>().into_bytes();
+    out
 }
 
 /// Waits until `path` exists and `ready` holds for its bytes.
@@ -143,9 +201,9 @@ fn sigterm_stops_a_long_replay_before_its_end_with_a_readable_recording() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    wait_for(&mut child, &rrd, |_| true);
-    std::thread::sleep(Duration::from_millis(500));
-    let out = stop(child, "TERM");
+    // The replay says when its episode is under way.
+    let stderr = wait_for_line(&mut child, "simulating 200000 steps");
+    let out = stop_read(child, "TERM", stderr);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(143), "{stderr}");
     assert!(stderr.contains("interrupted"), "{stderr}");
@@ -174,10 +232,9 @@ fn ctrl_c_stops_a_recorded_lesion_study_in_its_episodes_promptly_with_a_readable
     let genome = genome_file(&dir);
     let rrd = dir.join("lesion.rrd");
     let mut child = recorded_lesion(&dir, &genome, 30000);
-    // The recording starts before the study's episodes, which take many seconds here.
-    wait_for(&mut child, &rrd, |_| true);
-    std::thread::sleep(Duration::from_millis(500));
-    let out = stop(child, "INT");
+    // The study says when its episodes, which take many seconds here, are under way.
+    let stderr = wait_for_line(&mut child, "lesion study: 9 episodes of 30000 steps");
+    let out = stop_read(child, "INT", stderr);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{stderr}");
     assert!(

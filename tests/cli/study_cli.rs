@@ -1,23 +1,14 @@
 //! `spikewalk study` as a user runs it: the printed table, the files it writes, re-running
 //! a finished study, Ctrl-C and the command that continues, and clear errors.
 
+use crate::support::cli::arg as path_arg;
+use crate::support::cli::spikewalk;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
 use crate::support::plot::{decode_png, read_svg_texts};
 use crate::support::{assert_same_run_files, fresh_dir, read_json, robot_file};
-
-fn spikewalk(args: &[String]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spikewalk"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn path_arg(path: &Path) -> String {
-    path.display().to_string()
-}
 
 /// A tiny study of seeds 42 and 43: 3 populations of 4, 3 generations of 48 steps.
 fn study_args(out: &Path) -> Vec<String> {

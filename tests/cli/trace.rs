@@ -1,21 +1,12 @@
 //! `spikewalk trace`: the command-line contract other tools depend on.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+use crate::support::cli::spikewalk;
+use std::process::Output;
 
 use crate::support::{read_csv, reference, robot_file};
 
-fn spikewalk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spikewalk"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn out_path(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("spikewalk-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+fn out_path(name: &str) -> crate::support::TestFile {
+    crate::support::test_path(name)
 }
 
 fn path_str(p: &std::path::Path) -> String {

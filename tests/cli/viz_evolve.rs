@@ -2,7 +2,7 @@
 //! recording (per-population series, the band, best so far, replays), and the `evolve` and
 //! `replay` commands write .rrd files that decode.
 
-use std::process::Command;
+use crate::support::cli::spikewalk;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -117,13 +117,6 @@ fn a_view_width_out_of_range_is_refused_in_one_line_before_any_work() {
         stderr.contains("--view-width must be between 4 and 400 voxels"),
         "{stderr}"
     );
-}
-
-fn spikewalk(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_spikewalk"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 #[test]

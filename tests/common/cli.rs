@@ -10,13 +10,16 @@ use std::process::{Command, Output};
 use spikewalk_engine::config::Config;
 use spikewalk_engine::runs::genome_file::GenomeFile;
 
+/// The `spikewalk` binary as a command run in the project root.
+pub fn command() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_spikewalk"));
+    command.current_dir(super::files::root());
+    command
+}
+
 /// Runs the `spikewalk` binary with `args` in the project root.
-pub fn spikewalk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spikewalk"))
-        .current_dir(super::files::root())
-        .args(args)
-        .output()
-        .expect("the binary runs")
+pub fn spikewalk<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
+    command().args(args).output().expect("the binary runs")
 }
 
 /// `path` as a command-line argument.

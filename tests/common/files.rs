@@ -3,6 +3,7 @@
 //! readers of reference files, exact comparisons and a small deterministic generator.
 #![allow(dead_code)]
 
+use std::ops::Deref;
 use std::path::{Path, PathBuf};
 
 use spikewalk_physics::world::Scene;
@@ -116,4 +117,78 @@ pub fn assert_rel(what: &str, actual: f64, expected: f64, rel: f64) {
         (actual - expected).abs() <= rel * expected.abs(),
         "{what}: {actual} vs expected {expected} (relative tolerance {rel})"
     );
+}
+
+/// A fresh, empty directory for one test, from `tempfile`: unique, and removed when dropped.
+/// It reads as the [`Path`] it is.
+#[derive(Debug)]
+pub struct TestDir(tempfile::TempDir);
+
+impl Deref for TestDir {
+    type Target = Path;
+
+    fn deref(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+impl AsRef<Path> for TestDir {
+    fn as_ref(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+/// So that a command takes it as an argument (`.arg(&dir)`).
+impl AsRef<std::ffi::OsStr> for TestDir {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.path().as_os_str()
+    }
+}
+
+/// A fresh, empty directory for one test, its name starting `spikewalk-<name>-`.
+pub fn fresh_dir(name: &str) -> TestDir {
+    TestDir(
+        tempfile::Builder::new()
+            .prefix(&format!("spikewalk-{name}-"))
+            .tempdir()
+            .expect("a temporary directory"),
+    )
+}
+
+/// A path `name` in a fresh directory of its own ([`fresh_dir`]), which goes when this is
+/// dropped. It reads as the [`Path`] it is.
+#[derive(Debug)]
+pub struct TestFile {
+    _dir: TestDir,
+    path: PathBuf,
+}
+
+impl Deref for TestFile {
+    type Target = Path;
+
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for TestFile {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// The path `name` in a fresh directory; nothing is written there yet.
+pub fn test_path(name: &str) -> TestFile {
+    let dir = fresh_dir("file");
+    TestFile {
+        path: dir.join(name),
+        _dir: dir,
+    }
+}
+
+/// A file `name` holding `text` in a fresh directory.
+pub fn test_file(name: &str, text: &str) -> TestFile {
+    let file = test_path(name);
+    std::fs::write(&*file, text).expect("a test file is written");
+    file
 }

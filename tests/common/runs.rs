@@ -9,14 +9,6 @@ use spikewalk_engine::evolve::{EvolutionObserver, EvolutionSettings, GenerationR
 
 use super::files::{read_json, robot_file};
 
-/// A fresh, empty directory under the system temp dir, unique to this test process.
-pub fn fresh_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("spikewalk-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
-
 /// The paper preset, made small enough for tests: the shipped Ubot world by absolute
 /// path, 150-step episodes, 4 candidates per generation.
 pub fn small_evolution_config(

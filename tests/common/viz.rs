@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use std::sync::atomic::AtomicBool;
 
@@ -423,12 +423,9 @@ pub fn events(chunks: &[Chunk]) -> Vec<(String, String)> {
     out
 }
 
-/// A fresh, empty directory for one test's files.
-pub fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("spikewalk-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
+/// A fresh, empty directory for one test's files (see [`super::files::fresh_dir`]).
+pub fn temp_dir(name: &str) -> super::files::TestDir {
+    super::files::fresh_dir(name)
 }
 
 /// Runs the Rerun CLI, `rerun ARGS`. Where it is not installed this returns `None` and says

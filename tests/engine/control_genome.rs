@@ -1,7 +1,5 @@
 //! Genome files and the published CSV layout.
 
-use std::path::PathBuf;
-
 use crate::support::control::seeded_genome;
 use spikewalk_engine::config::{Config, ConfigError};
 use spikewalk_engine::runs::genome_file::{
@@ -9,10 +7,8 @@ use spikewalk_engine::runs::genome_file::{
 };
 
 /// A fresh scratch directory for one test.
-fn scratch_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("spikewalk-control-{test}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn scratch_dir(test: &str) -> crate::support::TestDir {
+    crate::support::fresh_dir(&format!("control-{test}"))
 }
 
 fn published_csv(genes: usize, rows: &[(usize, f64, f64)]) -> (String, Vec<Vec<f64>>) {

@@ -7,13 +7,11 @@ use crate::support::lesion::{config, evaluator, sine_config, sine_genome, snn_ge
 use spikewalk_engine::lesion::output::{write_outputs, FITNESS_FILE, MATRIX_FILES, SUMMARY_FILE};
 use spikewalk_engine::lesion::{run_lesion_study, LesionMode, LesionSettings};
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "spikewalk-lesion-output-{}-{name}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+/// A fresh directory of its own for one test's study (`write_outputs` creates it).
+fn scratch(name: &str) -> (crate::support::TestDir, PathBuf) {
+    let parent = crate::support::fresh_dir(&format!("lesion-output-{name}"));
+    let dir = parent.join("study");
+    (parent, dir)
 }
 
 #[test]
@@ -24,7 +22,7 @@ fn matrix_files_hold_the_exact_values_under_their_labels() {
         &LesionSettings::new(LesionMode::Hold),
     )
     .unwrap();
-    let dir = scratch("exact");
+    let (_scratch, dir) = scratch("exact");
     let written = write_outputs(&study, &dir, "walker.json").unwrap();
     assert_eq!(written.len(), MATRIX_FILES.len() + 2);
     let matrices = study
@@ -58,7 +56,7 @@ fn matrix_files_hold_the_exact_values_under_their_labels() {
 
 #[test]
 fn an_open_loop_study_removes_an_earlier_studys_spike_files() {
-    let dir = scratch("stale");
+    let (_scratch, dir) = scratch("stale");
     let spiking = run_lesion_study(
         &evaluator(&config("paper")),
         &snn_genome(2),

@@ -21,7 +21,7 @@ fn best_of_run(
     let dir = fresh_dir(name);
     let settings = EvolutionSettings {
         config,
-        out_dir: dir.clone(),
+        out_dir: dir.to_path_buf(),
         population_index,
         threads: 2,
         program: Default::default(),

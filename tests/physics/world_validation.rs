@@ -1,20 +1,13 @@
 //! Bad worlds and robots get a clear error naming the file and the voxel or field.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use spikewalk_physics::world::json::parse_str;
 use spikewalk_physics::world::Scene;
 
 /// Writes `text` to a fresh temporary file (unique per call) and returns its path.
-fn temp_file(name: &str, text: &str) -> PathBuf {
-    static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let unique = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let name = format!("{unique}-{name}");
-    let dir = std::env::temp_dir().join(format!("spikewalk-validation-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path
+fn temp_file(name: &str, text: &str) -> crate::support::TestFile {
+    crate::support::test_file(name, text)
 }
 
 fn parse_error(text: &str) -> String {

@@ -265,7 +265,7 @@ fn the_same_run_saved_twice_gives_the_same_chunks() {
 fn a_file_that_cannot_be_created_is_an_error_naming_it() {
     let dir = temp_dir("viz-unwritable");
     // A directory cannot be opened as a file.
-    let path = dir.clone();
+    let path = dir.to_path_buf();
     let err = match Recorder::start(Sink::File(path.clone()), RecorderOptions::new("x", false)) {
         Err(err) => err,
         Ok(_) => panic!("recording into a directory"),
