@@ -25,8 +25,8 @@
 # complete one and exits with status 143.
 #
 # The time limit: a task evaluates generations x popsize episodes; generations x popsize x
-# `spikewalk bench`'s "episode latency, one thread" on a node bounds it from above (README,
-# "Many machines: one population per task"). Override it with sbatch --time.
+# `spikewalk bench`'s "episode latency, one thread" on a node bounds it from above
+# (docs/runs.md §3.1). Override it with sbatch --time.
 #SBATCH --job-name=spikewalk
 #SBATCH --cpus-per-task=2
 #SBATCH --time=00:30:00

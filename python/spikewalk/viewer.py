@@ -16,7 +16,7 @@ import numpy as np
 
 __all__ = ["EvoViewer", "MATERIAL_COLORS"]
 
-# The recording's palette (src/viz/colors.rs of the engine): EvoGym's colours per material
+# The recording's palette (crates/viz/src/colors.rs): EvoGym's colours per material
 # code, and the background.
 MATERIAL_COLORS = {
     1: (38, 38, 38),  # rigid

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's Slurm job array against Slurm itself: a one-node cluster on this machine runs
+# The Slurm job array of docs/runs.md §3.1 against Slurm itself: a one-node cluster on this machine runs
 # slurm/evolve-array.sbatch as a user submits it, with small settings, and the merged run must
 # equal one process running all populations, byte for byte, although
 #   - task 0 is requeued mid-run (`scontrol requeue`) and continues from its checkpoint,
@@ -356,7 +356,7 @@ EOF
 same_as_single "after the merge"
 say "run_0..$((populations - 1)).csv, summary.csv and best.json are byte-identical to one process's; the manifests agree apart from their sessions"
 
-# The README's commands as they are: the whole array submitted again (finished tasks return
+# The commands of docs/runs.md §3.1 as they are: the whole array submitted again (finished tasks return
 # at once) and the merge as a job that depends on it.
 # Where the job file finds spikewalk by itself, it is left to do so.
 default_bin=target/debug/spikewalk

@@ -1,4 +1,4 @@
-//! Every limit spikewalk puts on its input, in one place (the README's reference lists them).
+//! Every limit spikewalk puts on its input, in one place (docs/cli.md §12 lists them).
 //!
 //! Each is far above what the paper's experiment needs and below what would overflow a
 //! counter or exhaust a machine; a value beyond one is refused before any work, with a
@@ -10,8 +10,8 @@
 
 pub use spikewalk_physics::limits::{MAX_LISTED_STEP_RANGES, MAX_STEPS, MAX_WORLD_SIDE};
 
-/// Most generations of one evolution run (1e6: weeks of computing for one population of
-/// the paper's size).
+/// Most generations of one evolution run (1e6: days of computing for one population of the
+/// paper's size, docs/performance.md §6).
 pub const MAX_GENERATIONS: usize = 1_000_000;
 
 /// Fewest candidates per generation (`--popsize`): CMA-ES ranks at least two.

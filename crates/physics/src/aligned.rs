@@ -2,7 +2,7 @@
 //!
 //! A `Vec<[f64; 8]>` starts wherever the allocator puts it, 16-byte aligned: then every
 //! 64-byte lane array straddles two cache lines, and each AVX-512 load or store of one is
-//! split in two (measured: the substep of 8 lanes ran ~10 % slower). These buffers start
+//! split in two, which slows the substep (docs/performance.md §6). These buffers start
 //! on a 64-byte boundary, so with 8 lanes every lane array is one cache line (with 4, half
 //! of one). Safe code: a `Vec` with a few spare values in front of the first used one.
 

@@ -41,9 +41,8 @@ impl<const L: usize> Phase<L> {
 /// inside the pass over the springs, so that the per-point work overlaps the springs'
 /// square roots and divisions. With fewer lanes a point's values fill less than a vector:
 /// the points are finished after the pass, in flat loops over points × lanes, which
-/// vectorize across points. Measured on the square schedule: per point, 16 lanes ran
-/// 2 % faster than the flat loops (paper episodes in lockstep 3 %), 8 lanes 3 % slower
-/// and one lane 25 % slower.
+/// vectorize across points. 16 lanes is where the per-point stages win
+/// (docs/performance.md §6).
 const PER_POINT_LANES: usize = 16;
 
 /// Scratch space for one RK4 step, allocated once per simulation.

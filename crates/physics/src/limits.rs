@@ -4,7 +4,8 @@
 //! `spikewalk_engine::limits` lists these together with its own.
 
 /// Most physics steps of one episode, trace or replay (1e9: about 35 days of simulated
-/// time and 36 hours of computing for the Ubot; step counts stay far from overflow).
+/// time, a day or more of computing for the Ubot, docs/performance.md §6; step counts stay
+/// far from overflow).
 pub const MAX_STEPS: usize = 1_000_000_000;
 
 /// Largest world: `grid_width`, `grid_height` and the robot's placement, in voxels.

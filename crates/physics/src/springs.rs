@@ -44,9 +44,8 @@ pub struct Incidence {
 
 /// Edge × lane values per chunk of [`spring_forces`]: few, so that the out-of-order core
 /// overlaps one chunk's square roots and divisions with the loads and sums around them,
-/// yet enough for the chunk's flat loop to run at full vector width. Measured on the
-/// square schedule: 2 edges of 16 lanes ran 2.5 % faster than 4, 4 of 8 lanes and 32 of
-/// one as fast as 8 and 64.
+/// yet enough for the chunk's flat loop to run at full vector width (chosen by measurement:
+/// docs/performance.md §6).
 const CHUNK_VALUES: usize = 32;
 
 impl Incidence {

@@ -1,7 +1,7 @@
 //! A replay's rows, buffered per entity and sent as columns (`send_columns`,
 //! docs/recording.md §5): one chunk per entity per batch instead of one `log` call per entity per frame.
-//! A frame has dozens of entities, and a `log` call costs microseconds, so logging replays
-//! row by row made recording take longer than the replay itself.
+//! A frame has dozens of entities: logged row by row, recording a replay took longer than the
+//! replay itself (docs/performance.md §6).
 //!
 //! The rows are the same as row-by-row logging would give: the same entities, steps,
 //! values and styles. Only the chunking differs.

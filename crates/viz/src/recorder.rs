@@ -176,8 +176,8 @@ impl BlockPool {
 /// Waits for the logger to hand a block back, polling rather than blocking: crossbeam
 /// allocates a channel's list of waiting receivers (and the thread's waiting context) the
 /// first time a receiver blocks, and whether the simulating thread ever waits depends on how
-/// fast the logger is; a replay's allocations must not (tests/viz_alloc.rs). A block takes
-/// the logger milliseconds to log, so polling every 50 µs adds little to the wait.
+/// fast the logger is; a replay's allocations must not (tests/viz/alloc.rs). A block takes
+/// the logger far longer to log than the 50 µs between polls (docs/performance.md §6).
 fn wait_for_block(returned: &Receiver<Box<FrameBlock>>) -> Result<Box<FrameBlock>, VizError> {
     loop {
         match returned.try_recv() {
