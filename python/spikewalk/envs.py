@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _native
-from .sim import EvoSim
+from .sim import EvoSim, _action_array
 from .world import EvoWorld, WorldObject
 
 __all__ = ["WalkerEnv", "UbotPlatformEnv", "register_envs"]
@@ -119,7 +119,7 @@ class UbotPlatformEnv(gym.Env):
 
 
 def _action(action) -> np.ndarray:
-    return np.ascontiguousarray(np.asarray(action, dtype=np.float64).reshape(-1))
+    return _action_array(action)
 
 
 def register_envs() -> None:

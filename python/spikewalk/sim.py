@@ -21,12 +21,24 @@ def _check_time(time) -> int:
     return time
 
 
-def _action_array(action) -> np.ndarray:
+def _real_array(values, what: str) -> np.ndarray:
+    """``values`` as a float64 array; complex numbers and non-numbers are a ``ValueError``
+    (numpy would drop an imaginary part with only a warning)."""
+    if np.iscomplexobj(values):
+        raise ValueError(f"{what} must be real numbers, got complex values")
     try:
-        values = np.asarray(action, dtype=np.float64)
+        return np.asarray(values, dtype=np.float64)
     except (TypeError, ValueError) as error:
-        raise ValueError(f"an action must be an array of numbers: {error}") from None
-    return np.ascontiguousarray(values.reshape(-1))
+        raise ValueError(f"{what} must be an array of numbers: {error}") from None
+
+
+def _action_array(action) -> np.ndarray:
+    values = _real_array(action, "an action")
+    if values.ndim != 1:
+        raise ValueError(
+            f"an action must be a 1-D array, one value per actuator, got shape {values.shape}"
+        )
+    return np.ascontiguousarray(values)
 
 
 def _world_specs(world: EvoWorld):
@@ -69,10 +81,7 @@ class EvoSim:
         """Not in EvoGym: ``set_action(robot_name, actions[t]); step()`` for every row of a
         (T, k) array in one call (no Python per step, the GIL released). Returns the T
         self-collision flags; the history grows as with single steps."""
-        try:
-            values = np.asarray(actions, dtype=np.float64)
-        except (TypeError, ValueError) as error:
-            raise ValueError(f"actions must be an array of numbers: {error}") from None
+        values = _real_array(actions, "actions")
         if values.ndim != 2:
             raise ValueError(f"expected a (T, k) array of actions, got shape {values.shape}")
         return self._sim.step_many(robot_name, np.ascontiguousarray(values))
@@ -155,10 +164,7 @@ class SimBatch:
 
     def set_action(self, robot_name: str, actions: np.ndarray) -> None:
         """Sets every copy's actuator targets: a (copies, k) array (no clipping)."""
-        try:
-            values = np.asarray(actions, dtype=np.float64)
-        except (TypeError, ValueError) as error:
-            raise ValueError(f"actions must be an array of numbers: {error}") from None
+        values = _real_array(actions, "actions")
         if values.ndim == 1 and self.copies == 1:
             values = values.reshape(1, -1)
         if values.ndim != 2:

@@ -5,7 +5,7 @@
 
 use numpy::ndarray::{Array1, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray3, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyMemoryError, PyValueError};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
@@ -13,6 +13,9 @@ use spikewalk_engine::physics::Lockstep;
 
 use crate::scene::{BuiltWorld, ObjectSpec};
 use crate::sim::check_action;
+
+/// Most memory a `SimBatch` may take by estimate (its copies' states): 16 GiB.
+const MAX_BATCH_MEMORY: u64 = 16 << 30;
 
 /// One lockstep batch and the copies it holds.
 struct Group {
@@ -67,7 +70,20 @@ impl SimBatch {
             return Err(PyValueError::new_err("threads must be at least 1"));
         }
         let world = BuiltWorld::from_specs(objects)?;
-        let threads = threads.min(copies);
+        // Every copy holds its own state: refuse, before allocating, what cannot fit.
+        let per_copy = (world.model.point_count() * 24 + world.model.edge_count() * 8) * 8;
+        let needed = (per_copy as u64).saturating_mul(copies as u64);
+        if needed > MAX_BATCH_MEMORY {
+            return Err(PyMemoryError::new_err(format!(
+                "{copies} copies of this world would need about {}, more than the limit of \
+                 {}; use fewer copies",
+                spikewalk_engine::numeric::bytes(needed),
+                spikewalk_engine::numeric::bytes(MAX_BATCH_MEMORY)
+            )));
+        }
+        // More threads than cores (or than copies) cannot run at once.
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = threads.min(copies).min(cores);
         let groups = Lockstep::plan(copies, threads)
             .into_iter()
             .map(|batch| Group {

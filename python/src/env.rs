@@ -65,9 +65,12 @@ impl Env {
         let points = {
             let native = sim.borrow(py);
             let world = native.world();
-            let robot = world
-                .robot
-                .ok_or_else(|| PyValueError::new_err("Walker-v0 needs a robot with actuators"))?;
+            let robot = world.robot.ok_or_else(|| {
+                PyValueError::new_err(
+                    "Walker-v0 needs a body with at least one actuator (voxel type 3 or \
+                         4); this one has none",
+                )
+            })?;
             world.model.objects[robot].points.len()
         };
         Self::start(py, sim, Arc::new(WalkerTask::new(points)), None)
@@ -146,7 +149,7 @@ impl Env {
             let bodies = native.bodies();
             stepper.set_action(bodies, 0, action);
             let done = py.allow_threads(|| stepper.step(bodies)[0]);
-            native.record_step(done.self_collision);
+            native.record_step(done.self_collision)?;
             done
         };
         Ok((

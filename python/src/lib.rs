@@ -4,6 +4,7 @@
 
 mod batch;
 mod env;
+mod interrupt;
 mod scene;
 mod sim;
 mod tasks;

@@ -9,6 +9,7 @@ use numpy::PyReadonlyArray2;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use spikewalk_engine::limits::MAX_WORLD_SIDE;
 use spikewalk_engine::world::{Model, ObjectShape, PlacedObject, Scene, VoxelType, ROBOT_NAME};
 
 /// One object as the Python side passes it: name, bottom-left voxel (x, y), structure
@@ -160,6 +161,13 @@ fn object_shape(
     if pos.0 < 0 || pos.1 < 0 {
         return Err(format!(
             "position ({}, {}) is invalid: positions must be non-negative",
+            pos.0, pos.1
+        ));
+    }
+    if pos.0 > MAX_WORLD_SIDE || pos.1 > MAX_WORLD_SIDE {
+        return Err(format!(
+            "position ({}, {}) is beyond the largest world: positions must be at most \
+             {MAX_WORLD_SIDE} (limits::MAX_WORLD_SIDE)",
             pos.0, pos.1
         ));
     }

@@ -4,12 +4,13 @@
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyMemoryError, PyValueError};
 use pyo3::prelude::*;
 
 use spikewalk_engine::physics::constants::VOXEL_SIZE;
 use spikewalk_engine::physics::Lockstep;
 
+use crate::interrupt::{reserve, STEPS_BETWEEN_SIGNAL_CHECKS};
 use crate::scene::{BuiltWorld, ObjectSpec};
 
 /// Positions and velocities of every point after a completed step, internal units.
@@ -24,16 +25,40 @@ struct Snapshot {
 impl Snapshot {
     /// The state of a one-lane batch after a completed step.
     fn of(world: &Lockstep) -> Self {
-        let n = world.model().point_count();
-        let mut s = Snapshot {
-            x: vec![0.0; n],
-            y: vec![0.0; n],
-            vx: vec![0.0; n],
-            vy: vec![0.0; n],
-        };
-        world.lane_state(0, (&mut s.x, &mut s.y), (&mut s.vx, &mut s.vy));
+        let mut s = Self::room_for(world).expect("a snapshot of a world just built fits");
+        s.fill(world);
         s
     }
+
+    /// Room for a snapshot of `world`, or `None` when memory has run out: taken before a
+    /// step, so that a history that cannot grow stops the steps instead of aborting.
+    fn room_for(world: &Lockstep) -> Option<Self> {
+        let n = world.model().point_count();
+        let zeros = || {
+            let mut values = Vec::new();
+            values.try_reserve_exact(n).ok()?;
+            values.resize(n, 0.0);
+            Some(values)
+        };
+        Some(Snapshot {
+            x: zeros()?,
+            y: zeros()?,
+            vx: zeros()?,
+            vy: zeros()?,
+        })
+    }
+
+    fn fill(&mut self, world: &Lockstep) {
+        world.lane_state(0, (&mut self.x, &mut self.y), (&mut self.vx, &mut self.vy));
+    }
+}
+
+/// The `MemoryError` of a history that cannot grow, after `taken` steps of a call.
+fn history_full(taken: usize) -> PyErr {
+    PyMemoryError::new_err(format!(
+        "not enough memory for the history of another step ({taken} steps of this call \
+         were taken and are kept); revert() or reset() frees it"
+    ))
 }
 
 /// A (2, n) Fortran-ordered array of `xs / 0.1` and `ys / 0.1`: EvoGym's readers return
@@ -115,10 +140,14 @@ impl Sim {
 
     /// Keeps the snapshot of a step taken on [`Sim::bodies`] (none for one that the
     /// self-collision test aborted: the time did not advance).
-    pub fn record_step(&mut self, self_collision: bool) {
+    pub fn record_step(&mut self, self_collision: bool) -> PyResult<()> {
         if !self_collision {
-            self.history.push(Snapshot::of(&self.sim));
+            let mut snapshot = Snapshot::room_for(&self.sim).ok_or_else(|| history_full(1))?;
+            snapshot.fill(&self.sim);
+            reserve(&mut self.history, 1, "the history")?;
+            self.history.push(snapshot);
         }
+        Ok(())
     }
 
     /// Back to time 0 (actions stay, as EvoGym's `reset`).
@@ -222,12 +251,18 @@ impl Sim {
 
     /// One step (30 substeps); true if the self-collision abort fired, in which case the
     /// time does not advance and no snapshot is taken.
-    fn step(&mut self, py: Python<'_>) -> bool {
+    fn step(&mut self, py: Python<'_>) -> PyResult<bool> {
+        // Room for the step's snapshot first: a full memory leaves the simulator unstepped.
+        let mut snapshot = Snapshot::room_for(&self.sim).ok_or_else(|| history_full(0))?;
+        reserve(&mut self.history, 1, "the history")?;
         let sim = &mut self.sim;
         let mut collided = [false];
         py.allow_threads(|| sim.step(&mut collided));
-        self.record_step(collided[0]);
-        collided[0]
+        if !collided[0] {
+            snapshot.fill(&self.sim);
+            self.history.push(snapshot);
+        }
+        Ok(collided[0])
     }
 
     /// `set_action(robot_name, actions[t])` then `step()` for every row t of a (T, k)
@@ -248,24 +283,50 @@ impl Sim {
                 "expected actions of shape (T, {k}) for {robot_name} but got ({rows}, {cols})"
             )));
         }
-        let rows_of_values: Vec<Vec<f64>> = actions.outer_iter().map(|r| r.to_vec()).collect();
-        for (t, row) in rows_of_values.iter().enumerate() {
-            check_action(row, k, &format!("{robot_name} (row {t})"))?;
+        for (t, row) in actions.outer_iter().enumerate() {
+            check_action(&row.to_vec(), k, &format!("{robot_name} (row {t})"))?;
         }
-        let (sim, history) = (&mut self.sim, &mut self.history);
-        let flags = py.allow_threads(|| {
-            let mut flags = Vec::with_capacity(rows);
-            let mut collided = [false];
-            for row in &rows_of_values {
-                sim.set_lane_action(0, row);
-                sim.step(&mut collided);
-                if !collided[0] {
-                    history.push(Snapshot::of(sim));
+        let mut flags = Vec::new();
+        reserve(&mut flags, rows, "the step flags")?;
+        // Pieces of steps without the GIL; between them, a Ctrl-C raises KeyboardInterrupt.
+        // Each step's snapshot is allocated before the step: when memory runs out the call
+        // stops with MemoryError. Either way the steps taken so far stay taken, with their
+        // history, as after single steps.
+        let mut row_values = vec![0.0; k];
+        let mut taken = 0;
+        while taken < rows {
+            let piece = STEPS_BETWEEN_SIGNAL_CHECKS.min(rows - taken);
+            let (sim, history, flags) = (&mut self.sim, &mut self.history, &mut flags);
+            let row_values = &mut row_values;
+            let actions = &actions;
+            let done = py.allow_threads(|| {
+                let mut collided = [false];
+                for t in taken..taken + piece {
+                    let Some(mut snapshot) = Snapshot::room_for(sim) else {
+                        return Err(t - taken);
+                    };
+                    if history.try_reserve(1).is_err() {
+                        return Err(t - taken);
+                    }
+                    for (value, &action) in row_values.iter_mut().zip(actions.row(t)) {
+                        *value = action;
+                    }
+                    sim.set_lane_action(0, row_values);
+                    sim.step(&mut collided);
+                    if !collided[0] {
+                        snapshot.fill(sim);
+                        history.push(snapshot);
+                    }
+                    flags.push(collided[0]);
                 }
-                flags.push(collided[0]);
+                Ok(piece)
+            });
+            match done {
+                Ok(piece) => taken += piece,
+                Err(more) => return Err(history_full(taken + more)),
             }
-            flags
-        });
+            py.check_signals()?;
+        }
         Ok(flags.into_pyarray(py))
     }
 

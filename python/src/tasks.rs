@@ -6,6 +6,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use spikewalk_engine::evaluate::{Evaluator, Job};
+
+use crate::interrupt::run_interruptibly;
 use spikewalk_engine::runs::genome_source::GenomeSource;
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -40,7 +42,9 @@ pub fn evaluate_genome(
     steps: Option<usize>,
 ) -> PyResult<f64> {
     let (evaluator, genome) = load(&path, preset.as_deref(), generation, steps)?;
-    py.allow_threads(|| evaluator.run(Job::one(&genome)))
+    // Ctrl-C gives the episode up within a step and raises KeyboardInterrupt.
+    let outcomes = run_interruptibly(py, |cancel| evaluator.run(Job::one(&genome).cancel(cancel)))?;
+    outcomes
         .map(|outcomes| outcomes[0].fitness)
         .map_err(value_error)
 }

@@ -1,5 +1,7 @@
 """SimBatch: N copies of a world, each bit for bit a lone EvoSim of it."""
 
+import os
+
 import numpy as np
 import pytest
 
@@ -22,7 +24,8 @@ def test_every_copy_equals_a_lone_simulation(copies, threads):
     steps = 60
     actions = rng.uniform(0.6, 1.6, size=(steps, copies, 8))
     batch = SimBatch(world, copies, threads=threads)
-    assert batch.copies == copies and batch.threads == min(threads, copies)
+    # More threads than copies or than cores could not run at once, so are not started.
+    assert batch.copies == copies and batch.threads == min(threads, copies, os.cpu_count())
     for t in range(steps):
         batch.set_action("robot", actions[t])
         flags = batch.step()
