@@ -10,6 +10,7 @@ use spikewalk_engine::episode::Termination;
 use spikewalk_engine::evaluate::{Evaluator, Job};
 use spikewalk_engine::numeric::Readable;
 use spikewalk_engine::runs::genome_source::{self, GenomeSource, ResolvedEvaluator};
+use spikewalk_engine::runs::write_atomic_with;
 use spikewalk_engine::stored_scene::StoredScene;
 
 /// Arguments of `spikewalk run`.
@@ -73,6 +74,26 @@ pub fn load_genome(
     Ok(GenomeSource::load(path, preset, generation)?)
 }
 
+/// Refuses, before any work, an output file that cannot be written: a directory, or a
+/// file in a directory that does not exist.
+pub fn check_output_file(path: &Path, flag: &str) -> anyhow::Result<()> {
+    if path.is_dir() {
+        anyhow::bail!("{flag} {} is a directory, not a file", path.display());
+    }
+    let parent = match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent,
+        _ => Path::new("."),
+    };
+    if !parent.is_dir() {
+        anyhow::bail!(
+            "{flag} {}: the directory {} does not exist",
+            path.display(),
+            parent.display()
+        );
+    }
+    Ok(())
+}
+
 /// Lays `--steps` over `config` and checks it against the limits.
 pub fn set_steps(config: &mut Config, steps: Option<usize>) -> anyhow::Result<()> {
     if let Some(steps) = steps {
@@ -93,14 +114,15 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
             let mut controller = evaluator.snn_controller()?.with_context(|| {
                 "--log-csv writes spiking-network logs, but this config uses the sine controller"
             })?;
+            check_output_file(path, "--log-csv")?;
             let outcome = evaluator
                 .run(Job::one(&genome).controller(&mut controller))?
                 .remove(0);
-            let file = std::fs::File::create(path)
-                .with_context(|| format!("cannot create {}", path.display()))?;
-            controller
-                .write_logs_csv(std::io::BufWriter::new(file))
-                .with_context(|| format!("cannot write {}", path.display()))?;
+            write_atomic_with(path, |file| {
+                controller
+                    .write_logs_csv(file)
+                    .map_err(std::io::Error::other)
+            })?;
             outcome
         }
         None => evaluator.run(Job::one(&genome))?.remove(0),

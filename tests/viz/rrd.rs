@@ -270,10 +270,13 @@ fn a_file_that_cannot_be_created_is_an_error_naming_it() {
         Err(err) => err,
         Ok(_) => panic!("recording into a directory"),
     };
-    assert!(matches!(err, VizError::File { .. }), "{err:?}");
-    assert!(
-        err.to_string().contains(&path.display().to_string()),
-        "{err}"
+    assert!(matches!(err, VizError::Write { .. }), "{err:?}");
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "writing the recording {} failed: is a directory, not a file",
+            path.display()
+        )
     );
     std::fs::remove_dir_all(dir).ok();
 }

@@ -84,6 +84,14 @@ pub enum VizError {
     /// Writing the recorded data out failed.
     #[error("flushing the recording failed: {0}")]
     Flush(String),
+    /// The recording file could not be written to its end, or moved to its name.
+    #[error("writing the recording {} failed: {reason}", path.display())]
+    Write {
+        /// The file asked for.
+        path: PathBuf,
+        /// Why, as the OS says it.
+        reason: String,
+    },
     /// The logging thread could not be started.
     #[error("could not start the logging thread: {0}")]
     Thread(std::io::Error),

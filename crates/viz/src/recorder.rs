@@ -16,6 +16,7 @@ use rerun::external::re_uri::RedapUri;
 use rerun::log::ChunkBatcherConfig;
 use rerun::sink::{FileSink, GrpcSink, LogSink, MemorySinkStorage};
 use rerun::{RecordingStream, RecordingStreamBuilder, SpawnError, SpawnOptions};
+use spikewalk_engine::runs::{PartialFile, RunError};
 
 use super::blueprint::{blueprint, send_blueprint};
 use super::logger::Logger;
@@ -325,6 +326,15 @@ impl Recorder {
         if live_url.is_none() {
             builder = builder.batcher_config(REPRODUCIBLE_BATCHING);
         }
+        // The recording is written under a temporary name and renamed once closed.
+        let file = file
+            .map(|path| {
+                PartialFile::new(&path).map_err(|error| VizError::Write {
+                    path: path.clone(),
+                    reason: io_reason(error),
+                })
+            })
+            .transpose()?;
         let mut memory = None;
         let rec: RecordingStream = match (&live_url, &file) {
             (None, None) => {
@@ -332,14 +342,14 @@ impl Recorder {
                 memory = Some(storage);
                 rec
             }
-            (None, Some(path)) => builder.save(path).map_err(|source| VizError::File {
-                path: path.clone(),
+            (None, Some(file)) => builder.save(file.path()).map_err(|source| VizError::File {
+                path: file.target().to_path_buf(),
                 source,
             })?,
             (Some(url), None) => builder.connect_grpc_opts(url.clone())?,
-            (Some(url), Some(path)) => {
-                let file_sink = FileSink::new(path).map_err(|e| VizError::File {
-                    path: path.clone(),
+            (Some(url), Some(file)) => {
+                let file_sink = FileSink::new(file.path()).map_err(|e| VizError::File {
+                    path: file.target().to_path_buf(),
                     source: e.into(),
                 })?;
                 builder.set_sinks((GrpcSink::new(proxy_uri(url)?), file_sink))?
@@ -372,7 +382,7 @@ impl Recorder {
         let (tx, rx) = crossbeam_channel::bounded(options.channel_capacity.max(1));
         let thread = std::thread::Builder::new()
             .name("spikewalk-viz".to_owned())
-            .spawn(move || run_logger(logger, rx))
+            .spawn(move || run_logger(logger, rx, file))
             .map_err(VizError::Thread)?;
         Ok(Recorder {
             sender: VizSender {
@@ -441,7 +451,11 @@ impl Drop for Recorder {
 
 /// The logger thread: logs until finished or until every sender is gone, then flushes and
 /// drops the stream. On a logging error it stops taking messages but still closes the file.
-fn run_logger(mut logger: Logger, rx: Receiver<Envelope>) -> Result<(), VizError> {
+fn run_logger(
+    mut logger: Logger,
+    rx: Receiver<Envelope>,
+    file: Option<PartialFile>,
+) -> Result<(), VizError> {
     let mut result = Ok(());
     loop {
         match rx.recv() {
@@ -470,7 +484,31 @@ fn run_logger(mut logger: Logger, rx: Receiver<Envelope>) -> Result<(), VizError
     let flushed = logger.flush();
     // Dropping the stream is what writes the .rrd footer.
     drop(logger.into_stream());
-    result.and(pending).and(flushed)
+    let result = result.and(pending).and(flushed);
+    let Some(file) = file else {
+        return result;
+    };
+    let path = file.target().to_path_buf();
+    match result {
+        Ok(()) => file.commit().map_err(|error| VizError::Write {
+            path,
+            reason: io_reason(error),
+        }),
+        // The SDK's file sink reports a write error only as its thread's end: the disk is
+        // asked what is wrong, and the part written is removed.
+        Err(error) => Err(VizError::Write {
+            reason: file.abandon(&error.to_string()),
+            path,
+        }),
+    }
+}
+
+/// What went wrong with a file, without its path (the error that carries it names it once).
+fn io_reason(error: RunError) -> String {
+    match error {
+        RunError::Io { source, .. } => source.to_string(),
+        other => other.to_string(),
+    }
 }
 
 /// A sender whose messages stay in a channel, for unit tests of what the simulation side

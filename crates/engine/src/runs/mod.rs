@@ -45,7 +45,7 @@ pub mod rows;
 pub mod time;
 pub mod writer;
 
-pub use atomic::{write_atomic, write_atomic_with};
+pub use atomic::{write_atomic, write_atomic_with, PartialFile};
 pub use error::RunError;
 pub use identity::population_seed;
 pub use layout::RunLayout;
