@@ -134,11 +134,38 @@ pub fn thread_count(requested: Option<usize>) -> anyhow::Result<usize> {
     }
 }
 
-/// The program's path as the user ran it (for commands printed to run again).
+/// The program's path as the user ran it (for commands printed to run again), as one
+/// shell word.
 pub fn program_name() -> String {
-    std::env::args()
+    std::env::args_os()
         .next()
-        .unwrap_or_else(|| "spikewalk".into())
+        .map_or_else(|| "spikewalk".into(), |name| shell_quote_os(&name))
+}
+
+/// `word` as one shell word, whatever its bytes: a path that is not UTF-8 is written in
+/// ANSI-C quoting (`$'\xNN'`, which bash and zsh read back to the same bytes), so that a
+/// printed command runs as it stands.
+pub fn shell_quote_os(word: &std::ffi::OsStr) -> String {
+    if let Some(text) = word.to_str() {
+        return shell_quote(text);
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let mut quoted = String::from("$'");
+        for &byte in word.as_bytes() {
+            match byte {
+                b'\'' => quoted.push_str("\\'"),
+                b'\\' => quoted.push_str("\\\\"),
+                0x20..=0x7e => quoted.push(byte as char),
+                _ => quoted.push_str(&format!("\\x{byte:02x}")),
+            }
+        }
+        quoted.push('\'');
+        quoted
+    }
+    #[cfg(not(unix))]
+    shell_quote(&word.to_string_lossy())
 }
 
 /// `text` as one shell word.

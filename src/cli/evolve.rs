@@ -8,7 +8,7 @@ use std::time::SystemTime;
 use anyhow::{bail, Context};
 use clap::Args;
 
-use super::config_args::{program_name, shell_quote, thread_count, ConfigArgs};
+use super::config_args::{program_name, shell_quote_os, thread_count, ConfigArgs};
 use super::progress::stderr_observer;
 use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
@@ -319,14 +319,13 @@ fn report(outcome: &RunOutcome, stop: &StopRequests) -> anyhow::Result<()> {
         .map(|index| format!(" --population-index {index}"))
         .unwrap_or_default();
     if outcome.status == RunStatus::Interrupted {
-        let program = program_name();
         return Err(stop.interrupted(format!(
             "interrupted: {} of {} generations are complete in {dir}; resume with: {} \
              evolve --resume --out {}{task}",
             outcome.completed_generations,
             outcome.generations,
-            shell_quote(&program),
-            shell_quote(&dir)
+            program_name(),
+            shell_quote_os(outcome.out_dir.as_os_str())
         )));
     }
     let seconds = outcome.session_elapsed.as_secs_f64();
@@ -355,12 +354,12 @@ fn report(outcome: &RunOutcome, stop: &StopRequests) -> anyhow::Result<()> {
     };
     println!(
         "replay it: spikewalk replay --genome {}",
-        shell_quote(&best_file.display().to_string())
+        shell_quote_os(best_file.as_os_str())
     );
     if outcome.population_index.is_some() {
         println!(
             "when every task is done: spikewalk merge {}",
-            shell_quote(&dir)
+            shell_quote_os(outcome.out_dir.as_os_str())
         );
     }
     Ok(())

@@ -4,6 +4,7 @@
 use anyhow::Context;
 use clap::ValueEnum;
 
+use spikewalk_engine::limits::MAX_SEEDS;
 use spikewalk_engine::numeric::Readable;
 use spikewalk_engine::optim::bench::{self, BenchConfig, BenchReport, RunEnd};
 use spikewalk_engine::optim::functions::TestFunction;
@@ -89,6 +90,12 @@ impl From<OptimizerArg> for EsKind {
 
 /// Runs the protocol and prints the report.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.seeds == 0 || args.seeds > MAX_SEEDS as u64 {
+        anyhow::bail!(
+            "--seeds must be at least 1 and at most {MAX_SEEDS} (limits::MAX_SEEDS), found {}",
+            args.seeds
+        );
+    }
     let config = BenchConfig {
         function: args.function.into(),
         dim: args.dim,

@@ -11,8 +11,9 @@ use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
 use spikewalk_engine::config::Config;
 use spikewalk_engine::numeric::Readable;
-use spikewalk_engine::runs::genome_file::{read_published_csv, CsvRow, GenomeFile};
-use spikewalk_engine::runs::layout::{run_csv_name, BEST_FILE, MANIFEST_FILE};
+use spikewalk_engine::runs::genome_file::GenomeFile;
+use spikewalk_engine::runs::genome_source;
+use spikewalk_engine::runs::layout::{BEST_FILE, MANIFEST_FILE};
 use spikewalk_engine::runs::Manifest;
 use spikewalk_engine::stored_scene::StoredScene;
 use spikewalk_viz::replay::{record_replay, ReplayRequest};
@@ -223,7 +224,7 @@ fn select_from_run(
             let generation: usize = item.parse().with_context(|| {
                 format!("--generations: {item:?} is neither a generation number nor `best`")
             })?;
-            best_of_generation(dir, manifest.population_count, generation)?
+            best_of_generation(dir, &manifest, generation)?
         };
         if !selected.iter().any(|s| s.prefix == pick.prefix) {
             selected.push(pick);
@@ -235,37 +236,24 @@ fn select_from_run(
     Ok((source, selected))
 }
 
-/// The lowest best_fitness row of `generation` over every population's run_<i>.csv.
+/// The best genome of `generation` over the run's populations
+/// ([`genome_source::best_of_generation`]).
 fn best_of_generation(
     dir: &Path,
-    populations: usize,
+    manifest: &Manifest,
     generation: usize,
 ) -> anyhow::Result<Selected> {
-    let mut best: Option<Selected> = None;
-    for population in 0..populations {
-        let path = dir.join(run_csv_name(population));
-        if !path.exists() {
-            continue;
-        }
-        let Ok(row) = read_published_csv(&path, CsvRow::Generation(generation)) else {
-            continue;
-        };
-        if best
-            .as_ref()
-            .is_none_or(|b| row.best_fitness < b.evaluated_fitness.unwrap_or(f64::INFINITY))
-        {
-            best = Some(Selected {
-                generation: generation as u64,
-                prefix: paths::replay_of_generation(generation as u64),
-                genome: row.genome,
-                evaluated_fitness: Some(row.best_fitness),
-            });
-        }
-    }
-    best.with_context(|| {
+    let best = genome_source::best_of_generation(dir, manifest, generation)?;
+    let best = best.with_context(|| {
         format!(
             "no population of {} has a row for generation {generation}",
             dir.display()
         )
+    })?;
+    Ok(Selected {
+        generation: generation as u64,
+        prefix: paths::replay_of_generation(generation as u64),
+        genome: best.genome,
+        evaluated_fitness: Some(best.fitness),
     })
 }

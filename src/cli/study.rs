@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::config_args::{program_name, shell_quote, thread_count, ConfigArgs};
+use super::config_args::{program_name, shell_quote_os, thread_count, ConfigArgs};
 use super::progress::stderr_observer;
 use super::signals::StopRequests;
 use spikewalk_engine::config::Config;
@@ -88,8 +88,11 @@ pub fn run(args: StudyArgs) -> anyhow::Result<()> {
 /// This process's command line, each word quoted for the shell.
 fn same_command() -> String {
     std::iter::once(program_name())
-        .chain(std::env::args().skip(1))
-        .map(|word| shell_quote(&word))
+        .chain(
+            std::env::args_os()
+                .skip(1)
+                .map(|word| shell_quote_os(&word)),
+        )
         .collect::<Vec<_>>()
         .join(" ")
 }

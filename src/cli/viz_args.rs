@@ -34,8 +34,8 @@ pub struct VizArgs {
 pub struct LookArgs {
     /// Voxels a robot view spans across (at twice as wide as tall; the camera follows the
     /// robot at this scale, the same for every replay).
-    #[arg(long, value_name = "VOXELS", default_value_t = DEFAULT_VIEW_WIDTH)]
-    pub view_width: f32,
+    #[arg(long, value_name = "VOXELS", default_value_t = f64::from(DEFAULT_VIEW_WIDTH))]
+    pub view_width: f64,
     /// Also draw the robot's point masses.
     #[arg(long)]
     pub masses: bool,

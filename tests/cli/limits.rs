@@ -236,3 +236,80 @@ fn episodes_without_a_control_update_are_refused() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn population_and_seed_counts_beyond_the_limit_are_refused_before_anything_is_written() {
+    let dir = fresh_dir("limits-populations");
+    let out = arg(&dir.join("run"));
+    for count in ["18446744073709551615", "1000000000000"] {
+        let mut args = tiny_run(&out);
+        set(&mut args, "--populations", count);
+        assert_refused(&args, &["populations", "100000", "MAX_POPULATIONS"]);
+        assert!(!dir.join("run").exists());
+
+        // A study stores its settings first: refused, it stores nothing, so it can be rerun.
+        let study = arg(&dir.join("study"));
+        assert_refused(
+            &[
+                "study",
+                "--seeds",
+                "1,2",
+                "--populations",
+                count,
+                "--steps",
+                "24",
+                "--out",
+                &study,
+            ],
+            &["populations", "MAX_POPULATIONS"],
+        );
+        assert!(!dir.join("study").exists());
+        for seeds in ["0", "10001"] {
+            assert_refused(
+                &[
+                    "optbench",
+                    "--function",
+                    "sphere",
+                    "--dim",
+                    "3",
+                    "--seeds",
+                    seeds,
+                ],
+                &["--seeds", "MAX_SEEDS"],
+            );
+        }
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_view_width_of_1e300_is_refused_as_too_wide_not_as_infinite() {
+    let dir = fresh_dir("limits-view-width");
+    let genome = arg(&genome_file(&dir, 24));
+    let stderr = assert_refused(
+        &["replay", "--genome", &genome, "--view-width", "1e300"],
+        &["--view-width", "1e300"],
+    );
+    assert!(!stderr.contains("not inf"), "{stderr}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_log_csv_that_is_a_directory_is_refused_before_the_episode() {
+    let dir = fresh_dir("limits-log-csv");
+    let genome = arg(&genome_file(&dir, 24));
+    // 10^9 steps: refused at once, or the test would run for hours.
+    assert_refused(
+        &[
+            "run",
+            "--genome",
+            &genome,
+            "--steps",
+            "1000000000",
+            "--log-csv",
+            &arg(&dir),
+        ],
+        &["--log-csv", "is a directory"],
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}

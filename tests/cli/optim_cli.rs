@@ -57,7 +57,11 @@ fn bad_optbench_input_is_a_clear_error_not_a_panic() {
     );
     assert_clear_error(
         &["--function", "sphere", "--dim", "3", "--seeds", "0"],
-        "at least one seed",
+        "--seeds must be at least 1",
+    );
+    assert_clear_error(
+        &["--function", "sphere", "--dim", "3", "--seeds", "10001"],
+        "at most 10000",
     );
     assert_clear_error(
         &["--function", "sphere", "--dim", "3", "--budget", "0"],

@@ -395,3 +395,94 @@ fn merge_of_an_incomplete_array_lists_what_is_missing_and_fails() {
     assert_eq!(read_json(&dir.join("manifest.json"))["status"], "complete");
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// A directory name that is not UTF-8 (byte 0xff), under `dir`.
+fn non_utf8_dir(dir: &Path, stem: &str) -> std::path::PathBuf {
+    use std::os::unix::ffi::OsStrExt;
+    let mut name = stem.as_bytes().to_vec();
+    name.push(0xff);
+    dir.join(std::ffi::OsStr::from_bytes(&name))
+}
+
+/// Runs `command`, as printed, in bash, and returns its output.
+fn run_in_bash(command: &str) -> std::process::Output {
+    Command::new("bash")
+        .args(["-c", command])
+        .output()
+        .expect("bash runs")
+}
+
+#[test]
+fn a_non_utf8_out_directory_is_printed_so_the_resume_command_runs_as_it_stands() {
+    let root = fresh_dir("sigterm-non-utf8");
+    let study = non_utf8_dir(&root, "study");
+    let mut child = spikewalk()
+        .args([
+            "study",
+            "--seeds",
+            "1,2",
+            "--populations",
+            "1",
+            "--popsize",
+            "4",
+        ])
+        .args(["--steps", "150", "--generations", "20", "--threads", "1"])
+        .arg("--out")
+        .arg(&study)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&mut child, &study.join("seed-1/manifest.json"), |bytes| {
+        serde_json::from_slice::<serde_json::Value>(bytes)
+            .is_ok_and(|m| m["completed_generations"].as_u64().unwrap_or(0) >= 1)
+    });
+    let out = stop(child, "TERM");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let command = stderr
+        .lines()
+        .find_map(|line| line.split("continue with the same command: ").nth(1))
+        .unwrap_or_else(|| panic!("no command in {stderr}"));
+    assert!(command.contains(r"study\xff'"), "{command}");
+    let resumed = run_in_bash(command);
+    let resumed_err = String::from_utf8_lossy(&resumed.stderr);
+    assert!(resumed.status.success(), "{command}: {resumed_err}");
+
+    // evolve's resume hint names the same directory.
+    let run = non_utf8_dir(&root, "run");
+    let mut child = spikewalk()
+        .args([
+            "evolve",
+            "--populations",
+            "1",
+            "--popsize",
+            "4",
+            "--steps",
+            "150",
+        ])
+        .args(["--generations", "20", "--threads", "1", "--no-viz", "--out"])
+        .arg(&run)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&mut child, &run.join("manifest.json"), |bytes| {
+        serde_json::from_slice::<serde_json::Value>(bytes)
+            .is_ok_and(|m| m["completed_generations"].as_u64().unwrap_or(0) >= 1)
+    });
+    let out = stop(child, "TERM");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{stderr}");
+    let resume = stderr
+        .lines()
+        .find_map(|line| line.split("resume with: ").nth(1))
+        .unwrap_or_else(|| panic!("no resume command in {stderr}"));
+    let resume = resume.split(" (").next().unwrap();
+    assert!(resume.contains(r"run\xff'"), "{resume}");
+    let resumed = run_in_bash(resume);
+    let resumed_err = String::from_utf8_lossy(&resumed.stderr);
+    assert!(resumed.status.success(), "{resume}: {resumed_err}");
+    std::fs::remove_dir_all(root).unwrap();
+}

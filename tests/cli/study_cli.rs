@@ -3,6 +3,7 @@
 
 use crate::support::cli::arg as path_arg;
 use crate::support::cli::spikewalk;
+use spikewalk_engine::runs::lock::{LockScope, RunLock};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
@@ -248,10 +249,21 @@ fn bad_study_input_is_a_clear_error() {
         &with(one.clone(), &["--sigma", "0.5"]),
         "optimizer.sigma: 1.0 in the study, 0.5 requested",
     );
-    assert_clear_error(&set(one, "--seeds", "42"), "its seeds are 42,43, not 42");
+    assert_clear_error(
+        &set(one.clone(), "--seeds", "42"),
+        "its seeds are 42,43, not 42",
+    );
+    // While another process writes the study, a second study command is refused.
+    let held = RunLock::acquire(&dir, LockScope::Study).unwrap();
+    assert_clear_error(&one, "is writing it; wait for it to end");
+    drop(held);
     let occupied: PathBuf = root.join("occupied");
     std::fs::create_dir_all(&occupied).unwrap();
     std::fs::write(occupied.join("notes.txt"), "mine").unwrap();
     assert_clear_error(&study_args(&occupied), "holds no study.json");
+    assert!(
+        !occupied.join(".lock").exists(),
+        "a refused study wrote into a directory not its own"
+    );
     std::fs::remove_dir_all(root).unwrap();
 }

@@ -28,4 +28,5 @@ mod optim_sep_cma;
 mod optim_state;
 mod parser_fuzz;
 mod pinned_results;
+mod runs_damage;
 mod study;

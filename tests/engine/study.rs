@@ -128,6 +128,15 @@ fn a_study_refuses_other_seeds_or_settings_but_may_grow_its_generations() {
     let dir = root.join("study");
     let study = Study::open(settings(&dir, &[5, 6], tiny_config(1))).unwrap();
     run_to_completion(&study);
+    // An open study holds its directory's lock: a second one is refused while it lives.
+    let locked = Study::open(settings(&dir, &[5, 6], tiny_config(1))).unwrap_err();
+    assert!(
+        locked
+            .to_string()
+            .contains("is writing it; wait for it to end"),
+        "{locked}"
+    );
+    drop(study);
 
     let other_seeds = Study::open(settings(&dir, &[5], tiny_config(1))).unwrap_err();
     assert!(
@@ -156,6 +165,7 @@ fn a_study_refuses_other_seeds_or_settings_but_may_grow_its_generations() {
         read_json(&dir.join("study.json"))["config"]["optimizer"]["generations"],
         2
     );
+    drop(longer);
     let back = Study::open(settings(&dir, &[5, 6], tiny_config(1))).unwrap();
     let states: Vec<SeedState> = back.plan().unwrap().iter().map(|p| p.state).collect();
     assert_eq!(states, [SeedState::Finished, SeedState::Finished]);
@@ -215,6 +225,16 @@ fn an_interrupted_study_run_again_ends_with_the_files_of_an_uninterrupted_one() 
     let root = fresh_dir("study-resume");
     let reference = root.join("reference");
     run_to_completion(&Study::open(settings(&reference, &[5, 6], tiny_config(3))).unwrap());
+    // Fewer generations than the seeds have done is refused, and leaves study.json as it was.
+    let before = std::fs::read(reference.join("study.json")).unwrap();
+    let shorter = Study::open(settings(&reference, &[5, 6], tiny_config(2))).unwrap_err();
+    assert!(
+        shorter
+            .to_string()
+            .contains("seed 5 has 3 generations complete, more than the 2 asked for"),
+        "{shorter}"
+    );
+    assert_eq!(std::fs::read(reference.join("study.json")).unwrap(), before);
 
     let dir = root.join("interrupted");
     let study = Study::open(settings(&dir, &[5, 6], tiny_config(3))).unwrap();
@@ -244,6 +264,7 @@ fn an_interrupted_study_run_again_ends_with_the_files_of_an_uninterrupted_one() 
         "a table of an unfinished study"
     );
 
+    drop(study);
     let again = Study::open(settings(&dir, &[5, 6], tiny_config(3))).unwrap();
     let mut states = States::default();
     let outcome = again
@@ -262,6 +283,7 @@ fn an_interrupted_study_run_again_ends_with_the_files_of_an_uninterrupted_one() 
             )
         ]
     );
+    drop(again);
     assert_same_run_files(&reference, &dir, &[]);
     std::fs::remove_dir_all(root).unwrap();
 }

@@ -22,8 +22,8 @@ use crate::control::{
 };
 use crate::episode::{EpisodeSettings, FallPenalty};
 use crate::limits::{
-    MAX_GENERATIONS, MAX_GENE_SCALE, MAX_HIDDEN_NEURONS, MAX_OPTIMIZER_MEMORY, MAX_STEPS,
-    MIN_POPSIZE,
+    MAX_GENERATIONS, MAX_GENE_SCALE, MAX_HIDDEN_NEURONS, MAX_OPTIMIZER_MEMORY, MAX_POPULATIONS,
+    MAX_STEPS, MIN_POPSIZE,
 };
 use crate::numeric::{bytes, Readable};
 
@@ -206,6 +206,14 @@ pub enum ConfigError {
         /// The parser's message.
         source: serde_json::Error,
     },
+    /// A number is written `NaN` or `Infinity`, which JSON does not have.
+    #[error("{origin}: {found}; every setting must be a finite number)")]
+    NonFinite {
+        /// Where the text came from.
+        origin: String,
+        /// The literal and where it stands.
+        found: NonFiniteLiteral,
+    },
     /// The top level (or a section) is not a JSON object.
     #[error("{origin}: `{key}` must be a JSON object")]
     NotAnObject {
@@ -317,9 +325,15 @@ impl Config {
     /// Parses a (partial) config text and lays it over its base preset; `origin` names the
     /// text in errors.
     pub fn from_json_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let value: Value = serde_json::from_str(text).map_err(|source| ConfigError::Parse {
-            origin: origin.into(),
-            source,
+        let value = parse_json_strict(text).map_err(|source| match find_non_finite(text) {
+            Some(found) => ConfigError::NonFinite {
+                origin: origin.into(),
+                found,
+            },
+            None => ConfigError::Parse {
+                origin: origin.into(),
+                source,
+            },
         })?;
         Self::from_value(value, origin)
     }
@@ -351,10 +365,16 @@ impl Config {
             origin: format!("preset {base_name}"),
             source,
         })?;
+        // The keys a config may have come from the type itself (every optional section
+        // filled in), not from the base preset's file, which leaves optional ones out.
+        let schema = schema_of(&base, &base_name)?;
         let mut leaves = Vec::new();
-        collect_leaves(&base, &overrides, "", origin, &mut leaves)?;
+        collect_leaves(&schema, &base, &overrides, "", origin, &mut leaves)?;
         let mut merged = base.clone();
         for (path, value) in &leaves {
+            // An optional section the base lacks starts from its defaults, so that a file
+            // may give only some of its keys.
+            open_sections(&mut merged, &schema, path);
             set_path(&mut merged, path, value.clone());
         }
         // The path of the value that fails names the user's key (a base preset parses).
@@ -502,10 +522,14 @@ impl Config {
                 ),
             ));
         }
-        if optimizer.populations == 0 {
+        if optimizer.populations == 0 || optimizer.populations > MAX_POPULATIONS {
             return Err(invalid(
                 "optimizer.populations",
-                "must be at least 1".into(),
+                format!(
+                    "must be at least 1 and at most {MAX_POPULATIONS} \
+                     (limits::MAX_POPULATIONS), found {}",
+                    optimizer.populations
+                ),
             ));
         }
         if let Some(pruning) = &optimizer.pruning {
@@ -572,14 +596,22 @@ impl Config {
         if needed <= MAX_OPTIMIZER_MEMORY {
             return Ok(());
         }
-        let hint = if optimizer.kind == OptimizerKind::Cma {
+        let separable = total(OptimizerKind::SepCma);
+        let hint = if optimizer.kind == OptimizerKind::Cma && separable <= MAX_OPTIMIZER_MEMORY {
             format!(
                 "; separable CMA-ES keeps no n x n matrix and would need about {} \
                  (--optimizer sep-cma)",
-                bytes(total(OptimizerKind::SepCma))
+                bytes(separable)
             )
         } else {
-            String::new()
+            let fit = MAX_OPTIMIZER_MEMORY / one(optimizer.kind).max(1);
+            if fit == 0 {
+                "; even one optimizer of this size does not fit: use fewer genes or a \
+                 smaller popsize"
+                    .to_owned()
+            } else {
+                format!("; at most {fit} such optimizer(s) fit: use fewer populations")
+            }
         };
         Err(ConfigError::Invalid {
             origin: "config".into(),
@@ -771,16 +803,204 @@ fn builtin_text(name: &str) -> Option<&'static str> {
         .map(|(_, text)| *text)
 }
 
-/// Walks the user's keys against the base, rejecting unknown keys and collecting the values
-/// to set as (key path, value). Sections that are objects in the base merge key by key.
+/// Python's spellings of the non-finite floats, as its `json` module writes them.
+const NON_FINITE_LITERALS: [&str; 3] = ["NaN", "-Infinity", "Infinity"];
+
+/// A `NaN` or `Infinity` written where JSON needs a number: the literal, where it stands
+/// and the key it is the value of (`genome[3]`, `optimizer.sigma`; empty when unknown).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NonFiniteLiteral {
+    /// The literal as written.
+    pub literal: String,
+    /// Its line, from 1.
+    pub line: usize,
+    /// Its column (byte), from 1.
+    pub column: usize,
+    /// The key path it is the value of.
+    pub key: String,
+}
+
+impl std::fmt::Display for NonFiniteLiteral {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} at line {} column {}",
+            self.literal, self.line, self.column
+        )?;
+        if !self.key.is_empty() {
+            write!(f, " (`{}`)", self.key)?;
+        }
+        f.write_str(" is not a JSON number (JSON has no NaN or infinity")
+    }
+}
+
+/// The first `NaN`, `Infinity` or `-Infinity` written outside a string of `text`, with
+/// the key it stands for, if any.
+pub fn find_non_finite(text: &str) -> Option<NonFiniteLiteral> {
+    // Outside strings, replace each non-finite literal by a marker string, so the text
+    // parses and the marker's place names the key.
+    let mut patched = String::with_capacity(text.len());
+    let mut rest = text;
+    let mut in_string = false;
+    let mut first: Option<(usize, &str)> = None;
+    while let Some(c) = rest.chars().next() {
+        if in_string {
+            if c == '\\' {
+                let escaped = rest.chars().nth(1).map_or(0, char::len_utf8);
+                patched.push_str(&rest[..1 + escaped]);
+                rest = &rest[1 + escaped..];
+                continue;
+            }
+            in_string = c != '"';
+        } else if c == '"' {
+            in_string = true;
+        } else if let Some(literal) = NON_FINITE_LITERALS.iter().find(|l| rest.starts_with(**l)) {
+            patched.push_str(&format!("\"\\u0000{literal}\""));
+            first.get_or_insert((text.len() - rest.len(), literal));
+            rest = &rest[literal.len()..];
+            continue;
+        }
+        patched.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    let (offset, literal) = first?;
+    let before = &text[..offset];
+    let key = serde_json::from_str::<Value>(&patched)
+        .ok()
+        .and_then(|value| marker_path(&value, ""))
+        .unwrap_or_default();
+    Some(NonFiniteLiteral {
+        literal: literal.to_owned(),
+        line: before.matches('\n').count() + 1,
+        column: before.len() - before.rfind('\n').map_or(0, |newline| newline + 1) + 1,
+        key,
+    })
+}
+
+/// The key path of the first marker string [`find_non_finite`] put into `value`.
+fn marker_path(value: &Value, prefix: &str) -> Option<String> {
+    match value {
+        Value::String(text) if text.starts_with('\u{0}') => Some(prefix.to_owned()),
+        Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, item)| marker_path(item, &format!("{prefix}[{i}]"))),
+        Value::Object(map) => map.iter().find_map(|(key, item)| {
+            let path = if prefix.is_empty() {
+                key.clone()
+            } else {
+                format!("{prefix}.{key}")
+            };
+            marker_path(item, &path)
+        }),
+        _ => None,
+    }
+}
+
+/// JSON text as a value, refusing an object that holds a key twice (which `serde_json` would
+/// quietly resolve to the last one): a preset or genome file with a repeated key is a
+/// mistake worth naming.
+pub fn parse_json_strict(text: &str) -> Result<Value, serde_json::Error> {
+    Ok(serde_json::from_str::<StrictValue>(text)?.0)
+}
+
+/// A JSON value read with duplicate keys refused.
+struct StrictValue(Value);
+
+impl<'de> serde::Deserialize<'de> for StrictValue {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = StrictValue;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a JSON value")
+            }
+            fn visit_bool<E>(self, v: bool) -> Result<StrictValue, E> {
+                Ok(StrictValue(Value::Bool(v)))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<StrictValue, E> {
+                Ok(StrictValue(Value::from(v)))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<StrictValue, E> {
+                Ok(StrictValue(Value::from(v)))
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<StrictValue, E> {
+                Ok(StrictValue(Value::from(v)))
+            }
+            fn visit_str<E>(self, v: &str) -> Result<StrictValue, E> {
+                Ok(StrictValue(Value::String(v.to_owned())))
+            }
+            fn visit_string<E>(self, v: String) -> Result<StrictValue, E> {
+                Ok(StrictValue(Value::String(v)))
+            }
+            fn visit_unit<E>(self) -> Result<StrictValue, E> {
+                Ok(StrictValue(Value::Null))
+            }
+            fn visit_none<E>(self) -> Result<StrictValue, E> {
+                Ok(StrictValue(Value::Null))
+            }
+            fn visit_some<D: serde::Deserializer<'de>>(
+                self,
+                d: D,
+            ) -> Result<StrictValue, D::Error> {
+                serde::Deserialize::deserialize(d)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<StrictValue, A::Error> {
+                let mut items = Vec::new();
+                while let Some(StrictValue(item)) = seq.next_element()? {
+                    items.push(item);
+                }
+                Ok(StrictValue(Value::Array(items)))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<StrictValue, A::Error> {
+                let mut object = Map::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    if object.contains_key(&key) {
+                        return Err(serde::de::Error::custom(format!(
+                            "the key `{key}` appears twice in one object"
+                        )));
+                    }
+                    let StrictValue(value) = map.next_value()?;
+                    object.insert(key, value);
+                }
+                Ok(StrictValue(Value::Object(object)))
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+/// Every key a configuration of base preset `name` (parsed as `base`) may hold, with its
+/// base value: the base with each optional section present at its defaults. This is the
+/// schema user keys are checked against; a new optional section is filled in here.
+fn schema_of(base: &Value, name: &str) -> Result<Value, ConfigError> {
+    let mut full: Config =
+        serde_json::from_value(base.clone()).map_err(|source| ConfigError::Parse {
+            origin: format!("preset {name}"),
+            source,
+        })?;
+    full.optimizer.pruning.get_or_insert(PruningConfig::DEFAULT);
+    Ok(serde_json::to_value(&full).expect("a Config always serialises"))
+}
+
+/// Walks the user's keys against the `schema`, rejecting unknown keys and collecting the
+/// values to set as (key path, value). Sections that are objects in the schema merge key by
+/// key; an optional one (absent from the `base`) may also be `null`, which leaves it out.
 fn collect_leaves(
+    schema: &Value,
     base: &Value,
     overrides: &Map<String, Value>,
     prefix: &str,
     origin: &str,
     leaves: &mut Vec<(Vec<String>, Value)>,
 ) -> Result<(), ConfigError> {
-    let Value::Object(base_map) = base else {
+    let Value::Object(schema_map) = schema else {
         return Err(ConfigError::NotAnObject {
             origin: origin.into(),
             key: prefix.into(),
@@ -792,16 +1012,27 @@ fn collect_leaves(
         } else {
             format!("{prefix}.{key}")
         };
-        let Some(base_value) = base_map.get(key) else {
+        let Some(schema_value) = schema_map.get(key) else {
             return Err(ConfigError::UnknownKey {
                 origin: origin.into(),
                 key: path,
-                known: base_map.keys().cloned().collect::<Vec<_>>().join(", "),
+                known: schema_map.keys().cloned().collect::<Vec<_>>().join(", "),
             });
         };
-        match (base_value, value) {
+        let base_value = base.get(key).unwrap_or(&Value::Null);
+        let optional = base.get(key).is_none_or(Value::is_null);
+        match (schema_value, value) {
+            // `{}` for an optional section: present, at its defaults.
+            (Value::Object(_), Value::Object(section)) if optional && section.is_empty() => leaves
+                .push((
+                    path.split('.').map(str::to_string).collect(),
+                    schema_value.clone(),
+                )),
             (Value::Object(_), Value::Object(section)) => {
-                collect_leaves(base_value, section, &path, origin, leaves)?
+                collect_leaves(schema_value, base_value, section, &path, origin, leaves)?
+            }
+            (Value::Object(_), Value::Null) if optional => {
+                leaves.push((path.split('.').map(str::to_string).collect(), Value::Null))
             }
             (Value::Object(_), _) => {
                 return Err(ConfigError::NotAnObject {
@@ -813,6 +1044,22 @@ fn collect_leaves(
         }
     }
     Ok(())
+}
+
+/// Puts into `target` every section on the way to `path` that it lacks (or holds as `null`)
+/// and `schema` has, at the schema's (default) value.
+fn open_sections(target: &mut Value, schema: &Value, path: &[String]) {
+    let (mut slot, mut known) = (target, schema);
+    for key in &path[..path.len().saturating_sub(1)] {
+        let Some(section) = known.get(key.as_str()) else {
+            return;
+        };
+        if slot.get(key.as_str()).is_none_or(Value::is_null) {
+            slot[key.as_str()] = section.clone();
+        }
+        slot = &mut slot[key.as_str()];
+        known = section;
+    }
 }
 
 fn set_path(target: &mut Value, path: &[String], value: Value) {

@@ -14,6 +14,13 @@ pub use spikewalk_physics::limits::{MAX_LISTED_STEP_RANGES, MAX_STEPS, MAX_WORLD
 /// paper's size, docs/performance.md §6).
 pub const MAX_GENERATIONS: usize = 1_000_000;
 
+/// Most populations of one run (1e5: thousands of times the paper's 30; every population
+/// is a row of every generation's summary, a file, and its own optimizer).
+pub const MAX_POPULATIONS: usize = 100_000;
+
+/// Most base seeds of one study or optimizer benchmark (1e4: each seed is a whole run).
+pub const MAX_SEEDS: usize = 10_000;
+
 /// Fewest candidates per generation (`--popsize`): CMA-ES ranks at least two.
 pub const MIN_POPSIZE: usize = 2;
 

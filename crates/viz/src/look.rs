@@ -50,13 +50,14 @@ impl Default for Look {
 
 impl Look {
     /// `view_width`, or a one-line reason why it cannot be used.
-    pub fn checked_view_width(view_width: f32) -> Result<f32, String> {
+    pub fn checked_view_width(view_width: f64) -> Result<f32, String> {
         let (low, high) = VIEW_WIDTH_RANGE;
-        if view_width.is_finite() && (low..=high).contains(&view_width) {
-            Ok(view_width)
+        if view_width.is_finite() && (f64::from(low)..=f64::from(high)).contains(&view_width) {
+            Ok(view_width as f32)
         } else {
             Err(format!(
-                "--view-width must be between {low} and {high} voxels, not {view_width}"
+                "--view-width must be between {low} and {high} voxels, not {}",
+                spikewalk_engine::numeric::Readable(view_width)
             ))
         }
     }
@@ -96,6 +97,9 @@ mod tests {
         assert_eq!(Look::checked_view_width(30.0), Ok(30.0));
         let error = Look::checked_view_width(0.5).unwrap_err();
         assert!(error.contains("between 4 and 400"), "{error}");
-        assert!(Look::checked_view_width(f32::NAN).is_err());
+        assert!(Look::checked_view_width(f64::NAN).is_err());
+        // Beyond f32's range the message shows the value given, not an overflow.
+        let huge = Look::checked_view_width(1e300).unwrap_err();
+        assert!(huge.ends_with("not 1e300"), "{huge}");
     }
 }

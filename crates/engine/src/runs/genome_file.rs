@@ -7,8 +7,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::config::{Config, ConfigError};
+use crate::config::{find_non_finite, parse_json_strict, Config, ConfigError, NonFiniteLiteral};
 use crate::control::{ControlError, GenomeLengthMismatch};
+use crate::limits::MAX_GENERATIONS;
 use crate::stored_scene::StoredScene;
 
 /// Version written into every genome file. Version 2 added the stored robot and world
@@ -107,19 +108,14 @@ pub enum GenomeError {
         source: serde_json::Error,
     },
     /// A number outside the genes is written `NaN` or `Infinity`, which JSON does not have.
-    #[error(
-        "{path}: {literal} at line {line} column {column} is not a JSON number (JSON has no \
-         NaN or infinity; write null for an unknown fitness)"
-    )]
+    #[error("{path}: {found}{hint})")]
     NonFiniteNumber {
         /// The file.
         path: PathBuf,
-        /// The value as written.
-        literal: String,
-        /// Its line, from 1.
-        line: usize,
-        /// Its column (byte), from 1.
-        column: usize,
+        /// The literal, where it stands and its key.
+        found: NonFiniteLiteral,
+        /// What to write instead, where that is known (`; write null ...`).
+        hint: &'static str,
     },
     /// A gene is NaN or infinite (JSON has no such numbers, but Python writes `NaN`).
     #[error("{path}: {where_}: {literal} is not a valid gene; genes must be finite numbers")]
@@ -204,12 +200,15 @@ impl GenomeFile {
 
     /// Parses genome file text; `path` names it in errors.
     pub fn from_json_str(text: &str, path: &Path) -> Result<Self, GenomeError> {
-        let stored: StoredGenome = serde_json::from_str(text).map_err(|source| {
+        let json_error = |source| {
             non_finite_gene(text, path).unwrap_or_else(|| GenomeError::Json {
                 path: path.to_path_buf(),
                 source,
             })
-        })?;
+        };
+        // A key given twice anywhere is refused, the config's included.
+        let value = parse_json_strict(text).map_err(json_error)?;
+        let stored: StoredGenome = serde_json::from_value(value).map_err(json_error)?;
         if !(1..=GENOME_FORMAT_VERSION).contains(&stored.format_version) {
             return Err(GenomeError::FormatVersion {
                 path: path.to_path_buf(),
@@ -276,62 +275,29 @@ impl GenomeFile {
     }
 }
 
-/// Python's spellings of the non-finite floats, as its `json` module writes them.
-const NON_FINITE_LITERALS: [&str; 3] = ["NaN", "-Infinity", "Infinity"];
-
-/// When `text` fails to parse because a gene is written `NaN` or `Infinity` (as Python
-/// writes them), the error that says so and names the gene.
+/// When `text` fails to parse because a number is written `NaN` or `Infinity` (as Python
+/// writes them), the error that says so and names the gene, or where the number stands.
 fn non_finite_gene(text: &str, path: &Path) -> Option<GenomeError> {
-    // Outside strings, replace each non-finite literal by a marker string, so the text
-    // parses and the marker's place in `genome` names the gene.
-    let mut patched = String::with_capacity(text.len());
-    let mut rest = text;
-    let mut in_string = false;
-    let mut first: Option<(usize, &str)> = None;
-    while let Some(c) = rest.chars().next() {
-        if in_string {
-            if c == '\\' {
-                let escaped = rest.chars().nth(1).map_or(0, char::len_utf8);
-                patched.push_str(&rest[..1 + escaped]);
-                rest = &rest[1 + escaped..];
-                continue;
-            }
-            in_string = c != '"';
-        } else if c == '"' {
-            in_string = true;
-        } else if let Some(literal) = NON_FINITE_LITERALS.iter().find(|l| rest.starts_with(**l)) {
-            patched.push_str(&format!("\"\\u0000{literal}\""));
-            first.get_or_insert((text.len() - rest.len(), literal));
-            rest = &rest[literal.len()..];
-            continue;
-        }
-        patched.push(c);
-        rest = &rest[c.len_utf8()..];
-    }
-    let (offset, literal) = first?;
-    let value: Option<Value> = serde_json::from_str(&patched).ok();
-    let genes = value.as_ref().and_then(|v| v.get("genome")?.as_array());
-    let gene = genes.and_then(|genes| {
-        genes.iter().enumerate().find_map(|(gene, value)| {
-            let literal = value.as_str()?.strip_prefix('\u{0}')?;
-            Some((gene, literal))
-        })
-    });
-    if let Some((gene, literal)) = gene {
+    let found = find_non_finite(text)?;
+    if let Some(gene) = found
+        .key
+        .strip_prefix("genome[")
+        .and_then(|rest| rest.strip_suffix(']'))
+    {
         return Some(GenomeError::NonFiniteGene {
             path: path.to_path_buf(),
             where_: format!("gene {gene}"),
-            literal: literal.to_owned(),
+            literal: found.literal,
         });
     }
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let column = before.len() - before.rfind('\n').map_or(0, |newline| newline + 1) + 1;
     Some(GenomeError::NonFiniteNumber {
         path: path.to_path_buf(),
-        literal: literal.to_owned(),
-        line,
-        column,
+        hint: if found.key == "fitness" {
+            "; write null for an unknown fitness"
+        } else {
+            ""
+        },
+        found,
     })
 }
 
@@ -483,6 +449,13 @@ impl CsvColumns {
         if !(generation_value >= 0.0 && generation_value.fract() == 0.0) {
             return Err(format!(
                 "generation `{generation_value}` is not a whole number"
+            ));
+        }
+        if generation_value > MAX_GENERATIONS as f64 {
+            return Err(format!(
+                "generation `{}` is beyond any run's (at most {MAX_GENERATIONS}, \
+                 limits::MAX_GENERATIONS)",
+                crate::numeric::Readable(generation_value)
             ));
         }
         let genome = self

@@ -13,6 +13,10 @@ use crate::evaluate::{EvaluateError, Evaluator};
 use crate::runs::genome_file::{read_published_csv, CsvRow, GenomeError, GenomeFile};
 use crate::stored_scene::StoredScene;
 
+use super::layout::run_csv_name;
+use super::rows::read_run_csv;
+use super::{BestRecord, Manifest, RunError};
+
 /// Why a genome could not be resolved.
 #[derive(Debug, thiserror::Error)]
 pub enum GenomeSourceError {
@@ -160,4 +164,36 @@ impl GenomeSource {
         resolved.evaluator.check_genome(&self.genome)?;
         Ok(resolved)
     }
+}
+
+/// The best genome of `generation` in the run directory `dir` (described by its `manifest`):
+/// the lowest `best_fitness` of that generation's rows over every population's
+/// `run_<p>.csv`, the lower population on a tie; `None` when no population has reached
+/// it. A CSV that cannot be read is an error naming the file and the line, never skipped.
+pub fn best_of_generation(
+    dir: &Path,
+    manifest: &Manifest,
+    generation: usize,
+) -> Result<Option<BestRecord>, RunError> {
+    let mut best: Option<BestRecord> = None;
+    for population in 0..manifest.population_count {
+        let path = dir.join(run_csv_name(population));
+        if !path.exists() {
+            continue;
+        }
+        let rows = read_run_csv(&path, manifest.genome_len)?;
+        let Some(row) = rows.into_iter().find(|row| row.generation == generation) else {
+            continue;
+        };
+        let candidate = BestRecord {
+            fitness: row.best_fitness,
+            genome: row.genome,
+            generation,
+            population,
+        };
+        if candidate.beats(best.as_ref()) {
+            best = Some(candidate);
+        }
+    }
+    Ok(best)
 }

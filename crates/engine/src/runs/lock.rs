@@ -36,6 +36,8 @@ pub enum LockScope {
     Task(usize),
     /// `merge`, rebuilding the run-level files from the tasks'.
     Merge,
+    /// `study`, writing a study directory (each seed's run takes its own lock).
+    Study,
 }
 
 /// Who holds a lock, as written into the lock file.
@@ -61,6 +63,7 @@ impl LockHolder {
                 LockScope::WholeRun => "evolve".to_owned(),
                 LockScope::Task(index) => format!("evolve --population-index {index}"),
                 LockScope::Merge => "merge".to_owned(),
+                LockScope::Study => "study".to_owned(),
             },
         }
     }
@@ -90,7 +93,7 @@ impl RunLock {
     pub fn acquire(dir: &Path, scope: LockScope) -> Result<Self, RunError> {
         let run_lock = dir.join(LOCK_FILE);
         match scope {
-            LockScope::WholeRun | LockScope::Merge => {
+            LockScope::WholeRun | LockScope::Merge | LockScope::Study => {
                 let file = open_lock_file(&run_lock)?;
                 match file.try_lock() {
                     Ok(()) => {}
@@ -206,6 +209,7 @@ fn refused(dir: &Path, scope: LockScope, holder: &str) -> RunError {
         LockScope::WholeRun => "write this run",
         LockScope::Task(_) => "write this population",
         LockScope::Merge => "merge this run",
+        LockScope::Study => "write this study",
     };
     RunError::Locked {
         dir: dir.to_path_buf(),

@@ -9,6 +9,7 @@ use super::error::RunError;
 use super::layout::RUN_FORMAT_VERSION;
 use super::records::{PruneRecord, RunStatus};
 use crate::config::Config;
+use crate::limits::{MAX_GENERATIONS, MAX_GENOME_LEN, MAX_POPULATIONS};
 use crate::optim::StopReason;
 use crate::stored_scene::StoredScene;
 
@@ -126,8 +127,47 @@ impl Manifest {
     pub fn read(path: &Path) -> Result<Self, RunError> {
         let text = std::fs::read_to_string(path).map_err(RunError::io(path))?;
         check_format_version(path, &text, "manifest")?;
-        serde_json::from_str(&text)
-            .map_err(|source| RunError::corrupt(path, format!("not a valid manifest: {source}")))
+        let manifest: Manifest = serde_json::from_str(&text)
+            .map_err(|source| RunError::corrupt(path, format!("not a valid manifest: {source}")))?;
+        manifest.check(path)?;
+        Ok(manifest)
+    }
+
+    /// Refuses counts no run can have (a damaged or hand-edited file), before anything loops
+    /// over them.
+    fn check(&self, path: &Path) -> Result<(), RunError> {
+        let bad = |what: String| Err(RunError::corrupt(path, what));
+        if self.population_count == 0 || self.population_count > MAX_POPULATIONS {
+            return bad(format!(
+                "population_count {} is not between 1 and {MAX_POPULATIONS} \
+                 (limits::MAX_POPULATIONS)",
+                self.population_count
+            ));
+        }
+        if let Some(p) = self
+            .populations
+            .iter()
+            .find(|p| p.population >= self.population_count)
+        {
+            return bad(format!(
+                "lists population {} of a run of {} populations",
+                p.population, self.population_count
+            ));
+        }
+        if self.generations > MAX_GENERATIONS || self.completed_generations > self.generations {
+            return bad(format!(
+                "{} of {} generations complete is not a run's progress (at most {} \
+                 generations, limits::MAX_GENERATIONS)",
+                self.completed_generations, self.generations, MAX_GENERATIONS
+            ));
+        }
+        if self.genome_len == 0 || self.genome_len > MAX_GENOME_LEN {
+            return bad(format!(
+                "genome_len {} is not between 1 and {MAX_GENOME_LEN} (limits::MAX_GENOME_LEN)",
+                self.genome_len
+            ));
+        }
+        Ok(())
     }
 
     /// Writes the manifest atomically.

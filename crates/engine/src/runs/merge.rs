@@ -4,7 +4,7 @@
 //! the manifest's `sessions`.
 
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::atomic::write_atomic;
 use super::error::RunError;
@@ -12,9 +12,10 @@ use super::layout::{task_dir_name, RunLayout, MANIFEST_FILE, SUMMARY_FILE};
 use super::lock::{LockScope, RunLock};
 use super::manifest::Manifest;
 use super::records::{BestRecord, RunStatus};
-use super::rows::{read_lines, SUMMARY_HEADER};
-use super::writer::best_of;
-use crate::runs::genome_file::{read_published_csv, CsvRow};
+use super::rows::{
+    check_rows, read_lines, read_run_csv, run_csv_header, Line, RowKey, SUMMARY_HEADER,
+};
+use super::writer::{best_of, read_checkpoint};
 
 /// What `merge` found and wrote.
 #[derive(Debug, Clone, PartialEq)]
@@ -109,14 +110,29 @@ pub fn merge(dir: &Path) -> Result<MergeReport, RunError> {
     let missing: Vec<usize> = (0..first.population_count)
         .filter(|index| !tasks.contains(index))
         .collect();
+    // What each task has committed: its checkpoint's count (a manifest written by a killed
+    // task may lag it), the manifest's for a task that never wrote one.
+    let committed = layouts
+        .iter()
+        .zip(&manifests)
+        .map(|(layout, manifest)| match layout.checkpoint().exists() {
+            true => Ok(read_checkpoint(layout)?
+                .populations
+                .first()
+                .map_or(0, |p| p.completed_generations)),
+            false => Ok(manifest.populations[0].completed_generations),
+        })
+        .collect::<Result<Vec<usize>, RunError>>()?;
 
-    let (summary, summary_rows) = merged_summary(&layouts)?;
+    let (summary, summary_rows) = merged_summary(&layouts, &committed)?;
     write_atomic(&dir.join(SUMMARY_FILE), summary.as_bytes())?;
 
     let mut bests = Vec::new();
-    for layout in &layouts {
+    for (layout, &generations) in layouts.iter().zip(&committed) {
         let index = layout.task.expect("task layouts");
-        if let Some(best) = population_best(&layout.run_csv(index), index)? {
+        if let Some(best) =
+            population_best(&layout.run_csv(index), index, first.genome_len, generations)?
+        {
             bests.push(best);
         }
     }
@@ -211,21 +227,25 @@ fn find_tasks(dir: &Path) -> Result<Vec<usize>, RunError> {
     Ok(tasks)
 }
 
-/// All tasks' summary rows, ordered by generation and then population as a run of all
-/// populations writes them; the rows are copied verbatim.
-fn merged_summary(layouts: &[RunLayout]) -> Result<(String, usize), RunError> {
+/// All tasks' committed summary rows (`committed[i]` generations of task `layouts[i]`),
+/// ordered by generation and then population as a run of all populations writes them; the
+/// rows are copied verbatim. Every committed row must be there, once and in order: a
+/// truncated, repeated or foreign row is an error naming the file. Rows beyond the commit
+/// (written by a task killed before its checkpoint) are left out.
+fn merged_summary(layouts: &[RunLayout], committed: &[usize]) -> Result<(String, usize), RunError> {
     let mut rows: Vec<((usize, usize), String)> = Vec::new();
-    for layout in layouts {
+    for (layout, &generations) in layouts.iter().zip(committed) {
+        let index = layout.task.expect("task layouts");
         let path = layout.summary();
-        for line in read_lines(&path, SUMMARY_HEADER)? {
-            let number = |i: usize| line.record.get(i).and_then(|f| f.parse::<usize>().ok());
-            let (Some(generation), Some(population)) = (number(0), number(1)) else {
-                return Err(RunError::corrupt(
-                    &path,
-                    format!("line {}: bad row `{}`", line.number, line.text.trim_end()),
-                ));
-            };
-            rows.push(((generation, population), line.text));
+        let keys: Vec<RowKey> = (0..generations)
+            .map(|generation| RowKey {
+                generation,
+                population: Some(index),
+            })
+            .collect();
+        let lines = committed_lines(&path, SUMMARY_HEADER, &keys, true)?;
+        for (key, line) in keys.iter().zip(lines) {
+            rows.push(((key.generation, index), line.text));
         }
     }
     rows.sort_by_key(|(key, _)| *key);
@@ -236,18 +256,66 @@ fn merged_summary(layouts: &[RunLayout]) -> Result<(String, usize), RunError> {
     Ok((text, rows.len()))
 }
 
-/// Population `index`'s best genome from its published-layout CSV (the earliest of the
-/// lowest `best_fitness` rows), or `None` if it has no rows yet.
-fn population_best(path: &PathBuf, index: usize) -> Result<Option<BestRecord>, RunError> {
-    let text = fs::read_to_string(path).map_err(RunError::io(path))?;
-    if text.lines().nth(1).is_none() {
-        return Ok(None);
-    }
-    let row = read_published_csv(path, CsvRow::Best)?;
-    Ok(Some(BestRecord {
-        fitness: row.best_fitness,
-        genome: row.genome,
-        generation: row.generation,
-        population: index,
-    }))
+/// The lines of `path` holding exactly the committed rows `keys`, once and in order, after
+/// any uncommitted ones (a generation at or past the commit) are left out.
+fn committed_lines(
+    path: &Path,
+    header: &str,
+    keys: &[RowKey],
+    with_population: bool,
+) -> Result<Vec<Line>, RunError> {
+    let committed = keys.len();
+    let lines: Vec<Line> = read_lines(path, header)?
+        .into_iter()
+        .filter(|line| {
+            line.record
+                .get(0)
+                .and_then(|g| g.parse::<usize>().ok())
+                .is_none_or(|g| g < committed)
+        })
+        .collect();
+    check_rows(
+        path,
+        &lines,
+        keys,
+        with_population,
+        "merge refused (restore the file, or run the population's task again)",
+    )?;
+    Ok(lines)
+}
+
+/// Population `index`'s best genome from its published-layout CSV over its `committed`
+/// generations (the earliest of the lowest `best_fitness`), or `None` if it has none yet.
+/// Every committed row must be there, once and in order.
+fn population_best(
+    path: &Path,
+    index: usize,
+    genome_len: usize,
+    committed: usize,
+) -> Result<Option<BestRecord>, RunError> {
+    let keys: Vec<RowKey> = (0..committed)
+        .map(|generation| RowKey {
+            generation,
+            population: None,
+        })
+        .collect();
+    committed_lines(path, &run_csv_header(genome_len), &keys, false)?;
+    let rows = read_run_csv(path, genome_len)?;
+    let best = rows
+        .into_iter()
+        .filter(|row| row.generation < committed)
+        .map(|row| BestRecord {
+            fitness: row.best_fitness,
+            genome: row.genome,
+            generation: row.generation,
+            population: index,
+        })
+        .fold(None, |best: Option<BestRecord>, row| {
+            if row.beats(best.as_ref()) {
+                Some(row)
+            } else {
+                best
+            }
+        });
+    Ok(best)
 }

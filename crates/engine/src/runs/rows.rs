@@ -8,7 +8,8 @@
 //! resume, rows written after the last checkpoint are cut off ([`truncate_csv`]) and every
 //! committed row must be there, once, in order ([`check_committed_rows`]).
 
-use std::fs::{File, OpenOptions};
+use std::collections::HashSet;
+use std::fs::OpenOptions;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -141,6 +142,28 @@ fn kind_of(header: &str) -> &'static str {
     }
 }
 
+/// A header as a message shows it: a long run of `weightN` columns as `weight0..weightK`.
+fn abridged(header: &str) -> String {
+    let fields: Vec<&str> = header.split(',').collect();
+    let first = fields.iter().position(|f| *f == "weight0");
+    match first {
+        Some(start) if fields.len() - start > 3 => {
+            let weights = &fields[start..];
+            let numbered = weights
+                .iter()
+                .enumerate()
+                .all(|(i, f)| *f == format!("weight{i}"));
+            if numbered {
+                let head = fields[..start].join(",");
+                let last = weights.len() - 1;
+                return format!("{head},weight0..weight{last}");
+            }
+            header.chars().take(200).collect()
+        }
+        _ => header.chars().take(200).collect(),
+    }
+}
+
 /// [`read_lines`] of a file's text; `path` names it in errors.
 pub(crate) fn parse_lines(text: &str, path: &Path, header: &str) -> Result<Vec<Line>, RunError> {
     let mut lines = text.split_inclusive('\n');
@@ -148,12 +171,20 @@ pub(crate) fn parse_lines(text: &str, path: &Path, header: &str) -> Result<Vec<L
         .next()
         .unwrap_or_default()
         .trim_end_matches(['\n', '\r']);
+    if text.is_empty() {
+        return Err(RunError::corrupt(
+            path,
+            format!("is empty, not a {}", kind_of(header)),
+        ));
+    }
     if found != header {
         return Err(RunError::corrupt(
             path,
             format!(
-                "not a {}: the header is {found:?}, expected {header:?}",
-                kind_of(header)
+                "not a {}: the header is {:?}, expected {:?}",
+                kind_of(header),
+                abridged(found),
+                abridged(header)
             ),
         ));
     }
@@ -283,11 +314,11 @@ pub fn read_run_csv(path: &Path, genome_len: usize) -> Result<Vec<RunCsvRow>, Ru
         .collect()
 }
 
-/// A CSV file that grows by whole, synced blocks of rows.
+/// A CSV file that grows by whole, synced blocks of rows. It holds no file open between
+/// appends, so a run of many populations needs no file descriptor per population.
 #[derive(Debug)]
 pub(crate) struct CsvAppender {
     path: PathBuf,
-    file: File,
 }
 
 impl CsvAppender {
@@ -297,24 +328,28 @@ impl CsvAppender {
         Self::open(path)
     }
 
-    /// Opens an existing file for appending.
+    /// An existing file to append to.
     pub(crate) fn open(path: &Path) -> Result<Self, RunError> {
-        let file = OpenOptions::new()
-            .append(true)
-            .open(path)
-            .map_err(RunError::io(path))?;
+        if !path.is_file() {
+            return Err(RunError::io(path)(std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                "no such file",
+            )));
+        }
         Ok(Self {
             path: path.to_path_buf(),
-            file,
         })
     }
 
     /// Appends `rows` (each ending in a newline) and syncs them.
     pub(crate) fn append(&mut self, rows: &str) -> Result<(), RunError> {
-        self.file
-            .write_all(rows.as_bytes())
+        let mut file = OpenOptions::new()
+            .append(true)
+            .open(&self.path)
             .map_err(RunError::io(&self.path))?;
-        self.file.sync_data().map_err(RunError::io(&self.path))
+        file.write_all(rows.as_bytes())
+            .map_err(RunError::io(&self.path))?;
+        file.sync_data().map_err(RunError::io(&self.path))
     }
 }
 
@@ -336,7 +371,7 @@ pub(crate) fn truncate_csv(path: &Path, header: &str, generations: usize) -> Res
 }
 
 /// The key of a row of a run CSV: its generation, and for `summary.csv` its population.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub(crate) struct RowKey {
     /// The row's generation.
     pub generation: usize,
@@ -367,8 +402,27 @@ pub(crate) fn check_committed_rows(
     with_population: bool,
 ) -> Result<Vec<Line>, RunError> {
     let lines = read_lines(path, header)?;
+    check_rows(
+        path,
+        &lines,
+        expected,
+        with_population,
+        "resume refused (restore the file, or start the run again)",
+    )?;
+    Ok(lines)
+}
+
+/// Checks that `lines` of `path` are exactly the rows `expected`, in order (see
+/// [`check_committed_rows`]); `refused` says what is refused and how to mend it.
+pub(crate) fn check_rows(
+    path: &Path,
+    lines: &[Line],
+    expected: &[RowKey],
+    with_population: bool,
+    refused: &str,
+) -> Result<(), RunError> {
     let mut keys = Vec::with_capacity(lines.len());
-    for line in &lines {
+    for line in lines {
         let population = if with_population {
             let field = line.record.get(1).unwrap_or_default();
             Some(field.parse::<usize>().map_err(|_| {
@@ -386,9 +440,13 @@ pub(crate) fn check_committed_rows(
         });
     }
     if keys == expected {
-        return Ok(lines);
+        return Ok(());
     }
-    let missing: Vec<&RowKey> = expected.iter().filter(|k| !keys.contains(k)).collect();
+    // Sets, so that checking a long run's rows stays linear in their number.
+    let wanted: HashSet<&RowKey> = expected.iter().collect();
+    let present: HashSet<&RowKey> = keys.iter().collect();
+    let missing: Vec<&RowKey> = expected.iter().filter(|k| !present.contains(k)).collect();
+    let mut seen = HashSet::with_capacity(keys.len());
     let what = if !missing.is_empty() {
         format!(
             "lacks {} of the {} rows the checkpoint commits: {}",
@@ -396,22 +454,17 @@ pub(crate) fn check_committed_rows(
             expected.len(),
             list_keys(&missing)
         )
-    } else if let Some(extra) = keys.iter().find(|k| !expected.contains(k)) {
-        format!("holds a row that this run never committed ({extra})")
-    } else if let Some(twice) = keys
-        .iter()
-        .enumerate()
-        .find(|(i, k)| keys[..*i].contains(k))
-        .map(|(_, k)| k)
-    {
-        format!("holds {twice} twice")
+    } else if let Some((line, extra)) = lines.iter().zip(&keys).find(|(_, k)| !wanted.contains(k)) {
+        format!(
+            "line {} holds a row that this run never committed ({extra})",
+            line.number
+        )
+    } else if let Some((line, twice)) = lines.iter().zip(&keys).find(|(_, k)| !seen.insert(*k)) {
+        format!("line {} holds {twice} a second time", line.number)
     } else {
         "holds its rows out of order".to_owned()
     };
-    Err(RunError::corrupt(
-        path,
-        format!("{what}; resume refused (restore the file, or start the run again)"),
-    ))
+    Err(RunError::corrupt(path, format!("{what}; {refused}")))
 }
 
 /// Row keys as a short list: consecutive generations of one population as ranges.

@@ -18,9 +18,12 @@ use super::StudyError;
 use crate::config::Config;
 use crate::evaluate::Evaluator;
 use crate::evolve::{Evolution, EvolutionObserver, EvolutionSettings, RunOutcome, RunStatus};
+use crate::limits::MAX_SEEDS;
 use crate::runs::checkpoint::resume_differences;
 use crate::runs::history::FitnessHistory;
-use crate::runs::layout::{CHECKPOINT_FILE, MANIFEST_FILE};
+use crate::runs::layout::{RunLayout, CHECKPOINT_FILE, MANIFEST_FILE};
+use crate::runs::lock::{LockScope, RunLock, LOCK_FILE};
+use crate::runs::writer::read_checkpoint;
 use crate::runs::{write_atomic, Program};
 
 /// The study file's name.
@@ -178,12 +181,14 @@ pub enum StudyOutcome {
 }
 
 /// A study opened in its directory, ready to run its seeds.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Study {
     file: StudyFile,
     dir: PathBuf,
     threads: usize,
     program: Program,
+    /// Held for the life of the study: no other process writes it meanwhile.
+    _lock: RunLock,
 }
 
 impl Study {
@@ -200,6 +205,30 @@ impl Study {
             config: settings.config.clone(),
         };
         requested.config.optimizer.seed = settings.seeds[0];
+        let occupied = match std::fs::read_dir(&dir) {
+            // The study's own lock file does not make the directory anyone else's.
+            Ok(entries) => entries
+                .flatten()
+                .any(|entry| entry.file_name() != std::ffi::OsStr::new(LOCK_FILE)),
+            Err(error) if error.kind() == std::io::ErrorKind::NotFound => false,
+            Err(source) => return Err(StudyError::Io { path: dir, source }),
+        };
+        if occupied && !dir.join(STUDY_FILE).exists() {
+            // Refused before anything, even a lock file, is written into someone else's directory.
+            return Err(StudyError::NotAStudy { dir });
+        }
+        if !occupied {
+            // A configuration that cannot evaluate genomes fails here, before anything is
+            // created.
+            Evaluator::new(&requested.config)?;
+        }
+        std::fs::create_dir_all(&dir).map_err(|source| StudyError::Io {
+            path: dir.clone(),
+            source,
+        })?;
+        // One process writes a study at a time: a second one started on the same
+        // directory is refused, naming the first; everything below is decided under it.
+        let lock = RunLock::acquire(&dir, LockScope::Study)?;
         if dir.join(STUDY_FILE).exists() {
             let mut stored = StudyFile::read(&dir)?;
             if stored.seeds != requested.seeds {
@@ -222,6 +251,26 @@ impl Study {
             }
             let generations = requested.config.optimizer.generations;
             if stored.config.optimizer.generations != generations {
+                // Refused before study.json changes: a study is extended, not shortened.
+                for &seed in &stored.seeds {
+                    let run = RunLayout {
+                        dir: seed_dir(&dir, seed),
+                        task: None,
+                    };
+                    if !run.checkpoint().exists() {
+                        continue;
+                    }
+                    let done = read_checkpoint(&run)?.completed_generations;
+                    if done > generations {
+                        return Err(StudyError::Mismatch {
+                            dir,
+                            what: format!(
+                                "seed {seed} has {done} generations complete, more than the \
+                                 {generations} asked for; a study can be extended, not shortened"
+                            ),
+                        });
+                    }
+                }
                 stored.config.optimizer.generations = generations;
                 stored.write(&dir)?;
             }
@@ -230,28 +279,16 @@ impl Study {
                 dir,
                 threads: settings.threads,
                 program: settings.program,
+                _lock: lock,
             });
         }
-        let occupied = match std::fs::read_dir(&dir) {
-            Ok(mut entries) => entries.next().is_some(),
-            Err(error) if error.kind() == std::io::ErrorKind::NotFound => false,
-            Err(source) => return Err(StudyError::Io { path: dir, source }),
-        };
-        if occupied {
-            return Err(StudyError::NotAStudy { dir });
-        }
-        // A configuration that cannot evaluate genomes fails here, before it is stored.
-        Evaluator::new(&requested.config)?;
-        std::fs::create_dir_all(&dir).map_err(|source| StudyError::Io {
-            path: dir.clone(),
-            source,
-        })?;
         requested.write(&dir)?;
         Ok(Self {
             file: requested,
             dir,
             threads: settings.threads,
             program: settings.program,
+            _lock: lock,
         })
     }
 
@@ -356,6 +393,12 @@ fn check(settings: &StudySettings) -> Result<(), StudyError> {
     let invalid = |what: String| Err(StudyError::Invalid { what });
     if settings.seeds.is_empty() {
         return invalid("a study needs at least one seed (--seeds)".into());
+    }
+    if settings.seeds.len() > MAX_SEEDS {
+        return invalid(format!(
+            "{} seeds are more than the limit of {MAX_SEEDS} (limits::MAX_SEEDS)",
+            settings.seeds.len()
+        ));
     }
     let mut sorted = settings.seeds.clone();
     sorted.sort_unstable();
