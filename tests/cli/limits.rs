@@ -313,3 +313,29 @@ fn a_log_csv_that_is_a_directory_is_refused_before_the_episode() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn three_hundred_populations_run_under_a_limit_of_64_open_files() {
+    // The run CSVs are appended to and closed, not held open one per population.
+    let dir = fresh_dir("limits-open-files");
+    let run = dir.join("run");
+    let command = format!(
+        "ulimit -n 64 && exec {} evolve --populations 300 --generations 2 --popsize 4 \
+         --steps 24 --no-viz --out {}",
+        env!("CARGO_BIN_EXE_spikewalk"),
+        arg(&run)
+    );
+    let out = std::process::Command::new("bash")
+        .args(["-c", &command])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let manifest = read_json(&run.join("manifest.json"));
+    assert_eq!(manifest["status"], "complete");
+    assert_eq!(manifest["population_count"], 300);
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -270,3 +270,49 @@ fn plot_refuses_what_it_cannot_draw_with_one_line() {
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// A summary.csv of two populations over three generations, with `last` as the last row.
+fn summary_dir(name: &str, last: &str) -> crate::support::TestDir {
+    let dir = fresh_dir(name);
+    let rows = [
+        "0,0,99.0,99.5,99.5,100.0,99.0,1.0",
+        "0,1,98.0,99.5,99.5,100.0,98.0,1.0",
+        "1,0,97.0,99.5,99.5,100.0,97.0,1.0",
+        "1,1,96.0,99.5,99.5,100.0,96.0,1.0",
+        last,
+    ];
+    std::fs::write(
+        dir.join("summary.csv"),
+        format!(
+            "generation,population,best,mean,median,worst,best_so_far,sigma\n{}\n",
+            rows.join("\n")
+        ),
+    )
+    .unwrap();
+    dir
+}
+
+#[test]
+fn plot_of_absurd_generations_or_fitness_ends_with_a_figure_or_one_line() {
+    // Generation 2^64-1 overflowed, 10^12 asked for a 16 TB table: both are refused.
+    for generation in ["18446744073709551615", "1000000000000"] {
+        let dir = summary_dir("plot-generation", &format!("{generation},0,1,1,1,1,1,1"));
+        assert_one_line_error(
+            &["plot", &path_arg(&dir)],
+            "is not a generation number (0 to 999999, limits::MAX_GENERATIONS)",
+        );
+    }
+    // Fitness of ±1e308 spans an infinite range: drawn at the axis's edge, in finite time.
+    let dir = summary_dir("plot-fitness", "2,0,1e308,1,1,1,-1e308,1");
+    run_ok(&["plot", &path_arg(&dir)]);
+    let png = decode_png(&dir.join("figures/fitness.png"));
+    assert!(png.inked() > 0.01);
+    // Many populations over many generations: refused by the table's limit, not allocated.
+    // (2 + 19 populations over 10^6 generations are 2.1e7 cells.)
+    let extra: Vec<String> = (2..21)
+        .map(|p| format!("1,{p},1,1,1,1,1,1"))
+        .chain(["999999,0,1,1,1,1,1,1".to_owned()])
+        .collect();
+    let dir = summary_dir("plot-cells", &extra.join("\n"));
+    assert_one_line_error(&["plot", &path_arg(&dir)], "limits::MAX_HISTORY_CELLS");
+}

@@ -102,10 +102,8 @@ fn study_prints_its_table_writes_it_and_draws_all_seeds() {
         "seed 43: run's best so far",
         "min-max of 6 populations of 2 seeds",
     ] {
-        assert!(
-            texts.iter().any(|t| t == label),
-            "no {label:?} in {texts:?}"
-        );
+        // A label too long for the legend's column wraps onto its next row.
+        assert!(texts.join(" ").contains(label), "no {label:?} in {texts:?}");
     }
     let image = decode_png(&dir.join("figures/fitness.png"));
     assert_eq!((image.width, image.height), (1000, 620));

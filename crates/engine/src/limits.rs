@@ -41,3 +41,7 @@ pub const MAX_OPTIMIZER_MEMORY: u64 = 4 << 30;
 /// Most memory the per-step episode records one command keeps at once may need (a replay's
 /// one, a lesion study's intact and lesioned ones): 4 GiB.
 pub const MAX_RECORD_MEMORY: u64 = 4 << 30;
+
+/// Most cells (populations x generations) of the best-so-far table a figure or a study
+/// table is drawn from: 2e7, 320 MB (a run of 1,000 populations over 20,000 generations).
+pub const MAX_HISTORY_CELLS: usize = 20_000_000;

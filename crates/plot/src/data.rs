@@ -115,9 +115,10 @@ pub fn config_description(config: &Value, seeds: &str) -> String {
     let number = |value: &Value| value.as_u64().map_or_else(|| "?".into(), |n| n.to_string());
     let pruning = &optimizer["pruning"];
     let pruned = if pruning.is_object() {
+        let after = number(&pruning["after"]);
+        let plural = if after == "1" { "" } else { "s" };
         format!(
-            ", pruning after {} generations, threshold {}",
-            number(&pruning["after"]),
+            ", pruning after {after} generation{plural}, threshold {}",
             pruning["threshold"]
                 .as_f64()
                 .map_or_else(|| "?".into(), |t| t.to_string()),

@@ -114,9 +114,16 @@ impl FitnessFigure {
         });
         let low = if low.is_finite() { low } else { 0.0 };
         let high = high.max(100.0);
+        // Values beyond ±1e300 (a damaged or hostile file) are drawn at the edge: a wider
+        // range would overflow to an infinite span, on which the axis never ends.
+        let low = low.max(-MAX_SHOWN_FITNESS);
+        let high = high.min(MAX_SHOWN_FITNESS);
         (((low - 2.0) / 10.0).floor() * 10.0, high + 2.0)
     }
 }
+
+/// The largest fitness magnitude the axis spans.
+const MAX_SHOWN_FITNESS: f64 = 1e300;
 
 impl Figure for FitnessFigure {
     fn size(&self) -> (u32, u32) {
@@ -141,7 +148,13 @@ impl Figure for FitnessFigure {
         let generations = self.spread.last().map_or(1, |g| g.generation + 1);
         let x_max = (generations - 1).max(1);
         let (y_min, y_max) = self.y_range();
-        let mut chart = ChartBuilder::on(&body)
+        // The legend has a column of its own beside the chart: it never covers a curve,
+        // wherever the curves go.
+        let (body_width, _) = body.dim_in_pixel();
+        let (plot_area, legend_area) =
+            body.split_horizontally(body_width.saturating_sub(LEGEND_WIDTH));
+        let shown = |v: f64| v.clamp(y_min, y_max);
+        let mut chart = ChartBuilder::on(&plot_area)
             .margin_left(10)
             .margin_right(30)
             .margin_bottom(10)
@@ -179,9 +192,14 @@ impl Figure for FitnessFigure {
             let mut points: Vec<(usize, f64)> = self
                 .spread
                 .iter()
-                .map(|g| (g.generation, upper(g)))
+                .map(|g| (g.generation, shown(upper(g))))
                 .collect();
-            points.extend(self.spread.iter().rev().map(|g| (g.generation, lower(g))));
+            points.extend(
+                self.spread
+                    .iter()
+                    .rev()
+                    .map(|g| (g.generation, shown(lower(g)))),
+            );
             points
         };
         let outer = BAND.mix(0.14);
@@ -190,49 +208,181 @@ impl Figure for FitnessFigure {
                 band(|g| g.populations.max, |g| g.populations.min),
                 outer.filled(),
             )))
-            .map_err(draw_error)?
-            .label(format!("min-max of {}", self.spread_label))
-            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], outer.filled()));
+            .map_err(draw_error)?;
         let inner = BAND.mix(0.32);
         chart
             .draw_series(std::iter::once(Polygon::new(
                 band(|g| g.populations.q75, |g| g.populations.q25),
                 inner.filled(),
             )))
-            .map_err(draw_error)?
-            .label("25-75 %")
-            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], inner.filled()));
+            .map_err(draw_error)?;
         chart
             .draw_series(LineSeries::new(
                 self.spread
                     .iter()
-                    .map(|g| (g.generation, g.populations.median)),
+                    .map(|g| (g.generation, shown(g.populations.median))),
                 BAND.stroke_width(2),
             ))
-            .map_err(draw_error)?
-            .label("median")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BAND.stroke_width(2)));
+            .map_err(draw_error)?;
         for (index, line) in self.lines.iter().enumerate() {
             let colour = LINE_COLOURS[index % LINE_COLOURS.len()];
             chart
                 .draw_series(LineSeries::new(
-                    line.points.iter().copied(),
+                    line.points.iter().map(|&(g, v)| (g, shown(v))),
                     colour.stroke_width(2),
                 ))
-                .map_err(draw_error)?
-                .label(line.label.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
+                .map_err(draw_error)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .label_font((FONT, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
-            .draw()
-            .map_err(draw_error)?;
+
+        let mut entries = vec![
+            (
+                format!("min-max of {}", self.spread_label),
+                Swatch::Fill(outer),
+            ),
+            ("25-75 %".to_owned(), Swatch::Fill(inner)),
+            ("median".to_owned(), Swatch::Line(BAND.to_rgba())),
+        ];
+        entries.extend(self.lines.iter().enumerate().map(|(index, line)| {
+            let colour = LINE_COLOURS[index % LINE_COLOURS.len()];
+            (line.label.clone(), Swatch::Line(colour.to_rgba()))
+        }));
+        // The chart's plotting area starts below its top margin; the legend lines up.
+        let top = chart.plotting_area().get_pixel_range().1.start - legend_area.get_base_pixel().1;
+        draw_legend(&legend_area, top.max(0), &entries)?;
         Ok(())
     }
+}
+
+/// Width of the legend's column, right of the chart.
+const LEGEND_WIDTH: u32 = 250;
+/// Height of one legend row: more than the text's, so rows never touch.
+const LEGEND_ROW: i32 = 22;
+/// The legend's text size.
+const LEGEND_FONT: u32 = 14;
+
+/// How a legend entry is marked.
+#[derive(Debug, Clone, Copy)]
+enum Swatch {
+    /// A filled box (a band).
+    Fill(RGBAColor),
+    /// A short line (a curve).
+    Line(RGBAColor),
+}
+
+/// Draws `entries` one per row, `top` pixels down `area`, in a frame: rows a fixed height
+/// apart so that no two labels meet, a label too wide for the column wrapped onto the
+/// next row. Entries beyond what the column holds are counted in a last row ("... and 3
+/// more").
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    top: i32,
+    entries: &[(String, Swatch)],
+) -> Result<(), String> {
+    let (width, height) = area.dim_in_pixel();
+    let fits = ((height as i32 - top - 12) / LEGEND_ROW).max(1) as usize;
+    let text_style =
+        TextStyle::from((FONT, LEGEND_FONT).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    let (left, swatch_width, gap) = (12, 20, 8);
+    let room = width as i32 - left - swatch_width - gap - 16;
+    let measure = |text: &str| {
+        area.estimate_text_size(text, &text_style)
+            .map_or(0, |(w, _)| w as i32)
+    };
+    // Each entry's rows: its swatch on the first.
+    let mut rows: Vec<(String, Option<Swatch>)> = Vec::new();
+    let mut shown = 0;
+    for (index, (label, swatch)) in entries.iter().enumerate() {
+        let lines = wrap(label, room, &measure);
+        let after = rows.len() + lines.len();
+        // Room must stay for the count of what is left out, unless this is the last entry.
+        let last = index + 1 == entries.len();
+        if after > fits || (!last && after == fits) {
+            break;
+        }
+        for (line_index, line) in lines.into_iter().enumerate() {
+            rows.push((line, (line_index == 0).then_some(*swatch)));
+        }
+        shown += 1;
+    }
+    if shown < entries.len() {
+        rows.push((format!("... and {} more", entries.len() - shown), None));
+    }
+    let widest = rows
+        .iter()
+        .map(|(line, _)| measure(line))
+        .max()
+        .unwrap_or(0);
+    let frame_right = left + swatch_width + gap + widest + 16;
+    let frame_bottom = top + LEGEND_ROW * rows.len() as i32 + 8;
+    area.draw(&Rectangle::new(
+        [(left - 6, top), (frame_right, frame_bottom)],
+        ShapeStyle::from(RGBColor(200, 200, 200)).stroke_width(1),
+    ))
+    .map_err(draw_error)?;
+    for (index, (label, swatch)) in rows.iter().enumerate() {
+        let y = top + 4 + LEGEND_ROW * index as i32 + LEGEND_ROW / 2;
+        match swatch {
+            Some(Swatch::Fill(colour)) => area
+                .draw(&Rectangle::new(
+                    [(left, y - 6), (left + swatch_width, y + 6)],
+                    colour.filled(),
+                ))
+                .map_err(draw_error)?,
+            Some(Swatch::Line(colour)) => area
+                .draw(&PathElement::new(
+                    [(left, y), (left + swatch_width, y)],
+                    colour.stroke_width(2),
+                ))
+                .map_err(draw_error)?,
+            None => {}
+        }
+        area.draw(&Text::new(
+            label.clone(),
+            (left + swatch_width + gap, y),
+            text_style.clone(),
+        ))
+        .map_err(draw_error)?;
+    }
+    Ok(())
+}
+
+/// `text` in lines at most `room` pixels wide by `measure`, broken at spaces; a word wider
+/// than a line is cut with an ellipsis.
+fn wrap(text: &str, room: i32, measure: &impl Fn(&str) -> i32) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split(' ') {
+        let joined = if line.is_empty() {
+            word.to_owned()
+        } else {
+            format!("{line} {word}")
+        };
+        if measure(&joined) <= room || line.is_empty() {
+            line = joined;
+        } else {
+            lines.push(std::mem::take(&mut line));
+            line = word.to_owned();
+        }
+    }
+    lines.push(line);
+    lines
+        .into_iter()
+        .map(|line| fit_text(&line, room, measure))
+        .collect()
+}
+
+/// `text`, cut with an ellipsis to at most `room` pixels wide by `measure`.
+fn fit_text(text: &str, room: i32, measure: &impl Fn(&str) -> i32) -> String {
+    if measure(text) <= room {
+        return text.to_owned();
+    }
+    let mut chars: Vec<char> = text.chars().collect();
+    while !chars.is_empty() {
+        chars.pop();
+        let cut: String = chars.iter().collect::<String>() + "...";
+        if measure(&cut) <= room {
+            return cut;
+        }
+    }
+    "...".to_owned()
 }

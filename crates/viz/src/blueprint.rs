@@ -476,8 +476,8 @@ mod tests {
         ];
         let layout = blueprint(&replays, false, &Look::default());
         let expected: BTreeSet<String> = [
-            "gen 007 (best)",
-            "gen 009 (best)",
+            "best of gen 007",
+            "best of gen 009",
             "spikes gen009",
             "membrane gen009",
             "inputs gen009",
@@ -520,7 +520,7 @@ mod tests {
             ..Look::default()
         };
         let layout = blueprint(&replays, false, &look);
-        let first = contents(&layout, "gen 000 (best)");
+        let first = contents(&layout, "best of gen 000");
         assert!(first.contains(&"/world/terrain/**".to_owned()), "{first:?}");
         assert!(first.contains(&"/world/marks/**".to_owned()), "{first:?}");
         assert!(first.contains(&"/replay/gen000/robot/**".to_owned()));
@@ -530,7 +530,7 @@ mod tests {
         assert!(!second.iter().any(|q| q.contains("legend")), "{second:?}");
         // Each robot view has its eye, background, grid and axes set.
         let properties = layout.property_paths();
-        for name in ["gen 000 (best)", "best"] {
+        for name in ["best of gen 000", "best"] {
             let view = view_path(&layout, name);
             for property in [
                 "EyeControls3D",
@@ -595,7 +595,7 @@ mod tests {
     fn the_final_replay_of_an_evolution_sits_beside_its_curves() {
         let layout = blueprint(&[paths::replay_of_generation(19)], true, &Look::default());
         let names = view_names(&layout);
-        for name in [FITNESS, SIGMA, "gen 019 (best)", "spikes gen019", "events"] {
+        for name in [FITNESS, SIGMA, "best of gen 019", "spikes gen019", "events"] {
             assert!(names.contains(name), "{name} in {names:?}");
         }
         // The evolution opens on its own timeline, with the events beside the replay.

@@ -132,7 +132,8 @@ pub fn replay_short_name(prefix: &str) -> &str {
     prefix.rsplit('/').next().unwrap_or(prefix)
 }
 
-/// Human title of a replay: `gen 049 (best)`, `gen 049 pop03`, or the label itself.
+/// Human title of a replay: `best of gen 049` (the best genome of generation 49, not "the
+/// best generation"), `gen 049 pop03`, or the label itself.
 pub fn replay_title(prefix: &str) -> String {
     let short = replay_short_name(prefix);
     if let Some(label) = short.strip_prefix("lesion_") {
@@ -142,7 +143,7 @@ pub fn replay_title(prefix: &str) -> String {
         return short.to_owned();
     };
     match rest.split_once('_') {
-        None if is_digits(rest) => format!("gen {rest} (best)"),
+        None if is_digits(rest) => format!("best of gen {rest}"),
         Some((generation, pop)) if is_digits(generation) => format!("gen {generation} {pop}"),
         _ => short.to_owned(),
     }
@@ -274,7 +275,7 @@ mod tests {
 
     #[test]
     fn replay_titles_say_which_genome_they_show() {
-        assert_eq!(replay_title("replay/gen049"), "gen 049 (best)");
+        assert_eq!(replay_title("replay/gen049"), "best of gen 049");
         assert_eq!(replay_title("replay/gen049_pop03"), "gen 049 pop03");
         assert_eq!(replay_title("replay/genome"), "genome");
         assert_eq!(replay_short_name("replay/gen049"), "gen049");

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use super::error::RunError;
 use super::layout::SUMMARY_FILE;
 use super::rows::{parse_summary, read_summary, SummaryRow};
+use crate::limits::MAX_HISTORY_CELLS;
 
 /// Why a run's history could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -183,6 +184,15 @@ impl FitnessHistory {
         populations.sort_unstable();
         populations.dedup();
         let generations = rows.last().map_or(0, |row| row.generation + 1);
+        // The best-so-far table holds a cell per population and generation.
+        let cells = populations.len().saturating_mul(generations);
+        if cells > MAX_HISTORY_CELLS {
+            return Err(format!(
+                "{} populations over {generations} generations are {cells} cells of best so \
+                 far, more than the limit of {MAX_HISTORY_CELLS} (limits::MAX_HISTORY_CELLS)",
+                populations.len()
+            ));
+        }
         Ok(Self {
             rows,
             populations,

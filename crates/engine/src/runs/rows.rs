@@ -17,6 +17,7 @@ use serde::Deserialize;
 
 use super::atomic::write_atomic;
 use super::error::RunError;
+use crate::limits::{MAX_GENERATIONS, MAX_POPULATIONS};
 
 /// The published study's best-so-far starts at the fitness of a robot that does not move.
 pub const BEST_SO_FAR_START: f64 = 100.0;
@@ -219,13 +220,17 @@ fn generation_of(path: &Path, line: &Line) -> Result<usize, RunError> {
     line.record
         .get(0)
         .and_then(|field| field.parse::<usize>().ok())
+        // A run has at most MAX_GENERATIONS generations, numbered from 0.
+        .filter(|&generation| generation < MAX_GENERATIONS)
         .ok_or_else(|| {
             RunError::corrupt(
                 path,
                 format!(
-                    "line {}: {:?} is not a generation number",
+                    "line {}: {:?} is not a generation number (0 to {}, \
+                     limits::MAX_GENERATIONS)",
                     line.number,
-                    line.record.get(0).unwrap_or_default()
+                    line.record.get(0).unwrap_or_default(),
+                    MAX_GENERATIONS - 1
                 ),
             )
         })
@@ -264,7 +269,7 @@ fn summary_row(
             ),
         ));
     }
-    line.record.deserialize(Some(header)).map_err(|error| {
+    let row: SummaryRow = line.record.deserialize(Some(header)).map_err(|error| {
         let field = match error.kind() {
             csv::ErrorKind::Deserialize { err, .. } => err.field().map(|i| i as usize),
             _ => None,
@@ -279,7 +284,19 @@ fn summary_row(
             None => error.to_string(),
         };
         RunError::corrupt(path, format!("line {}: {what}", line.number))
-    })
+    })?;
+    generation_of(path, line)?;
+    if row.population >= MAX_POPULATIONS {
+        return Err(RunError::corrupt(
+            path,
+            format!(
+                "line {}: population {} is beyond the largest run (at most {MAX_POPULATIONS} \
+                 populations, limits::MAX_POPULATIONS)",
+                line.number, row.population
+            ),
+        ));
+    }
+    Ok(row)
 }
 
 /// The rows of a population's `run_<i>.csv` at `path` for genomes of `genome_len` genes.
