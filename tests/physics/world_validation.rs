@@ -226,3 +226,50 @@ fn a_world_without_objects_is_accepted_but_a_robot_file_needs_its_object() {
     );
     assert_eq!(message.lines().count(), 1, "{message}");
 }
+
+/// An EvoGym JSON object: a row of `n` voxels of type `kind`.
+fn row(n: usize, kind: u8) -> String {
+    let neighbors: Vec<String> = (0..n)
+        .map(|i| {
+            let near: Vec<String> = [i.checked_sub(1), (i + 1 < n).then_some(i + 1)]
+                .into_iter()
+                .flatten()
+                .map(|j| j.to_string())
+                .collect();
+            format!("\"{i}\": [{}]", near.join(", "))
+        })
+        .collect();
+    let indices: Vec<String> = (0..n).map(|i| i.to_string()).collect();
+    format!(
+        r#"{{"grid_width": {n}, "grid_height": 1, "objects": {{"bot": {{
+            "indices": [{}], "types": [{}], "neighbors": {{{}}}}}}}}}"#,
+        indices.join(", "),
+        vec![kind.to_string(); n].join(", "),
+        neighbors.join(", ")
+    )
+}
+
+#[test]
+fn a_moving_object_beyond_the_voxel_limit_is_refused_naming_the_limit() {
+    let message = load_error(&row(5002, 5), &row(5001, 3), (0, 1));
+    assert!(
+        message.contains("has 5001 voxels") && message.contains("MAX_MOVING_OBJECT_VOXELS"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_row_of_2000_actuators_sets_up_and_steps() {
+    // Its contact plan searched a list per leaf pair: still setting up after 9 minutes.
+    let world = temp_file("ground.json", &row(2002, 5));
+    let robot = temp_file("row.json", &row(2000, 3));
+    let scene = Scene::load(&world, &robot, (1, 1)).unwrap();
+    let model = std::sync::Arc::new(spikewalk_physics::world::Model::build(&scene));
+    let mut sim = spikewalk_physics::Simulation::new(model);
+    sim.set_action(&vec![1.2; 2000]).unwrap();
+    sim.step();
+    let n = sim.robot_point_count();
+    let (mut xs, mut ys) = (vec![0.0; n], vec![0.0; n]);
+    sim.robot_positions(&mut xs, &mut ys);
+    assert!(xs.iter().chain(&ys).all(|v| v.is_finite()));
+}

@@ -8,7 +8,9 @@
 //! The physics' own limits (world size, steps) live in `spikewalk_physics::limits` and are
 //! re-exported here, so that this module lists every limit.
 
-pub use spikewalk_physics::limits::{MAX_LISTED_STEP_RANGES, MAX_STEPS, MAX_WORLD_SIDE};
+pub use spikewalk_physics::limits::{
+    MAX_LISTED_STEP_RANGES, MAX_MOVING_OBJECT_VOXELS, MAX_STEPS, MAX_WORLD_SIDE,
+};
 
 /// Most generations of one evolution run (1e6: days of computing for one population of the
 /// paper's size, docs/performance.md §6).

@@ -55,7 +55,7 @@ pub(super) enum PairSearch {
     /// overlap (both boxes hold that point), so their tests are listed flat.
     Moving {
         touching: Vec<LeafTest>,
-        apart: Vec<LeafPairTests>,
+        apart: Vec<LeafPair>,
         /// For a robot against itself, the self-collision test's limit
         /// (docs/physics.md §7): the search also counts the overlapping distant pairs,
         /// which are all among `apart`.
@@ -67,15 +67,42 @@ pub(super) enum PairSearch {
     StaticA,
 }
 
-/// A leaf pair of two moving objects and the corner tests its visit makes, without the
-/// corners the two voxels share.
-#[derive(Debug, Clone)]
-pub(super) struct LeafPairTests {
+/// A leaf pair of two moving objects whose voxels share no point. Its corner tests
+/// ([`leaf_pair_tests`]) are worked out when its boxes overlap, which is rare: listing
+/// them for every pair made the plan of a long robot take gigabytes.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct LeafPair {
     pub(super) leaves: (u32, u32),
-    pub(super) tests: Vec<LeafTest>,
     /// The voxels are not 8-neighbours in the grid: the self-collision test counts the
     /// pair when its boxes overlap.
     pub(super) distant: bool,
+}
+
+/// The corner tests of the visit of leaf pair `(la, lb)` of objects `a` and `b`, in the
+/// visit's order, into `out`: each voxel's points against the other's corners, without
+/// the points the two voxels share when they are of one object.
+pub(super) fn leaf_pair_tests(
+    (a, b): (&ObjectModel, &ObjectModel),
+    (la, lb): (u32, u32),
+    same_object: bool,
+    out: &mut Vec<LeafTest>,
+) {
+    let va = leaf_voxel(a, la as usize);
+    let vb = leaf_voxel(b, lb as usize);
+    for (call, main, reference) in [(0, va, vb), (1, vb, va)] {
+        for (slot, &p) in main.points.iter().enumerate() {
+            if same_object && reference.points.contains(&p) {
+                continue;
+            }
+            out.push(LeafTest {
+                leaves: (la, lb),
+                call,
+                slot: slot as u8,
+                point: p,
+                corners: reference.points,
+            });
+        }
+    }
 }
 
 /// One corner test of a leaf pair's visit: `point` of call `call`'s main voxel, corner
@@ -137,31 +164,20 @@ impl ContactPlan {
                         for (la, lb) in leaf_pairs {
                             let va = leaf_voxel(&objects[i], la as usize);
                             let vb = leaf_voxel(&objects[j], lb as usize);
-                            let mut tests = Vec::new();
-                            for (call, main, reference) in [(0, va, vb), (1, vb, va)] {
-                                for (slot, &p) in main.points.iter().enumerate() {
-                                    if i == j && reference.points.contains(&p) {
-                                        continue;
-                                    }
-                                    tests.push(LeafTest {
-                                        leaves: (la, lb),
-                                        call,
-                                        slot: slot as u8,
-                                        point: p,
-                                        corners: reference.points,
-                                    });
-                                }
-                            }
                             if va.points.iter().any(|p| vb.points.contains(p)) {
-                                touching.extend(tests);
+                                leaf_pair_tests(
+                                    (&objects[i], &objects[j]),
+                                    (la, lb),
+                                    i == j,
+                                    &mut touching,
+                                );
                             } else {
-                                let distant = i == j
-                                    && objects[i]
-                                        .distant_leaf_pairs
-                                        .contains(&(la as usize, lb as usize));
-                                apart.push(LeafPairTests {
+                                // In constant time: a search of the pair list here made
+                                // setting up a long robot take minutes.
+                                let distant =
+                                    i == j && objects[i].leaves_distant(la as usize, lb as usize);
+                                apart.push(LeafPair {
                                     leaves: (la, lb),
-                                    tests,
                                     distant,
                                 });
                             }

@@ -6,7 +6,7 @@
 use super::super::aligned::AlignedF64s;
 use super::super::lanes;
 use super::boxes::{lane_bits, mask, LaneBox};
-use super::plan::{ContactPlan, LeafPairTests, LeafTest, PairSearch};
+use super::plan::{leaf_pair_tests, ContactPlan, LeafPair, LeafTest, PairSearch};
 use super::self_collision::count_pair;
 use super::{leaf_voxel, ContactInput, Lane};
 use crate::world::bbtree::TreeNode;
@@ -33,6 +33,8 @@ pub struct ContactScratch {
     /// The descent of a static tree.
     stack: Vec<usize>,
     batch: TestBatch,
+    /// The corner tests of an overlapping leaf pair whose voxels share no point.
+    pair_tests: Vec<LeafTest>,
 }
 
 /// Corner positions relative to the point of up to [`TEST_BATCH`] leaf tests, TL, TR, BR,
@@ -57,6 +59,7 @@ impl ContactScratch {
                 rel: std::array::from_fn(|_| AlignedF64s::zeros(TEST_BATCH * lanes)),
                 inside: vec![false; TEST_BATCH * lanes],
             },
+            pair_tests: Vec::with_capacity(8),
         }
     }
 }
@@ -96,6 +99,7 @@ pub(super) fn find<'s, const L: usize>(
             } => {
                 self_colliding |= find_moving(
                     input,
+                    (&objects[pair.a], &objects[pair.b]),
                     (&boxes[pair.a], &boxes[pair.b]),
                     (touching, apart),
                     (rank, pair.a == pair.b, *self_collision_limit),
@@ -134,12 +138,18 @@ pub(super) fn find<'s, const L: usize>(
 #[inline(always)]
 fn find_moving<const L: usize>(
     input: &ContactInput<'_, L>,
+    objects: (&ObjectModel, &ObjectModel),
     (a_boxes, b_boxes): (&[LaneBox<L>], &[LaneBox<L>]),
-    (touching, apart): (&[LeafTest], &[LeafPairTests]),
+    (touching, apart): (&[LeafTest], &[LeafPair]),
     (rank, same_object, self_collision_limit): (u32, bool, Option<u64>),
     scratch: &mut ContactScratch,
 ) -> u64 {
-    let ContactScratch { hits, batch, .. } = scratch;
+    let ContactScratch {
+        hits,
+        batch,
+        pair_tests,
+        ..
+    } = scratch;
     let found = (rank, same_object);
     judge(input, touching, lane_bits::<L>(), found, batch, hits);
     // Overlapping distant pairs, each unordered pair counting twice (docs/physics.md §7).
@@ -149,7 +159,9 @@ fn find_moving<const L: usize>(
         let (a, b) = (&a_boxes[la as usize], &b_boxes[lb as usize]);
         if a.overlaps_some(b) {
             let overlap = a.overlap_mask(b);
-            judge(input, &pair.tests, overlap, found, batch, hits);
+            pair_tests.clear();
+            leaf_pair_tests(objects, pair.leaves, same_object, pair_tests);
+            judge(input, pair_tests, overlap, found, batch, hits);
             if pair.distant {
                 count_pair(&mut count, overlap);
             }

@@ -108,6 +108,23 @@ pub struct ObjectModel {
     pub distant_leaf_pairs: Vec<(usize, usize)>,
 }
 
+/// Whether the grid cells `a` and `b` of an object `width` cells wide are neither the same
+/// nor 8-neighbours.
+fn grid_cells_distant(a: usize, b: usize, width: usize) -> bool {
+    let dx = (a % width).abs_diff(b % width);
+    let dy = (a / width).abs_diff(b / width);
+    dx > 1 || dy > 1
+}
+
+impl ObjectModel {
+    /// Whether tree leaves `a` and `b` are a distant pair (one of
+    /// [`distant_leaf_pairs`](Self::distant_leaf_pairs)), in constant time.
+    pub fn leaves_distant(&self, a: usize, b: usize) -> bool {
+        let grid = |leaf: usize| self.voxels[self.surface_voxels[leaf]].grid_index;
+        grid_cells_distant(grid(a), grid(b), self.width)
+    }
+}
+
 /// The static description of a world: everything that does not change while simulating.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
@@ -397,12 +414,7 @@ impl Model {
         let leaf_grid = |leaf: usize| voxels[surface_voxels[leaf]].grid_index;
         let distant_leaf_pairs = (0..surface_voxels.len())
             .flat_map(|a| (0..surface_voxels.len()).map(move |b| (a, b)))
-            .filter(|&(a, b)| {
-                let (ga, gb) = (leaf_grid(a), leaf_grid(b));
-                let dx = (ga % w).abs_diff(gb % w);
-                let dy = (ga / w).abs_diff(gb / w);
-                dx > 1 || dy > 1
-            })
+            .filter(|&(a, b)| grid_cells_distant(leaf_grid(a), leaf_grid(b), w))
             .collect();
         ObjectModel {
             name: shape.name.clone(),

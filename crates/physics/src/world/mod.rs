@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 pub use build::{Model, ObjectModel, Voxel};
 
-use crate::limits::MAX_WORLD_SIDE;
+use crate::limits::{MAX_MOVING_OBJECT_VOXELS, MAX_WORLD_SIDE};
 pub use json::ObjectShape;
 
 /// The name EvoGym's paper code gives the robot object (`add_from_array("robot", ...)`).
@@ -242,6 +242,20 @@ impl Scene {
         for object in &self.objects {
             check_connected(object)?;
             let shape = &object.shape;
+            let cells = || (0..shape.height).flat_map(|y| (0..shape.width).map(move |x| (x, y)));
+            let filled = cells()
+                .filter(|&(x, y)| shape.cell(x, y) != VoxelType::Empty)
+                .count();
+            let moves = cells()
+                .any(|(x, y)| !matches!(shape.cell(x, y), VoxelType::Empty | VoxelType::Fixed));
+            if moves && filled > MAX_MOVING_OBJECT_VOXELS {
+                return Err(WorldError::Placement(format!(
+                    "{} has {filled} voxels; an object that can move has at most \
+                     {MAX_MOVING_OBJECT_VOXELS} (limits::MAX_MOVING_OBJECT_VOXELS: its contact \
+                     search grows with their square)",
+                    describe(shape)
+                )));
+            }
             for y in 0..shape.height {
                 for x in 0..shape.width {
                     if shape.cell(x, y) == VoxelType::Empty {
