@@ -6,9 +6,11 @@ use anyhow::Context;
 use clap::Args;
 
 use spikewalk_engine::config::Config;
+use spikewalk_engine::control::snn::log_bytes;
 use spikewalk_engine::episode::Termination;
 use spikewalk_engine::evaluate::{Evaluator, Job};
-use spikewalk_engine::numeric::Readable;
+use spikewalk_engine::limits::MAX_LOG_MEMORY;
+use spikewalk_engine::numeric::{bytes as bytes_text, Readable};
 use spikewalk_engine::runs::genome_source::{self, GenomeSource, ResolvedEvaluator};
 use spikewalk_engine::runs::write_atomic_with;
 use spikewalk_engine::stored_scene::StoredScene;
@@ -115,6 +117,27 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
                 "--log-csv writes spiking-network logs, but this config uses the sine controller"
             })?;
             check_output_file(path, "--log-csv")?;
+            // The published layout has a column per control update: the logs are kept to
+            // the episode's end, so their size is refused up front beyond the limit.
+            let episode = evaluator.config().episode_settings(false);
+            let neurons = controller.shape().neurons_per_network();
+            let bytes = log_bytes(
+                evaluator.actuator_count(),
+                neurons,
+                episode.control_updates(),
+            );
+            if bytes > MAX_LOG_MEMORY {
+                anyhow::bail!(
+                    "--log-csv: the logs of {} control updates of {} networks of {neurons} \
+                     neurons would take about {}, more than the limit of {} \
+                     (limits::MAX_LOG_MEMORY); use fewer --steps",
+                    episode.control_updates(),
+                    evaluator.actuator_count(),
+                    bytes_text(bytes),
+                    bytes_text(MAX_LOG_MEMORY)
+                );
+            }
+            controller.keep_logs();
             let outcome = evaluator
                 .run(Job::one(&genome).controller(&mut controller))?
                 .remove(0);

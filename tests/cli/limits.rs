@@ -311,6 +311,21 @@ fn a_log_csv_that_is_a_directory_is_refused_before_the_episode() {
         ],
         &["--log-csv", "is a directory"],
     );
+    // Logs beyond their limit are refused up front too, and nothing is written.
+    let csv = dir.join("logs.csv");
+    assert_refused(
+        &[
+            "run",
+            "--genome",
+            &genome,
+            "--steps",
+            "1000000000",
+            "--log-csv",
+            &arg(&csv),
+        ],
+        &["--log-csv", "MAX_LOG_MEMORY", "use fewer --steps"],
+    );
+    assert!(!csv.exists());
     std::fs::remove_dir_all(dir).unwrap();
 }
 

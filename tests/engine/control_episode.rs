@@ -310,18 +310,13 @@ fn record_holds_positions_actions_lengths_and_neuron_states() {
         record.fed_inputs_at(0).iter().all(|&v| v == 1.0),
         "scaled inputs start at 1"
     );
-    // The record's last update agrees with the controller's own logs.
+    // The record's last update agrees with the controller's own state (it keeps no logs).
     let network = &controller.networks()[VOXELS - 1];
     let output = network.output();
+    assert!(output.fire_log().is_empty(), "an episode keeps no logs");
     let last = record.spikes_at(83);
-    assert_eq!(
-        last[VOXELS * 3 - 1],
-        f64::from(*output.fire_log().last().unwrap())
-    );
-    assert_eq!(
-        record.levels_at(83)[VOXELS * 3 - 1],
-        *output.level_log().last().unwrap()
-    );
+    assert_eq!(last[VOXELS * 3 - 1], f64::from(output.last_fire()));
+    assert_eq!(record.levels_at(83)[VOXELS * 3 - 1], output.last_level());
     // An actuator commanded to 1.6 has grown by the next control update.
     let (update, actuator) = (0..84)
         .flat_map(|u| (0..VOXELS).map(move |a| (u, a)))

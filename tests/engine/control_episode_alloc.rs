@@ -2,7 +2,7 @@
 //! many allocations. A counting global allocator counts each thread's allocations on its
 //! own, so the test harness's threads (or another test) cannot disturb a measurement.
 
-use crate::support::alloc::allocations_so_far;
+use crate::support::alloc::{allocations_so_far, bytes_allocated_so_far};
 use crate::support::control::{run_penalised, seeded_genome, snn_settings, InchwormBody};
 use spikewalk_engine::control::snn::Homeostasis;
 use spikewalk_engine::control::{Controller, SineController, SnnController, SnnInput, SnnSettings};
@@ -122,5 +122,32 @@ fn lockstep_episodes_allocate_nothing_per_step() {
         allocations_of_lockstep_episodes(120),
         allocations_of_lockstep_episodes(1200),
         "allocations grow with the number of physics steps"
+    );
+}
+
+/// Bytes a real-physics episode of the paper preset with `hidden_sizes` and a control
+/// update every step asks for, simulation and controller built inside.
+fn bytes_of_physics_episode(steps: usize, hidden: usize) -> usize {
+    let mut config = spikewalk_engine::config::Config::builtin("paper").unwrap();
+    config.steps = steps;
+    config.control_every = 1;
+    config.hidden_sizes = vec![hidden];
+    let evaluator = spikewalk_engine::evaluate::Evaluator::new(&config).unwrap();
+    let genome = seeded_genome(evaluator.genome_len(), 3);
+    let before = bytes_allocated_so_far();
+    let outcome = evaluator.run(Job::one(&genome)).unwrap().remove(0);
+    let after = bytes_allocated_so_far();
+    assert_eq!(outcome.steps_taken, steps);
+    after - before
+}
+
+#[test]
+fn an_episode_keeps_the_networks_state_not_their_history() {
+    // The networks' logs grew by 17 bytes per neuron and control update: 100 hidden
+    // neurons updated every step made a 10-times-longer episode ask for megabytes more.
+    assert_eq!(
+        bytes_of_physics_episode(100, 100),
+        bytes_of_physics_episode(1000, 100),
+        "the memory of an episode grows with its length"
     );
 }

@@ -32,6 +32,7 @@ fn run_worked_example(hidden_decay: f64, output_decay: f64) -> Trace {
         output_decay,
         Homeostasis::default(),
     );
+    network.set_logging(true);
     network.load(&f64s(&example["genome"])).unwrap();
     let mut actions = Vec::new();
     for inputs in example["inputs"].as_array().unwrap() {
@@ -136,6 +137,7 @@ fn worked_example_genome_loads_to_the_spec_effective_parameters() {
 #[test]
 fn neuron_fires_when_level_equals_threshold() {
     let mut neuron = SpikyNode::new(1, 0.1);
+    neuron.set_logging(true);
     neuron.load(&[1.0, 2.0]).unwrap();
     let output = neuron.update(&[2.0]).unwrap();
     assert_eq!(output.spike, 1.0);
@@ -146,6 +148,7 @@ fn neuron_fires_when_level_equals_threshold() {
 #[test]
 fn neuron_below_threshold_keeps_its_level_and_returns_it() {
     let mut neuron = SpikyNode::new(1, 0.5);
+    neuron.set_logging(true);
     neuron.load(&[1.0, 10.0]).unwrap();
     neuron.update(&[4.0]).unwrap();
     let output = neuron.update(&[1.0]).unwrap();
@@ -167,6 +170,7 @@ fn abs_applies_to_weights_but_not_to_the_threshold() {
 #[test]
 fn duty_divides_by_ten_before_the_ring_is_full() {
     let mut neuron = SpikyNode::new(1, 0.0);
+    neuron.set_logging(true);
     assert_eq!(neuron.duty(), 0.0, "duty before any update");
     neuron.load(&[1.0, 0.5]).unwrap();
     neuron.update(&[1.0]).unwrap();
@@ -178,6 +182,7 @@ fn duty_divides_by_ten_before_the_ring_is_full() {
 #[test]
 fn duty_counts_only_the_last_ten_updates() {
     let mut neuron = SpikyNode::new(1, 1.0);
+    neuron.set_logging(true);
     neuron.load(&[1.0, 0.5]).unwrap();
     for _ in 0..12 {
         neuron.update(&[1.0]).unwrap();
@@ -428,6 +433,7 @@ fn logs_csv_has_the_published_layout() {
     let corners = [[0, 1, 2, 3], [0, 1, 2, 3]];
     let settings = snn_settings(SnnInput::Corners, false);
     let mut controller = SnnController::new(&corners, 4, settings).unwrap();
+    controller.keep_logs();
     let xs = [0.0, 1.0, 0.0, 1.0];
     let ys = [1.0, 1.0, 0.0, 0.0];
     controller.reset(&seeded_genome(18, 3), &xs, &ys).unwrap();

@@ -47,3 +47,9 @@ pub const MAX_RECORD_MEMORY: u64 = 4 << 30;
 /// Most cells (populations x generations) of the best-so-far table a figure or a study
 /// table is drawn from: 2e7, 320 MB (a run of 1,000 populations over 20,000 generations).
 pub const MAX_HISTORY_CELLS: usize = 20_000_000;
+
+/// Most memory the spiking networks' logs of one `run --log-csv` episode may take (they are
+/// written in the published layout, a column per control update, so they are kept until
+/// the episode ends): 1 GiB, e.g. the paper's Ubot over 10^8 steps. Evolution, replays and
+/// lesion studies keep no logs.
+pub const MAX_LOG_MEMORY: u64 = 1 << 30;

@@ -13,6 +13,19 @@ use crate::control::{
     GenomeLengthMismatch, REST_ACTION, SPIKE_ACTION,
 };
 
+/// Bytes of log one neuron keeps per control update with [`SnnController::keep_logs`]:
+/// its level (8), whether it fired (1) and its duty (8).
+pub const LOG_BYTES_PER_NEURON_UPDATE: u64 = 17;
+
+/// Bytes the logs of an episode of `updates` control updates take, for `actuators`
+/// networks of `neurons` neurons each (saturating).
+pub fn log_bytes(actuators: usize, neurons: usize, updates: usize) -> u64 {
+    (actuators as u64)
+        .saturating_mul(neurons as u64)
+        .saturating_mul(updates as u64)
+        .saturating_mul(LOG_BYTES_PER_NEURON_UPDATE)
+}
+
 /// Which telemetry each actuator's network reads (docs/control.md §5.2, §5.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -166,9 +179,20 @@ impl SnnController {
         &self.init_inputs
     }
 
+    /// Logs every neuron's updates from now on, for [`write_logs_csv`](Self::write_logs_csv).
+    /// Off by default: an episode keeps only the networks' current state, so its memory
+    /// does not grow with its length. With logs it grows by
+    /// [`LOG_BYTES_PER_NEURON_UPDATE`] per neuron and control update.
+    pub fn keep_logs(&mut self) {
+        for network in &mut self.networks {
+            network.set_logging(true);
+        }
+    }
+
     /// Writes every neuron's logs in the published CSV layout (docs/control.md §11):
     /// columns `SNN, layer, neuron, log, step0, …`, rows by network, layer, neuron, then
-    /// `levellog`, `firelog`, `dutycyclelog`. `stepN` is the N-th control update.
+    /// `levellog`, `firelog`, `dutycyclelog`. `stepN` is the N-th control update. Without
+    /// [`keep_logs`](Self::keep_logs) before the episode, the rows have no steps.
     pub fn write_logs_csv<W: io::Write>(&self, writer: W) -> Result<(), csv::Error> {
         let updates = self.networks.first().map_or(0, SpikyNet::updates);
         let mut out = csv::Writer::from_writer(writer);
@@ -222,8 +246,8 @@ impl SnnController {
         for (network_index, network) in self.networks.iter().enumerate() {
             for (slot, (_, _, neuron)) in network.neurons().enumerate() {
                 let index = network_index * per_network + slot;
-                self.spikes[index] = neuron.fire_log().last().map_or(0.0, |&f| f64::from(f));
-                self.levels[index] = neuron.level_log().last().copied().unwrap_or(0.0);
+                self.spikes[index] = f64::from(neuron.last_fire());
+                self.levels[index] = neuron.last_level();
                 self.thresholds[index] = neuron.threshold();
             }
         }

@@ -7,7 +7,9 @@ pub mod layer;
 pub mod network;
 pub mod neuron;
 
-pub use controller::{SnnController, SnnInput, SnnSettings};
+pub use controller::{
+    log_bytes, SnnController, SnnInput, SnnSettings, LOG_BYTES_PER_NEURON_UPDATE,
+};
 pub use homeostasis::{Homeostasis, HomeostasisMode};
 pub use layer::SpikyLayer;
 pub use network::{GeneRole, LayerId, NetworkShape, NeuronParameter, NeuronSlot, SpikyNet};

@@ -250,6 +250,16 @@ impl SpikyNet {
         Ok(())
     }
 
+    /// Logs every neuron's updates from now on (off by default).
+    pub fn set_logging(&mut self, on: bool) {
+        for layer in &mut self.hidden {
+            for neuron in layer.neurons_mut() {
+                neuron.set_logging(on);
+            }
+        }
+        self.output.set_logging(on);
+    }
+
     /// Reserves log room for `updates` more control updates in every neuron.
     pub fn reserve_logs(&mut self, updates: usize) {
         for layer in &mut self.hidden {

@@ -68,6 +68,12 @@ pub struct SpikyNode {
     level: f64,
     decay: f64,
     ring: FireRing,
+    /// The last update's level before its reset, and whether it fired.
+    last_level: f64,
+    last_fire: u8,
+    /// Whether the updates are logged (only `run --log-csv` reads the logs; an episode
+    /// otherwise keeps the current state alone, whatever its length).
+    logging: bool,
     level_log: Vec<f64>,
     fire_log: Vec<u8>,
     duty_log: Vec<f64>,
@@ -84,6 +90,9 @@ impl SpikyNode {
             level: 0.0,
             decay,
             ring: FireRing::default(),
+            last_level: 0.0,
+            last_fire: 0,
+            logging: false,
             level_log: Vec::new(),
             fire_log: Vec::new(),
             duty_log: Vec::new(),
@@ -119,6 +128,8 @@ impl SpikyNode {
     pub fn reset_state(&mut self) {
         self.level = 0.0;
         self.ring.clear();
+        self.last_level = 0.0;
+        self.last_fire = 0;
         self.level_log.clear();
         self.fire_log.clear();
         self.duty_log.clear();
@@ -126,11 +137,20 @@ impl SpikyNode {
         self.low_duty_adjustments = 0;
     }
 
-    /// Reserves room in the logs for `updates` more updates, so updating does not allocate.
+    /// Logs every update from now on (level, fire, duty), for [`level_log`](Self::level_log)
+    /// and the others; off by default.
+    pub fn set_logging(&mut self, on: bool) {
+        self.logging = on;
+    }
+
+    /// Reserves room in the logs for `updates` more updates, so updating does not allocate
+    /// (nothing without logging).
     pub fn reserve_logs(&mut self, updates: usize) {
-        self.level_log.reserve(updates);
-        self.fire_log.reserve(updates);
-        self.duty_log.reserve(updates);
+        if self.logging {
+            self.level_log.reserve(updates);
+            self.fire_log.reserve(updates);
+            self.duty_log.reserve(updates);
+        }
     }
 
     /// One update (docs/control.md §1): decay, integrate, log the level, fire at
@@ -149,16 +169,20 @@ impl SpikyNode {
             weighted_sum += input * weight;
         }
         self.level += weighted_sum;
-        self.level_log.push(self.level);
+        self.last_level = self.level;
         let fire = if self.level >= self.threshold {
             self.level = 0.0;
             1
         } else {
             0
         };
-        self.fire_log.push(fire);
+        self.last_fire = fire;
         self.ring.push(fire);
-        self.duty_log.push(self.ring.duty());
+        if self.logging {
+            self.level_log.push(self.last_level);
+            self.fire_log.push(fire);
+            self.duty_log.push(self.ring.duty());
+        }
         Ok(NeuronOutput {
             spike: f64::from(fire),
             level_after_reset: self.level,
@@ -232,17 +256,27 @@ impl SpikyNode {
         self.decay
     }
 
-    /// Pre-reset level of every update so far.
+    /// The last update's level before its reset (0 before the first).
+    pub fn last_level(&self) -> f64 {
+        self.last_level
+    }
+
+    /// Whether the last update fired (0 before the first).
+    pub fn last_fire(&self) -> u8 {
+        self.last_fire
+    }
+
+    /// The level of every logged update, before its reset (empty without logging).
     pub fn level_log(&self) -> &[f64] {
         &self.level_log
     }
 
-    /// Fire value (0/1) of every update so far.
+    /// Fire value (0/1) of every logged update.
     pub fn fire_log(&self) -> &[u8] {
         &self.fire_log
     }
 
-    /// Duty cycle after every update so far.
+    /// Duty cycle after every logged update.
     pub fn duty_log(&self) -> &[f64] {
         &self.duty_log
     }
