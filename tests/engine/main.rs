@@ -28,5 +28,6 @@ mod optim_sep_cma;
 mod optim_state;
 mod parser_fuzz;
 mod pinned_results;
+mod run_files_fuzz;
 mod runs_damage;
 mod study;

@@ -81,7 +81,7 @@ const TOKENS: &[&str] = &[
 
 /// One edit of a file; positions and choices are taken modulo what the text offers.
 #[derive(Debug, Clone)]
-enum Mutation {
+pub enum Mutation {
     /// Replace the n-th number in the text by a token.
     Number { which: usize, token: usize },
     /// Insert a token at a position.
@@ -108,7 +108,7 @@ fn mutation() -> impl Strategy<Value = Mutation> {
     ]
 }
 
-fn mutations() -> impl Strategy<Value = Vec<Mutation>> {
+pub fn mutations() -> impl Strategy<Value = Vec<Mutation>> {
     prop::collection::vec(mutation(), 1..6)
 }
 
@@ -135,7 +135,7 @@ fn numbers(text: &[u8]) -> Vec<(usize, usize)> {
 
 /// `seed` with the mutations applied, as text (invalid UTF-8 replaced, as a file read
 /// with `read_to_string` would have failed on it anyway).
-fn mutate(seed: &str, edits: &[Mutation]) -> String {
+pub fn mutate(seed: &str, edits: &[Mutation]) -> String {
     let mut text = seed.as_bytes().to_vec();
     for edit in edits {
         let len = text.len();

@@ -323,3 +323,32 @@ fn the_optimizer_memory_refusal_suggests_sep_cma_exactly_when_it_would_fit() {
     }
     assert!(suggested > 0 && not_suggested > 0, "both cases are tried");
 }
+
+#[test]
+fn resume_refuses_a_committed_row_whose_value_is_not_a_number() {
+    let fixture = data("run-5f515d9");
+    for (file, from, to) in [
+        ("summary.csv", "0,1,100.01357974664116", "0,1,abc"),
+        (
+            "run_0.csv",
+            "0,99.95822541556976,99.95822541556976,1.2599538845672238",
+            "0,99.95822541556976,99.95822541556976,x",
+        ),
+    ] {
+        let dir = fresh_dir("damage-value");
+        copy_dir(&fixture, &dir);
+        let text = fs::read_to_string(dir.join(file)).unwrap();
+        assert!(text.contains(from), "{file} lost the row the test edits");
+        fs::write(dir.join(file), text.replacen(from, to, 1)).unwrap();
+        let mut config = Evolution::stored_config(&dir, None).unwrap();
+        config.optimizer.generations = 3;
+        let error = Evolution::resume(evolution_settings(&config, &dir, 1))
+            .err()
+            .unwrap_or_else(|| panic!("resume took a {file} with a non-numeric value"))
+            .to_string();
+        assert!(
+            error.contains(file) && error.contains("is not a"),
+            "{file}: {error}"
+        );
+    }
+}
