@@ -23,6 +23,13 @@ use super::VizError;
 /// 10 s, slow enough to follow a gait.
 const PLAY_FPS: f64 = 100.0;
 
+/// The name of the material legend's view.
+pub const LEGEND_VIEW: &str = "materials";
+
+/// Column shares of the robot views and the legend: wide enough for "horizontal actuator"
+/// when the robots have 5/11 of a 1280-pixel window (a lesion study).
+const LEGEND_SHARES: [f32; 2] = [3.0, 1.0];
+
 /// A blueprint and the view properties its builder cannot express.
 pub struct Layout {
     /// The containers, views and panels.
@@ -238,7 +245,9 @@ pub fn blueprint_with_matrices(
 }
 
 /// The robots: one 3D view per replay, stacked (a grid from 4 replays on), all at the
-/// look's scale, so that robots side by side compare as distances.
+/// look's scale, so that robots side by side compare as distances; to their right the
+/// material legend in a view of its own, the same for every number of replays
+/// (docs/recording.md §3).
 fn robot_views(
     replays: &[ReplayPaths],
     look: &Look,
@@ -246,38 +255,48 @@ fn robot_views(
 ) -> Option<ContainerLike> {
     let views: Vec<ContainerLike> = replays
         .iter()
-        .enumerate()
-        .map(|(i, replay)| {
-            let view: ContainerLike = robot_view(replay, i == 0).into();
-            if let ContainerLike::View(v) = &view {
-                properties.extend(robot_view_properties(&v.blueprint_path(), look));
-            }
-            view
-        })
+        .map(|replay| with_eye(robot_view(replay).into(), look, properties))
         .collect();
-    Some(match views.len() {
+    let robots = match views.len() {
         0 => return None,
         1 => views.into_iter().next().expect("one view"),
         2..=3 => Vertical::new(views).into(),
         4..=6 => Grid::new(views).with_grid_columns(2).into(),
         _ => Grid::new(views).with_grid_columns(3).into(),
-    })
+    };
+    let legend = Spatial3DView::new(LEGEND_VIEW)
+        .with_origin(paths::LEGEND)
+        .with_contents([format!("/{}/**", paths::LEGEND)]);
+    let legend = with_eye(legend.into(), look, properties);
+    Some(
+        Horizontal::new([robots, legend])
+            .with_column_shares(LEGEND_SHARES)
+            .into(),
+    )
 }
 
-/// The robot of one replay: its body and the world, seen from its camera; the first view
-/// also shows the legend.
-fn robot_view(replay: &ReplayPaths, legend: bool) -> Spatial3DView {
-    let mut contents = vec![
-        format!("/{}/**", paths::TERRAIN),
-        format!("/{}/**", paths::MARKS),
-        format!("/{}/robot/**", replay.prefix),
-    ];
-    if legend {
-        contents.push(format!("/{}/**", replay.legend));
+/// `view` with its eye, background and grid (see [`robot_view_properties`]) added to
+/// `properties`.
+fn with_eye(
+    view: ContainerLike,
+    look: &Look,
+    properties: &mut Vec<(EntityPath, Vec<SerializedComponentBatch>)>,
+) -> ContainerLike {
+    if let ContainerLike::View(v) = &view {
+        properties.extend(robot_view_properties(&v.blueprint_path(), look));
     }
+    view
+}
+
+/// The robot of one replay: its body and the world, seen from its camera.
+fn robot_view(replay: &ReplayPaths) -> Spatial3DView {
     Spatial3DView::new(paths::replay_title(&replay.prefix))
         .with_origin(replay.camera.as_str())
-        .with_contents(contents)
+        .with_contents([
+            format!("/{}/**", paths::TERRAIN),
+            format!("/{}/**", paths::MARKS),
+            format!("/{}/robot/**", replay.prefix),
+        ])
 }
 
 /// A robot view's eye (straight at the plane from the camera entity, at the look's
@@ -487,6 +506,7 @@ mod tests {
             "actuators gen009",
             "fitness so far",
             "events",
+            LEGEND_VIEW,
         ]
         .map(str::to_owned)
         .into();
@@ -510,7 +530,7 @@ mod tests {
     }
 
     #[test]
-    fn robot_views_look_at_the_plane_from_their_camera_and_only_the_first_has_the_legend() {
+    fn robot_views_look_at_the_plane_from_their_camera_and_the_legend_has_a_view_of_its_own() {
         let replays = [
             paths::replay_of_generation(0),
             paths::replay_of_file("best"),
@@ -524,13 +544,15 @@ mod tests {
         assert!(first.contains(&"/world/terrain/**".to_owned()), "{first:?}");
         assert!(first.contains(&"/world/marks/**".to_owned()), "{first:?}");
         assert!(first.contains(&"/replay/gen000/robot/**".to_owned()));
-        assert!(first.contains(&"/replay/gen000/camera/legend/**".to_owned()));
         let second = contents(&layout, "best");
         assert!(second.contains(&"/replay/best/robot/**".to_owned()));
-        assert!(!second.iter().any(|q| q.contains("legend")), "{second:?}");
-        // Each robot view has its eye, background, grid and axes set.
+        for view in [&first, &second] {
+            assert!(!view.iter().any(|q| q.contains("legend")), "{view:?}");
+        }
+        assert_eq!(contents(&layout, LEGEND_VIEW), ["/legend/**".to_owned()]);
+        // Each robot view and the legend's have their eye, background, grid and axes set.
         let properties = layout.property_paths();
-        for name in ["best of gen 000", "best"] {
+        for name in ["best of gen 000", "best", LEGEND_VIEW] {
             let view = view_path(&layout, name);
             for property in [
                 "EyeControls3D",
@@ -642,7 +664,8 @@ mod tests {
             .collect();
         assert_eq!(classes.iter().filter(|c| *c == "Tensor").count(), 2);
         assert_eq!(classes.iter().filter(|c| *c == "TextDocument").count(), 2);
-        assert_eq!(classes.iter().filter(|c| *c == "3D").count(), 9);
+        // Nine robots and the legend.
+        assert_eq!(classes.iter().filter(|c| *c == "3D").count(), 10);
     }
 
     #[test]

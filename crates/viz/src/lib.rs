@@ -26,6 +26,7 @@ pub mod colors;
 mod columns;
 pub mod evolution;
 pub mod frames;
+pub mod legend;
 pub mod lesion;
 mod logger;
 pub mod look;

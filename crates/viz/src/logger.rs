@@ -24,6 +24,7 @@ use rerun::{
 use super::blueprint::{blueprint_with_matrices, send_blueprint};
 use super::colors::{self, Rgb};
 use super::columns::{DrawnRobot, ReplayColumns, RowStyle};
+use super::legend;
 use super::look::{ColorBy, Look};
 use super::messages::{
     EventLevel, FrameBlock, FrameRef, MatrixPlot, ReplayId, RobotTopology, RunInfo, VizMsg,
@@ -45,10 +46,6 @@ const OVERLAY_Z: f32 = 0.02;
 const MARK_RADIUS: f32 = 0.06;
 /// Length of a distance mark into the ground, in voxels.
 const MARK_DEPTH: f32 = 0.8;
-/// Side of a legend swatch and distance between two legend entries, as fractions of the
-/// view's height (the legend keeps its place and size whatever the scale).
-const LEGEND_SWATCH: f32 = 0.05;
-const LEGEND_SPACING: f32 = 0.36;
 /// Longest a live flush may take before the logger goes on without waiting.
 const LIVE_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
 /// Frames of a replay buffered before its rows are sent as columns, to a file and to a
@@ -429,11 +426,11 @@ impl Logger {
         if !self.world_logged {
             self.world_logged = true;
             self.log_world(&world)?;
+            self.log_legend()?;
         }
         let layout = topology.layout();
         let paths = ReplayPaths::new(&prefix, layout);
         self.log_replay_styles(&paths, &topology)?;
-        self.log_legend(&paths)?;
         // Two triangles per voxel over its four vertices TL, TR, BL, BR, counter-clockwise
         // as seen from the eye; they never change, so they are logged once.
         // Sent as a static column rather than logged, so that it is written before the
@@ -553,57 +550,36 @@ impl Logger {
         Ok(())
     }
 
-    /// The legend, fixed along the top of the robot view: a swatch per material (each
-    /// actuator kind contracted, at rest and expanded) with its name below, and a line
-    /// saying what the actuators' shades mean.
-    fn log_legend(&self, paths: &ReplayPaths) -> Result<(), VizError> {
-        let height = self.look.view_height();
-        let side = LEGEND_SWATCH * height;
-        let spacing = LEGEND_SPACING * height;
-        // Centred, and narrower than a view of the look's aspect.
-        let first = -spacing * (colors::LEGEND.len() as f32 - 1.0) / 2.0;
-        let top = height / 2.0 - side * 0.6;
-        let mut vertices = Vec::new();
-        let mut vertex_colors = Vec::new();
-        let mut anchors = Vec::new();
-        let mut labels = Vec::new();
-        for (i, (name, rgb)) in colors::LEGEND.into_iter().enumerate() {
-            let centre = first + i as f32 * spacing;
-            let shades: &[f32] = if name.contains("actuator") {
-                &[-1.0, 0.0, 1.0]
-            } else {
-                &[0.0]
-            };
-            let left = centre - side * shades.len() as f32 / 2.0;
-            for (j, &s) in shades.iter().enumerate() {
-                let x = left + j as f32 * side;
-                vertices.extend([
-                    [x, top, OVERLAY_Z],
-                    [x + side, top, OVERLAY_Z],
-                    [x, top - side, OVERLAY_Z],
-                    [x + side, top - side, OVERLAY_Z],
-                ]);
-                vertex_colors.extend([color(colors::tint(rgb, s)); 4]);
-            }
-            anchors.push([centre, top - side * 1.9, OVERLAY_Z]);
-            labels.push(name.to_owned());
+    /// The material legend, once per recording, laid out by [`legend::layout`] for the
+    /// legend's own view (which looks at it from the robot views' distance).
+    fn log_legend(&self) -> Result<(), VizError> {
+        let (swatches, labels) = legend::layout(self.look.view_height());
+        let mut vertices = Vec::with_capacity(4 * swatches.len());
+        let mut vertex_colors = Vec::with_capacity(4 * swatches.len());
+        for swatch in &swatches {
+            let [x, y] = swatch.top_left;
+            let side = swatch.side;
+            vertices.extend([
+                [x, y, OVERLAY_Z],
+                [x + side, y, OVERLAY_Z],
+                [x, y - side, OVERLAY_Z],
+                [x + side, y - side, OVERLAY_Z],
+            ]);
+            vertex_colors.extend([color(swatch.color); 4]);
         }
-        anchors.push([0.0, top - side * 3.4, OVERLAY_Z]);
-        labels.push("actuators: darker = contracted, lighter = expanded".to_owned());
-        let quads = vertices.len() / 4;
         self.rec.log_static(
-            paths.legend.as_str(),
+            paths::LEGEND,
             &Mesh3D::new(vertices)
-                .with_triangle_indices(quad_triangles(quads))
+                .with_triangle_indices(quad_triangles(swatches.len()))
                 .with_vertex_colors(vertex_colors)
                 .with_face_rendering(MeshFaceRendering::DoubleSided),
         )?;
         self.rec.log_static(
-            paths.legend_labels.as_str(),
-            &Points3D::new(anchors)
+            paths::LEGEND_LABELS,
+            &Points3D::new(labels.iter().map(|l| [l.anchor[0], l.anchor[1], OVERLAY_Z]))
                 .with_radii([0.0])
                 .with_colors([color(colors::LEGEND_TEXT)])
-                .with_labels(labels)
+                .with_labels(labels.into_iter().map(|l| l.text))
                 .with_show_labels(true),
         )?;
         Ok(())

@@ -13,6 +13,10 @@ pub const STEP: &str = "step";
 pub const EVENTS: &str = "events";
 /// Every voxel of the world outside the robot (terrain, platform), filled, static.
 pub const TERRAIN: &str = "world/terrain";
+/// The material legend's swatches, static, shown in a view of their own (`legend`).
+pub const LEGEND: &str = "legend";
+/// The legend's labels: the materials' names and what the actuators' shades mean.
+pub const LEGEND_LABELS: &str = "legend/labels";
 /// Distance marks on the ground every [`MARK_SPACING`] voxels from the robots' start, static.
 pub const MARKS: &str = "world/marks";
 /// Their labels (`0`, `10`, `20`, … voxels).
@@ -170,10 +174,6 @@ pub struct ReplayPaths {
     pub prefix: String,
     /// `R/camera`: follows the robot; the robot view looks from it.
     pub camera: String,
-    /// `R/camera/legend`: the material colours, fixed in the view.
-    pub legend: String,
-    /// `R/camera/legend/labels`: their names.
-    pub legend_labels: String,
     /// `R/robot/body`: the robot's voxels, filled.
     pub body: String,
     /// `R/robot/masses`: the point masses (with `--masses`).
@@ -208,8 +208,6 @@ impl ReplayPaths {
         ReplayPaths {
             prefix: prefix.to_owned(),
             camera: format!("{prefix}/camera"),
-            legend: format!("{prefix}/camera/legend"),
-            legend_labels: format!("{prefix}/camera/legend/labels"),
             body: format!("{prefix}/robot/body"),
             masses: format!("{prefix}/robot/masses"),
             mean_x: format!("{prefix}/robot/mean_x"),
