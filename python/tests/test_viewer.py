@@ -23,12 +23,18 @@ def ubot_world():
 
 
 def rerun_cli():
+    """The Rerun CLI, with the SDK importable in this interpreter (EvoViewer needs both; a
+    `rerun` on PATH from another interpreter is not enough)."""
     cli = shutil.which("rerun")
+    try:
+        import rerun  # noqa: F401
+    except ImportError:
+        cli = None
     if cli is None:
-        # CI (.ci/run) requires the check: there a missing CLI is a failure, not a skip.
+        # CI (.ci/run) requires the check: there a missing SDK or CLI is a failure, not a skip.
         if os.environ.get("SPIKEWALK_REQUIRE_RERUN"):
-            pytest.fail("SPIKEWALK_REQUIRE_RERUN is set but the Rerun CLI is not on PATH")
-        pytest.skip("the Rerun CLI (pip install rerun-sdk==0.36.3) is not installed")
+            pytest.fail("SPIKEWALK_REQUIRE_RERUN is set but the Rerun SDK or CLI is missing")
+        pytest.skip("the Rerun SDK and CLI (pip install rerun-sdk==0.36.3) are not installed")
     return cli
 
 
