@@ -1,7 +1,7 @@
 //! Floating-point helpers that reproduce the exact rounding of the Python code we compare
 //! against (numpy), so that derived numbers such as the fitness match to the bit (the
-//! physics crate's, re-exported); and numbers as messages and tables show them
-//! ([`Readable`], [`bytes`]).
+//! physics crate's, re-exported), numpy's linear quantile ([`quantile_sorted`]); and numbers
+//! as messages and tables show them ([`Readable`], [`bytes`]).
 
 use std::fmt;
 
@@ -63,6 +63,21 @@ pub fn bytes(count: u64) -> String {
         0
     };
     format!("{value:.decimals$} {}", UNITS[unit])
+}
+
+/// The `q` quantile (0 ≤ q ≤ 1) of ascending `sorted` values, interpolating linearly
+/// between order statistics (NumPy's default `linear` method).
+pub fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
+    assert!(!sorted.is_empty(), "quantile of no values");
+    let position = q.clamp(0.0, 1.0) * (sorted.len() - 1) as f64;
+    let lower = position.floor() as usize;
+    let upper = position.ceil() as usize;
+    let weight = position - lower as f64;
+    if lower == upper || sorted[lower] == sorted[upper] {
+        sorted[lower]
+    } else {
+        sorted[lower] + (sorted[upper] - sorted[lower]) * weight
+    }
 }
 
 #[cfg(test)]

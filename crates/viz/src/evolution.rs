@@ -12,9 +12,10 @@ use crate::replay::{record_replay, ReplayError, ReplayRequest};
 use crate::{paths, EventLevel, RunInfo, VizError, VizMsg, VizSender};
 use spikewalk_engine::evaluate::Evaluator;
 use spikewalk_engine::evolve::observer::{
-    quantile_sorted, EvaluationProgress, EvolutionObserver, GenerationReport, RunEvent, RunOutcome,
-    RunStart, RunStatus,
+    EvaluationProgress, EvolutionObserver, GenerationReport, RunEvent, RunOutcome, RunStart,
+    RunStatus,
 };
+use spikewalk_engine::numeric::quantile_sorted;
 
 /// Records an evolution run and forwards every call to `inner` (the progress display).
 pub struct RecordingObserver<'a> {

@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use crate::config::{Config, OptimizerKind};
+use crate::numeric::quantile_sorted;
 use crate::optim::StopReason;
 pub use crate::runs::records::{BestRecord, PruneRecord, RunStatus};
 use crate::runs::Program;
@@ -118,21 +119,6 @@ impl FitnessStats {
             q75: quantile_sorted(&sorted, 0.75),
             worst: sorted[sorted.len() - 1],
         }
-    }
-}
-
-/// The `q` quantile (0 ≤ q ≤ 1) of ascending `sorted` values, interpolating linearly
-/// between order statistics (NumPy's default `linear` method).
-pub fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
-    assert!(!sorted.is_empty(), "quantile of no values");
-    let position = q.clamp(0.0, 1.0) * (sorted.len() - 1) as f64;
-    let lower = position.floor() as usize;
-    let upper = position.ceil() as usize;
-    let weight = position - lower as f64;
-    if lower == upper || sorted[lower] == sorted[upper] {
-        sorted[lower]
-    } else {
-        sorted[lower] + (sorted[upper] - sorted[lower]) * weight
     }
 }
 

@@ -15,6 +15,7 @@ use super::error::RunError;
 use super::layout::SUMMARY_FILE;
 use super::rows::{parse_summary, read_summary, SummaryRow};
 use crate::limits::MAX_HISTORY_CELLS;
+use crate::numeric::quantile_sorted;
 
 /// Why a run's history could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -69,25 +70,11 @@ impl Spread {
         sorted.sort_by(f64::total_cmp);
         Some(Self {
             min: sorted[0],
-            q25: quantile(&sorted, 0.25),
-            median: quantile(&sorted, 0.5),
-            q75: quantile(&sorted, 0.75),
+            q25: quantile_sorted(&sorted, 0.25),
+            median: quantile_sorted(&sorted, 0.5),
+            q75: quantile_sorted(&sorted, 0.75),
             max: sorted[sorted.len() - 1],
         })
-    }
-}
-
-/// The `p` quantile (0 ≤ p ≤ 1) of sorted, non-empty `values`, interpolated linearly
-/// between the two nearest ranks (numpy's default method).
-pub fn quantile(sorted: &[f64], p: f64) -> f64 {
-    let position = p * (sorted.len() - 1) as f64;
-    let below = position.floor() as usize;
-    let above = position.ceil() as usize;
-    let fraction = position - below as f64;
-    if below == above || sorted[below] == sorted[above] {
-        sorted[below]
-    } else {
-        sorted[below] + (sorted[above] - sorted[below]) * fraction
     }
 }
 
