@@ -1,23 +1,15 @@
 //! `spikewalk lesion`: the files it writes (labelled CSV matrices, fitness table, JSON
 //! summary), its printed summary, help texts, and clear errors on bad input.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-use crate::support::lesion::{config, snn_genome};
-use spikewalk_engine::runs::genome_file::GenomeFile;
+use crate::support::cli::genome_file;
+use crate::support::lesion::STEPS;
 
 /// A fresh, empty scratch directory for one test.
 fn scratch(name: &str) -> crate::support::TestDir {
     crate::support::fresh_dir(&format!("lesion-{name}"))
-}
-
-fn genome_file(dir: &Path) -> PathBuf {
-    let path = dir.join("walker.json");
-    GenomeFile::new(config("paper"), snn_genome(2))
-        .write(&path)
-        .unwrap();
-    path
 }
 
 fn lesion(args: &[&str]) -> Output {
@@ -59,7 +51,7 @@ fn read_csv(path: &Path) -> Vec<Vec<String>> {
 #[test]
 fn lesion_writes_labelled_matrices_a_fitness_table_and_a_summary() {
     let dir = scratch("outputs");
-    let genome = genome_file(&dir);
+    let genome = genome_file(&dir, STEPS);
     let out = dir.join("study");
     let result = lesion(&[
         "--genome",
@@ -143,7 +135,7 @@ fn lesion_writes_labelled_matrices_a_fitness_table_and_a_summary() {
 #[test]
 fn bad_lesion_input_is_a_clear_error_not_a_panic() {
     let dir = scratch("errors");
-    let genome = genome_file(&dir);
+    let genome = genome_file(&dir, STEPS);
     let genome = genome.to_str().unwrap();
     let out = dir.join("out");
     let out = out.to_str().unwrap();

@@ -11,6 +11,7 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::support::cli::genome_file;
 use crate::support::{fresh_dir, read_json, robot_file};
 use rerun::external::re_log_encoding::DecoderApp;
 
@@ -169,28 +170,10 @@ fn sigterm_stops_evolve_like_ctrl_c_with_status_143_and_a_closed_recording() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
-/// A genome of the paper preset for the Ubot: a one-generation run's best.json.
-fn genome_file(dir: &Path) -> std::path::PathBuf {
-    let run = dir.join("run");
-    let out = spikewalk()
-        .args(["evolve", "--preset", "paper", "--populations", "1"])
-        .args(["--popsize", "4", "--steps", "100", "--generations", "1"])
-        .args(["--no-viz", "--out"])
-        .arg(&run)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    run.join("best.json")
-}
-
 #[test]
 fn sigterm_stops_a_long_replay_before_its_end_with_a_readable_recording() {
     let dir = fresh_dir("sigterm-replay");
-    let genome = genome_file(&dir);
+    let genome = genome_file(&dir, 100);
     let rrd = dir.join("replay.rrd");
     let mut child = spikewalk()
         .args(["replay", "--steps", "200000", "--genome"])
@@ -229,7 +212,7 @@ fn recorded_lesion(dir: &Path, genome: &Path, steps: usize) -> Child {
 #[test]
 fn ctrl_c_stops_a_recorded_lesion_study_in_its_episodes_promptly_with_a_readable_recording() {
     let dir = fresh_dir("sigint-lesion-episodes");
-    let genome = genome_file(&dir);
+    let genome = genome_file(&dir, 100);
     let rrd = dir.join("lesion.rrd");
     let mut child = recorded_lesion(&dir, &genome, 30000);
     // The study says when its episodes, which take many seconds here, are under way.
@@ -249,7 +232,7 @@ fn ctrl_c_stops_a_recorded_lesion_study_in_its_episodes_promptly_with_a_readable
 #[test]
 fn sigterm_stops_a_recorded_lesion_study_with_a_readable_recording() {
     let dir = fresh_dir("sigterm-lesion");
-    let genome = genome_file(&dir);
+    let genome = genome_file(&dir, 100);
     let rrd = dir.join("lesion.rrd");
     let mut child = recorded_lesion(&dir, &genome, 1000);
     // The study's files are written before the replays are sent.
