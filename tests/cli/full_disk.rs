@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::support::cli::{arg, genome_file, run_ok, spikewalk, stderr_of};
+use crate::support::cli::{arg, genome_file, run_ok, set, spikewalk, stderr_of, tiny_run};
 use crate::support::fresh_dir;
 
 /// A small tmpfs, unmounted when dropped.
@@ -111,20 +111,10 @@ fn a_full_disk_leaves_no_partial_output_and_says_no_space_left_with_the_path() {
         &disk,
     );
     let run = dir.join("run");
-    run_ok(&[
-        "evolve",
-        "--steps",
-        "24",
-        "--popsize",
-        "4",
-        "--populations",
-        "1",
-        "--generations",
-        "2",
-        "--no-viz",
-        "--out",
-        &arg(&run),
-    ]);
+    let run_arg = arg(&run);
+    let mut args = tiny_run(&run_arg);
+    set(&mut args, "--generations", "2");
+    run_ok(&args);
     let figures = disk.mount.join("figures");
     assert_no_space(
         &["plot", &arg(&run), "--out", &arg(&figures)],

@@ -4,26 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::support::cli::{arg, assert_refused, genome_file, run_ok, set};
+use crate::support::cli::{arg, assert_refused, genome_file, run_ok, set, tiny_run};
 use crate::support::{fresh_dir, read_json, robot_file};
-
-/// Flags of a tiny evolution run of the shipped Ubot.
-fn tiny_run(out: &str) -> Vec<&str> {
-    vec![
-        "evolve",
-        "--steps",
-        "24",
-        "--popsize",
-        "4",
-        "--populations",
-        "1",
-        "--generations",
-        "1",
-        "--no-viz",
-        "--out",
-        out,
-    ]
-}
 
 fn passive_robot(dir: &Path) -> PathBuf {
     let robot = dir.join("passive.json");

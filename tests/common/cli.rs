@@ -75,3 +75,21 @@ pub fn genome_file(dir: &Path, steps: usize) -> PathBuf {
         .unwrap();
     path
 }
+
+/// Flags of a tiny evolution run of the shipped Ubot.
+pub fn tiny_run(out: &str) -> Vec<&str> {
+    vec![
+        "evolve",
+        "--steps",
+        "24",
+        "--popsize",
+        "4",
+        "--populations",
+        "1",
+        "--generations",
+        "1",
+        "--no-viz",
+        "--out",
+        out,
+    ]
+}
