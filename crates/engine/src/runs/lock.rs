@@ -94,13 +94,9 @@ impl RunLock {
         let run_lock = dir.join(LOCK_FILE);
         match scope {
             LockScope::WholeRun | LockScope::Merge | LockScope::Study => {
-                let file = open_lock_file(&run_lock)?;
-                match file.try_lock() {
-                    Ok(()) => {}
-                    Err(TryLockError::WouldBlock) => {
-                        return Err(refused(dir, scope, &holders_of_run(dir, &file)?))
-                    }
-                    Err(TryLockError::Error(error)) => return Err(unsupported(&run_lock, error)),
+                let (file, taken) = try_lock(&run_lock, false)?;
+                if !taken {
+                    return Err(refused(dir, scope, &holders_of_run(dir, &file)?));
                 }
                 write_holder(&file, &run_lock, scope)?;
                 Ok(RunLock {
@@ -109,24 +105,14 @@ impl RunLock {
                 })
             }
             LockScope::Task(index) => {
-                let shared = open_lock_file(&run_lock)?;
-                match shared.try_lock_shared() {
-                    Ok(()) => {}
-                    Err(TryLockError::WouldBlock) => {
-                        let holder = read_holder(&run_lock);
-                        return Err(refused(dir, scope, &LockHolder::describe(holder.as_ref())));
-                    }
-                    Err(TryLockError::Error(error)) => return Err(unsupported(&run_lock, error)),
+                let (shared, taken) = try_lock(&run_lock, true)?;
+                if !taken {
+                    return Err(refused(dir, scope, &holder_of(&run_lock)));
                 }
                 let task_lock = dir.join(task_dir_name(index)).join(LOCK_FILE);
-                let file = open_lock_file(&task_lock)?;
-                match file.try_lock() {
-                    Ok(()) => {}
-                    Err(TryLockError::WouldBlock) => {
-                        let holder = read_holder(&task_lock);
-                        return Err(refused(dir, scope, &LockHolder::describe(holder.as_ref())));
-                    }
-                    Err(TryLockError::Error(error)) => return Err(unsupported(&task_lock, error)),
+                let (file, taken) = try_lock(&task_lock, false)?;
+                if !taken {
+                    return Err(refused(dir, scope, &holder_of(&task_lock)));
                 }
                 write_holder(&file, &task_lock, scope)?;
                 Ok(RunLock {
@@ -136,6 +122,27 @@ impl RunLock {
             }
         }
     }
+}
+
+/// Opens the lock file at `path` and tries to lock it, `shared` or exclusively, without
+/// waiting: the file, and whether this process now holds the lock.
+fn try_lock(path: &Path, shared: bool) -> Result<(File, bool), RunError> {
+    let file = open_lock_file(path)?;
+    let attempt = if shared {
+        file.try_lock_shared()
+    } else {
+        file.try_lock()
+    };
+    match attempt {
+        Ok(()) => Ok((file, true)),
+        Err(TryLockError::WouldBlock) => Ok((file, false)),
+        Err(TryLockError::Error(error)) => Err(unsupported(path, error)),
+    }
+}
+
+/// Who holds the lock file at `path`, as its record says.
+fn holder_of(path: &Path) -> String {
+    LockHolder::describe(read_holder(path).as_ref())
 }
 
 impl Drop for RunLock {
@@ -180,9 +187,7 @@ fn read_holder(path: &Path) -> Option<LockHolder> {
 fn holders_of_run(dir: &Path, run_lock: &File) -> Result<String, RunError> {
     if run_lock.try_lock_shared().is_err() {
         // Held exclusively: by a whole-run process or a merge, which wrote its record.
-        return Ok(LockHolder::describe(
-            read_holder(&dir.join(LOCK_FILE)).as_ref(),
-        ));
+        return Ok(holder_of(&dir.join(LOCK_FILE)));
     }
     let _ = run_lock.unlock();
     let mut tasks = Vec::new();
@@ -194,7 +199,7 @@ fn holders_of_run(dir: &Path, run_lock: &File) -> Result<String, RunError> {
             busy
         });
         if busy {
-            tasks.push(LockHolder::describe(read_holder(&path).as_ref()));
+            tasks.push(holder_of(&path));
         }
     }
     tasks.sort();
