@@ -246,10 +246,15 @@ pub fn read_summary(path: &Path) -> Result<Vec<SummaryRow>, RunError> {
 
 /// [`read_summary`] of a file's text; `path` names it in errors.
 pub fn parse_summary(text: &str, path: &Path) -> Result<Vec<SummaryRow>, RunError> {
+    summary_rows(path, &parse_lines(text, path, SUMMARY_HEADER)?)
+}
+
+/// The lines of the `summary.csv` at `path` as rows, each checked as [`read_summary`] does.
+pub(crate) fn summary_rows(path: &Path, lines: &[Line]) -> Result<Vec<SummaryRow>, RunError> {
     let header = csv::StringRecord::from(SUMMARY_HEADER.split(',').collect::<Vec<_>>());
-    parse_lines(text, path, SUMMARY_HEADER)?
-        .into_iter()
-        .map(|line| summary_row(path, &header, &line))
+    lines
+        .iter()
+        .map(|line| summary_row(path, &header, line))
         .collect()
 }
 
@@ -302,33 +307,40 @@ fn summary_row(
 /// The rows of a population's `run_<i>.csv` at `path` for genomes of `genome_len` genes.
 pub fn read_run_csv(path: &Path, genome_len: usize) -> Result<Vec<RunCsvRow>, RunError> {
     read_lines(path, &run_csv_header(genome_len))?
-        .into_iter()
-        .map(|line| {
-            let bad =
-                |what: String| RunError::corrupt(path, format!("line {}: {what}", line.number));
-            if line.record.len() != 3 + genome_len {
-                return Err(bad(format!(
-                    "{} fields, expected {} (generation, best_fitness, best_so_far and \
-                     {genome_len} genes)",
-                    line.record.len(),
-                    3 + genome_len
-                )));
-            }
-            let number = |i: usize| {
-                line.record[i]
-                    .parse::<f64>()
-                    .map_err(|_| bad(format!("{:?} is not a number", &line.record[i])))
-            };
-            Ok(RunCsvRow {
-                generation: generation_of(path, &line)?,
-                best_fitness: number(1)?,
-                best_so_far: number(2)?,
-                genome: (3..line.record.len())
-                    .map(number)
-                    .collect::<Result<_, _>>()?,
-            })
-        })
+        .iter()
+        .map(|line| run_csv_row(path, line, genome_len))
         .collect()
+}
+
+/// One line of the run CSV at `path` as a row, checked: `3 + genome_len` fields, a whole
+/// generation and numbers elsewhere. An error names the file and the line.
+pub(crate) fn run_csv_row(
+    path: &Path,
+    line: &Line,
+    genome_len: usize,
+) -> Result<RunCsvRow, RunError> {
+    let bad = |what: String| RunError::corrupt(path, format!("line {}: {what}", line.number));
+    if line.record.len() != 3 + genome_len {
+        return Err(bad(format!(
+            "{} fields, expected {} (generation, best_fitness, best_so_far and \
+             {genome_len} genes)",
+            line.record.len(),
+            3 + genome_len
+        )));
+    }
+    let number = |i: usize| {
+        line.record[i]
+            .parse::<f64>()
+            .map_err(|_| bad(format!("{:?} is not a number", &line.record[i])))
+    };
+    Ok(RunCsvRow {
+        generation: generation_of(path, line)?,
+        best_fitness: number(1)?,
+        best_so_far: number(2)?,
+        genome: (3..line.record.len())
+            .map(number)
+            .collect::<Result<_, _>>()?,
+    })
 }
 
 /// A CSV file that grows by whole, synced blocks of rows. It holds no file open between

@@ -17,7 +17,7 @@ use super::lock::RunLock;
 use super::manifest::{Manifest, PopulationProgress, Program, RunFailure, Session};
 use super::records::{BestRecord, PruneRecord, RunStatus};
 use super::rows::{
-    check_committed_rows, format_float, read_run_csv, read_summary, run_csv_header, truncate_csv,
+    check_committed_rows, format_float, run_csv_header, run_csv_row, summary_rows, truncate_csv,
     CsvAppender, RowKey, RunCsvRow, SummaryRow, BEST_SO_FAR_START, SUMMARY_HEADER,
 };
 use super::time::utc_timestamp;
@@ -279,7 +279,10 @@ impl RunWriter {
                 })
                 .collect();
             let rows = check_committed_rows(&path, &header, &keys, false)?;
-            read_run_csv(&path, manifest.genome_len)?;
+            // Their values too: a run resumed on a row that `plot` cannot read would carry it on.
+            for row in &rows {
+                run_csv_row(&path, row, manifest.genome_len)?;
+            }
             if let Some(last) = rows.last() {
                 let expected = format_float(best_so_far(population.best.as_ref()));
                 let found = last.record.get(2).unwrap_or("nothing");
@@ -308,9 +311,9 @@ impl RunWriter {
                     })
             })
             .collect();
-        check_committed_rows(&layout.summary(), SUMMARY_HEADER, &summary_keys, true)?;
-        // Their values too: a run resumed on a row that `plot` cannot read would carry it on.
-        read_summary(&layout.summary())?;
+        let summary_lines =
+            check_committed_rows(&layout.summary(), SUMMARY_HEADER, &summary_keys, true)?;
+        summary_rows(&layout.summary(), &summary_lines)?;
         let summary = CsvAppender::open(&layout.summary())?;
         manifest.generations = requested.optimizer.generations;
         manifest.config = requested.clone();
