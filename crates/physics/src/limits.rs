@@ -16,6 +16,6 @@ pub const MAX_LISTED_STEP_RANGES: usize = 16;
 
 /// Most voxels of one object that can move (a robot, a box): the contact search of moving
 /// objects lists every pair of their surface voxels, so its memory and its time per step
-/// grow with the square of this (5,000 surface voxels: about 0.5 GB and 0.1 s per step).
-/// Static objects (the ground, walls) have no such limit.
+/// grow with the square of this (docs/performance.md §7 gives the setup time and memory at
+/// the limit). Static objects (the ground, walls) have no such limit.
 pub const MAX_MOVING_OBJECT_VOXELS: usize = 5_000;
