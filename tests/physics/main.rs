@@ -9,4 +9,5 @@ mod batch;
 mod container_order;
 mod reference;
 mod restore;
+mod task_worlds;
 mod world_validation;

@@ -109,3 +109,23 @@ fn a_state_of_the_wrong_length_is_an_error() {
     );
     assert_eq!(sim.time(), 0);
 }
+
+#[test]
+fn a_state_that_moves_a_fixed_point_is_an_error() {
+    let mut sim = crate::support::ubot_sim();
+    let (mut x, y, vx, vy) = state(&sim);
+    let fixed = (0..x.len())
+        .find(|&p| sim.model().fixed[p])
+        .expect("the platform's points are fixed");
+    let original = x[fixed];
+    x[fixed] += 0.01;
+    let error = sim.restore(0, (&x, &y), (&vx, &vy)).unwrap_err();
+    assert_eq!(error, PhysicsError::FixedPointMoved(fixed));
+    assert_eq!(
+        error.to_string(),
+        format!("the state moves point {fixed}, which is fixed")
+    );
+    x[fixed] = original;
+    sim.restore(0, (&x, &y), (&vx, &vy))
+        .expect("a state with the fixed points in place restores");
+}

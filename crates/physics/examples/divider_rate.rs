@@ -1,8 +1,10 @@
-//! The divider's floor under an episode: `cargo run --example divider_rate`.
+//! The divider's floor under an episode:
+//! `cargo run --release -p spikewalk-physics --example divider_rate [-- WORLD.json ROBOT.json X,Y]`
+//! (the Ubot on the paper's platform by default).
 //!
 //! Measures how fast this processor's divider does AVX-512 double-precision divisions and
 //! square roots (eight independent chains, so the rate is throughput, not latency), counts
-//! the exactly rounded ones a Ubot substep needs per world (springs: one square root and
+//! the exactly rounded ones a substep of the world needs (springs: one square root and
 //! one division per movable edge and RK4 stage; RK4's combine: a division by 6 per
 //! coordinate of every movable point), and prints the time they take in a 1000-step
 //! episode: no schedule of the remaining work can bring an episode below it.
@@ -17,11 +19,19 @@ use spikewalk_physics::world::{Model, Scene};
 const ROUNDS: usize = 2_000_000;
 
 fn main() -> anyhow::Result<()> {
-    let scene = Scene::load(
-        Path::new("robots/platform.json"),
-        Path::new("robots/ubot.json"),
-        (3, 1),
-    )?;
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (world, robot, at) = match &args[..] {
+        [] => ("robots/platform.json", "robots/ubot.json", (3, 1)),
+        [world, robot, at] => {
+            let at = at
+                .split_once(',')
+                .and_then(|(x, y)| Some((x.parse().ok()?, y.parse().ok()?)))
+                .ok_or_else(|| anyhow::anyhow!("X,Y: expected two grid coordinates, got {at:?}"))?;
+            (world.as_str(), robot.as_str(), at)
+        }
+        _ => anyhow::bail!("usage: divider_rate [WORLD.json ROBOT.json X,Y]"),
+    };
+    let scene = Scene::load(Path::new(world), Path::new(robot), at)?;
     let model = Model::build(&scene);
     let (points, edges) = model.dynamic_ranges();
     let edges: usize = edges.iter().map(|r| r.len()).sum();
@@ -33,7 +43,7 @@ fn main() -> anyhow::Result<()> {
         .count();
     let (roots, divisions) = (4 * edges, 4 * edges + 4 * unfixed);
     println!(
-        "Ubot substep, per world: {roots} square roots and {divisions} divisions \
+        "{world}, substep: {roots} square roots and {divisions} divisions \
          ({edges} movable edges x 4 stages; {unfixed} movable points x 4 coordinates)"
     );
     let Some((division_ns, root_ns)) = rates() else {

@@ -31,6 +31,7 @@ pub mod contact;
 pub mod integrate;
 pub mod limits;
 pub mod numeric;
+pub mod orientation;
 pub mod springs;
 pub mod step_ranges;
 pub mod trace;
@@ -75,6 +76,9 @@ pub enum PhysicsError {
         /// Values given.
         found: usize,
     },
+    /// A restored state moves a fixed point, which no step can do.
+    #[error("the state moves point {0}, which is fixed")]
+    FixedPointMoved(usize),
     /// The world has no object with actuators to drive.
     #[error("the world has no robot named {0:?}")]
     NoRobot(String),
@@ -218,7 +222,8 @@ impl Simulation {
     /// every point's position and velocity (internal units, load order, as
     /// [`Self::current_positions`] and [`Self::current_velocities`] give them after a
     /// completed step), which become the reported positions. Goals are kept
-    /// ([`Batch::restore_lane`]).
+    /// ([`Batch::restore_lane`]). Fixed points must be where the model put them, as in any
+    /// state a step produced.
     pub fn restore(
         &mut self,
         time: u64,
@@ -230,6 +235,16 @@ impl Simulation {
             if found != expected {
                 return Err(PhysicsError::StateLength { expected, found });
             }
+        }
+        // Fixed points never move: the contact plan judged the tests between them once.
+        let model = self.model();
+        let moved = (0..expected).find(|&p| {
+            model.fixed[p]
+                && (positions.0[p].to_bits() != model.initial_x[p].to_bits()
+                    || positions.1[p].to_bits() != model.initial_y[p].to_bits())
+        });
+        if let Some(p) = moved {
+            return Err(PhysicsError::FixedPointMoved(p));
         }
         self.batch.restore_lane(0, time, positions, velocities);
         Ok(())

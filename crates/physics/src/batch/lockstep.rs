@@ -144,6 +144,18 @@ impl Lockstep {
         each_width!(self, batch => batch.object_positions(lane, object, xs, ys))
     }
 
+    /// Lane `lane`'s positions of object `object`, internal units, last completed step
+    /// ([`Batch::object_internal_positions`]).
+    pub fn object_internal_positions(
+        &self,
+        lane: usize,
+        object: usize,
+        xs: &mut [f64],
+        ys: &mut [f64],
+    ) {
+        each_width!(self, batch => batch.object_internal_positions(lane, object, xs, ys))
+    }
+
     /// Lane `lane`'s velocities of object `object`, voxel units per second, last completed
     /// step ([`Batch::object_velocities`]).
     pub fn object_velocities(&self, lane: usize, object: usize, vxs: &mut [f64], vys: &mut [f64]) {

@@ -230,6 +230,23 @@ impl<const L: usize> Batch<L> {
         }
     }
 
+    /// Lane `lane`'s positions of object `object` in internal units, last completed step:
+    /// what EvoGym's own C++ reads (`object_orientation_at_time`), without the division
+    /// into voxel units.
+    pub fn object_internal_positions(
+        &self,
+        lane: usize,
+        object: usize,
+        xs: &mut [f64],
+        ys: &mut [f64],
+    ) {
+        let range = self.model.objects[object].points.clone();
+        for ((p, x), y) in range.zip(xs.iter_mut()).zip(ys.iter_mut()) {
+            *x = self.snapshot_x[p][lane];
+            *y = self.snapshot_y[p][lane];
+        }
+    }
+
     /// Lane `lane`'s velocities of object `object` as EvoGym's
     /// `object_vel_at_time(get_time())` reports them: voxel units per second, last
     /// completed step.
@@ -290,7 +307,9 @@ impl<const L: usize> Batch<L> {
     /// (internal units, load order), which become the reported positions and the contact
     /// pass's previous positions too. Goals stay what the last action made them; rest
     /// lengths, boxes and contact forces are recomputed from the positions every substep, so
-    /// nothing else carries over (docs/physics.md §8). The caller checks the lengths.
+    /// nothing else carries over (docs/physics.md §8). The caller checks the lengths, and
+    /// that fixed points are where the model put them (the boxes of static objects and
+    /// the contact plan's tests between frozen voxels are worked out once).
     pub fn restore_lane(
         &mut self,
         lane: usize,

@@ -6,7 +6,7 @@
 use super::super::aligned::AlignedF64s;
 use super::super::lanes;
 use super::boxes::{lane_bits, mask, LaneBox};
-use super::plan::{leaf_pair_tests, ContactPlan, LeafPair, LeafTest, PairSearch};
+use super::plan::{leaf_pair_tests, voxels_share_point, Apart, ContactPlan, LeafTest, PairSearch};
 use super::self_collision::count_pair;
 use super::{leaf_voxel, ContactInput, Lane};
 use crate::world::bbtree::TreeNode;
@@ -32,6 +32,8 @@ pub struct ContactScratch {
     hits: Vec<Vec<Hit>>,
     /// The descent of a static tree.
     stack: Vec<usize>,
+    /// The descent of two moving trees: node pairs still to visit.
+    node_pairs: Vec<NodePair>,
     batch: TestBatch,
     /// The corner tests of an overlapping leaf pair whose voxels share no point.
     pair_tests: Vec<LeafTest>,
@@ -55,6 +57,7 @@ impl ContactScratch {
         ContactScratch {
             hits: (0..lanes).map(|_| Vec::with_capacity(64)).collect(),
             stack: Vec::with_capacity(64),
+            node_pairs: Vec::with_capacity(64),
             batch: TestBatch {
                 rel: std::array::from_fn(|_| AlignedF64s::zeros(TEST_BATCH * lanes)),
                 inside: vec![false; TEST_BATCH * lanes],
@@ -94,6 +97,7 @@ pub(super) fn find<'s, const L: usize>(
         match &pair.search {
             PairSearch::Moving {
                 touching,
+                frozen_count,
                 apart,
                 self_collision_limit,
             } => {
@@ -101,7 +105,8 @@ pub(super) fn find<'s, const L: usize>(
                     input,
                     (&objects[pair.a], &objects[pair.b]),
                     (&boxes[pair.a], &boxes[pair.b]),
-                    (touching, apart),
+                    (&plan.trees[pair.a].frozen, &plan.trees[pair.b].frozen),
+                    (touching, apart, *frozen_count),
                     (rank, pair.a == pair.b, *self_collision_limit),
                     scratch,
                 )
@@ -131,16 +136,35 @@ pub(super) fn find<'s, const L: usize>(
     }
 }
 
-/// Contacts between two moving objects (or one against itself), leaf pair by leaf pair
-/// in lockstep across lanes. For one object, the visit of the swapped leaf pair meets each
-/// contact again as the other call. Returns the lanes where the pair is a robot against
-/// itself whose self-collision count exceeds its limit (docs/physics.md §7).
+/// A node pair of the descent of two moving trees: `a` of the first object's tree and `b`
+/// of the second's, or, for an object against itself, the pairs of distinct leaves under
+/// one node (`b == SUBTREE`).
+#[derive(Debug, Clone, Copy)]
+struct NodePair {
+    a: u32,
+    b: u32,
+}
+
+/// [`NodePair::b`] of the pairs of distinct leaves under one node.
+const SUBTREE: u32 = u32::MAX;
+
+/// Contacts between two moving objects (or one against itself) in lockstep across lanes.
+/// Leaf pairs whose voxels share a point always overlap: their tests are judged flat. The
+/// others are found by descending both trees from the roots, node pair by node pair,
+/// leaving a pair as soon as its boxes are apart in every lane, or when both nodes are
+/// frozen (the plan judged those pairs once); so the work grows with what is near and can
+/// move, not with the product of the objects' sizes. The search's own order does not
+/// matter: `order` sorts the contacts into EvoGym's, and the self-collision count is a sum.
+/// For one object, the visit of the swapped leaf pair meets each contact again as the other
+/// call. Returns the lanes where the pair is a robot against itself whose self-collision
+/// count exceeds its limit (docs/physics.md §7).
 #[inline(always)]
 fn find_moving<const L: usize>(
     input: &ContactInput<'_, L>,
     objects: (&ObjectModel, &ObjectModel),
     (a_boxes, b_boxes): (&[LaneBox<L>], &[LaneBox<L>]),
-    (touching, apart): (&[LeafTest], &[LeafPair]),
+    (frozen_a, frozen_b): (&[bool], &[bool]),
+    (touching, apart, frozen_count): (&[LeafTest], &Apart, u64),
     (rank, same_object, self_collision_limit): (u32, bool, Option<u64>),
     scratch: &mut ContactScratch,
 ) -> u64 {
@@ -152,9 +176,27 @@ fn find_moving<const L: usize>(
     } = scratch;
     let found = (rank, same_object);
     judge(input, touching, lane_bits::<L>(), found, batch, hits);
-    // Overlapping distant pairs, each unordered pair counting twice (docs/physics.md §7).
-    let mut count = [0u64; L];
-    for pair in apart {
+    // Overlapping pairs of distant leaves, each unordered pair counting twice
+    // (docs/physics.md §7).
+    let mut count = [frozen_count; L];
+    let Apart::Listed(listed) = apart else {
+        descend(
+            input,
+            objects,
+            (a_boxes, b_boxes),
+            (frozen_a, frozen_b),
+            found,
+            &mut count,
+            scratch,
+        );
+        return over_limit(&count, self_collision_limit);
+    };
+    // Two objects whose whole boxes are apart in every lane have no leaf pair to check.
+    let (root_a, root_b) = (objects.0.tree.root(), objects.1.tree.root());
+    if !same_object && !a_boxes[root_a].overlaps_some(&b_boxes[root_b]) {
+        return over_limit(&count, self_collision_limit);
+    }
+    for pair in listed {
         let (la, lb) = pair.leaves;
         let (a, b) = (&a_boxes[la as usize], &b_boxes[lb as usize]);
         if a.overlaps_some(b) {
@@ -167,12 +209,114 @@ fn find_moving<const L: usize>(
             }
         }
     }
-    match self_collision_limit {
+    over_limit(&count, self_collision_limit)
+}
+
+/// The lanes where a self-collision count exceeds the limit, if there is one.
+#[inline(always)]
+fn over_limit<const L: usize>(count: &[u64; L], limit: Option<u64>) -> u64 {
+    match limit {
         Some(limit) => {
             let over: [bool; L] = lanes(|l| count[l] > limit);
             mask(&over)
         }
         None => 0,
+    }
+}
+
+/// The descent of [`Apart::Descent`]: from the roots, node pair by node pair, leaving a
+/// pair as soon as its boxes are apart in every lane or both its nodes are frozen. At each
+/// leaf pair whose voxels share no point, judges its tests in the lanes where the boxes
+/// overlap and counts it if it is distant.
+#[inline(always)]
+fn descend<const L: usize>(
+    input: &ContactInput<'_, L>,
+    objects: (&ObjectModel, &ObjectModel),
+    (a_boxes, b_boxes): (&[LaneBox<L>], &[LaneBox<L>]),
+    (frozen_a, frozen_b): (&[bool], &[bool]),
+    found: (u32, bool),
+    count: &mut [u64; L],
+    scratch: &mut ContactScratch,
+) {
+    let ContactScratch {
+        hits,
+        batch,
+        pair_tests,
+        node_pairs,
+        ..
+    } = scratch;
+    let same_object = found.1;
+    let (nodes_a, nodes_b) = (&objects.0.tree.nodes, &objects.1.tree.nodes);
+    let (root_a, root_b) = (objects.0.tree.root() as u32, objects.1.tree.root() as u32);
+    node_pairs.clear();
+    node_pairs.push(if same_object {
+        NodePair {
+            a: root_a,
+            b: SUBTREE,
+        }
+    } else {
+        NodePair {
+            a: root_a,
+            b: root_b,
+        }
+    });
+    while let Some(NodePair { a, b }) = node_pairs.pop() {
+        if b == SUBTREE {
+            if frozen_a[a as usize] {
+                continue;
+            }
+            if let TreeNode::Branch(c1, c2) = nodes_a[a as usize] {
+                let (c1, c2) = (c1 as u32, c2 as u32);
+                node_pairs.push(NodePair { a: c1, b: SUBTREE });
+                node_pairs.push(NodePair { a: c2, b: SUBTREE });
+                node_pairs.push(NodePair { a: c1, b: c2 });
+            }
+            continue;
+        }
+        if frozen_a[a as usize] && frozen_b[b as usize] {
+            continue;
+        }
+        let (box_a, box_b) = if same_object {
+            (&a_boxes[a as usize], &a_boxes[b as usize])
+        } else {
+            (&a_boxes[a as usize], &b_boxes[b as usize])
+        };
+        if !box_a.overlaps_some(box_b) {
+            continue;
+        }
+        let node_b = if same_object {
+            nodes_a[b as usize]
+        } else {
+            nodes_b[b as usize]
+        };
+        match (nodes_a[a as usize], node_b) {
+            (TreeNode::Branch(a1, a2), _) => {
+                node_pairs.push(NodePair { a: a1 as u32, b });
+                node_pairs.push(NodePair { a: a2 as u32, b });
+            }
+            (TreeNode::Leaf(_), TreeNode::Branch(b1, b2)) => {
+                node_pairs.push(NodePair { a, b: b1 as u32 });
+                node_pairs.push(NodePair { a, b: b2 as u32 });
+            }
+            (TreeNode::Leaf(_), TreeNode::Leaf(_)) => {
+                // Leaf nodes come first in a tree, in leaf order: the node is the leaf.
+                let leaves = if same_object {
+                    (a.min(b), a.max(b))
+                } else {
+                    (a, b)
+                };
+                if same_object && voxels_share_point(objects.0, leaves.0, leaves.1) {
+                    continue;
+                }
+                let overlap = box_a.overlap_mask(box_b);
+                pair_tests.clear();
+                leaf_pair_tests(objects, leaves, same_object, pair_tests);
+                judge(input, pair_tests, overlap, found, batch, hits);
+                if same_object && objects.0.leaves_distant(a as usize, b as usize) {
+                    count_pair(count, overlap);
+                }
+            }
+        }
     }
 }
 
@@ -341,7 +485,7 @@ pub(super) fn point_in_voxel<const L: usize>(view: &Lane<'_, L>, p: usize, voxel
 /// BR, BL): (TL, TR, BR) or (TL, BR, BL), boundary included. Both tests are always made
 /// (they are pure), so that a loop over lanes vectorizes.
 #[inline(always)]
-fn contains_origin([tl, tr, br, bl]: [(f64, f64); 4]) -> bool {
+pub(super) fn contains_origin([tl, tr, br, bl]: [(f64, f64); 4]) -> bool {
     let a = cross(tl.0, tl.1, tr.0, tr.1);
     let b = cross(tr.0, tr.1, br.0, br.1);
     let c = cross(br.0, br.1, tl.0, tl.1);

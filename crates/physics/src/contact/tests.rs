@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::plan::PairSearch;
 use super::*;
 use crate::world::bbtree::{BoundingBox, TreeNode};
 use crate::world::json::parse_str;
@@ -67,6 +68,35 @@ fn crowded_scene() -> Scene {
     .unwrap()
 }
 
+/// A soft bridge whose two ends are fixed (one object that moves, with frozen leaves), a
+/// pillar whose fixed column abuts the bridge's fixed end (two objects whose frozen voxels
+/// touch), and the Ubot standing on the bridge.
+fn bridge_scene() -> Scene {
+    let world = parse_str(
+        r#"{"grid_width":20,"grid_height":8,"objects":{"bridge":{"indices":[2,3,4,5,6,7,8,9,
+        10,11,12,13,14,15,22,23,24,25,26,27,28,29,30,31,32,33,34,35],"types":[5,5,2,2,2,2,2,2,
+        2,2,2,2,5,5,5,5,2,2,2,2,2,2,2,2,2,2,5,5],"neighbors":{"2":[3,22],"3":[2,4,23],
+        "4":[3,5,24],"5":[4,6,25],"6":[5,7,26],"7":[6,8,27],"8":[7,9,28],"9":[8,10,29],
+        "10":[9,11,30],"11":[10,12,31],"12":[11,13,32],"13":[12,14,33],"14":[13,15,34],
+        "15":[14,35],"22":[23,2],"23":[22,24,3],"24":[23,25,4],"25":[24,26,5],"26":[25,27,6],
+        "27":[26,28,7],"28":[27,29,8],"29":[28,30,9],"30":[29,31,10],"31":[30,32,11],
+        "32":[31,33,12],"33":[32,34,13],"34":[33,35,14],"35":[34,15]}},
+        "pillar":{"indices":[0,1,20,21],"types":[2,5,2,5],
+        "neighbors":{"0":[1,20],"1":[0,21],"20":[21,0],"21":[20,1]}}}}"#,
+        Path::new("bridge.json"),
+    )
+    .unwrap();
+    let robot = crate::world::read_objects(&robot_file("ubot.json")).unwrap();
+    Scene::assemble(
+        Path::new("bridge.json"),
+        world,
+        &robot_file("ubot.json"),
+        robot,
+        (4, 2),
+    )
+    .unwrap()
+}
+
 /// How a trial moves the world's movable points: every coordinate by up to ±shake/2 and
 /// every y by the same offset (down into the floor, or up clear of it).
 struct Disturbance {
@@ -94,6 +124,31 @@ fn check_contacts_against_the_descent<const L: usize>(
 ) -> Tally {
     let model = Model::build(scene);
     let plan = ContactPlan::new(&model);
+    check_plan_against_the_descent::<L>(&model, &plan, trials, seed, &mut disturb)
+}
+
+/// The check above for both ways of searching the leaf pairs of two moving objects
+/// (`plan::Apart`): every pair listed, and every pair descended.
+fn check_both_searches_against_the_descent<const L: usize>(
+    scene: &Scene,
+    trials: usize,
+    seed: u64,
+    mut disturb: impl FnMut(&mut Lcg, usize) -> Disturbance,
+) -> [Tally; 2] {
+    let model = Model::build(scene);
+    [usize::MAX, 0].map(|listed| {
+        let plan = ContactPlan::with_listed_pairs(&model, listed);
+        check_plan_against_the_descent::<L>(&model, &plan, trials, seed, &mut disturb)
+    })
+}
+
+fn check_plan_against_the_descent<const L: usize>(
+    model: &Model,
+    plan: &ContactPlan,
+    trials: usize,
+    seed: u64,
+    disturb: &mut impl FnMut(&mut Lcg, usize) -> Disturbance,
+) -> Tally {
     let mut scratch = ContactScratch::new(L);
     let mut forces = ContactForces::<L>::new(model.point_count());
     let mut rng = Lcg(seed);
@@ -106,12 +161,13 @@ fn check_contacts_against_the_descent<const L: usize>(
     let n = model.point_count();
     for trial in 0..trials {
         let Disturbance { shake, offset } = disturb(&mut rng, trial);
+        // Fixed points stay where they are, as in a simulation.
         let mut x: Vec<[f64; L]> = model.initial_x.iter().map(|&v| [v; L]).collect();
         let mut y: Vec<[f64; L]> = model.initial_y.iter().map(|&v| [v; L]).collect();
         // Where the points were a substep ago: velocities of up to ±2 in each direction.
         let (mut last_x, mut last_y) = (x.clone(), y.clone());
         for object in model.objects.iter().filter(|o| !o.is_static) {
-            for p in object.points.clone() {
+            for p in object.points.clone().filter(|&p| !model.fixed[p]) {
                 for l in 0..L {
                     x[p][l] += (rng.uniform() - 0.5) * shake;
                     y[p][l] += (rng.uniform() - 0.5) * shake + offset;
@@ -121,20 +177,20 @@ fn check_contacts_against_the_descent<const L: usize>(
             }
         }
         let input = ContactInput {
-            model: &model,
+            model,
             x: &x,
             y: &y,
             last_x: &last_x,
             last_y: &last_y,
         };
-        let boxes = initial_boxes(&model, &x, &y);
-        let contacts = collide(&input, &plan, &boxes, &mut scratch, &mut forces);
-        let colliding = self_colliding(&model, &plan, &boxes, &contacts);
+        let boxes = initial_boxes(model, &x, &y);
+        let contacts = collide(&input, plan, &boxes, &mut scratch, &mut forces);
+        let colliding = self_colliding(model, plan, &boxes, &contacts);
         for l in 0..L {
             let lane = |v: &[[f64; L]]| v.iter().map(|p| [p[l]]).collect::<Vec<[f64; 1]>>();
             let (lx, ly, last_lx, last_ly) = (lane(&x), lane(&y), lane(&last_x), lane(&last_y));
             let lone = ContactInput {
-                model: &model,
+                model,
                 x: &lx,
                 y: &ly,
                 last_x: &last_lx,
@@ -194,11 +250,54 @@ fn contact_forces_match_evogyms_tree_descent_with_a_loose_block_and_a_floor() {
     let names: Vec<&str> = model.objects.iter().map(|o| o.name.as_str()).collect();
     assert_eq!(names, ["robot", "a_floor", "b_block"], "load order");
     assert!(model.objects[1].is_static && !model.objects[2].is_static);
-    let touched = check_contacts_against_the_descent::<1>(&scene, 400, 12, shaken).contacts;
-    assert!(
-        touched > 2000,
-        "the trials produce many contacts ({touched})"
-    );
+    for tally in check_both_searches_against_the_descent::<1>(&scene, 400, 12, shaken) {
+        assert!(
+            tally.contacts > 2000,
+            "the trials produce many contacts ({})",
+            tally.contacts
+        );
+    }
+}
+
+/// Objects that move but hold fixed voxels: the search skips pairs of frozen leaves and
+/// judges once, in the plan, the tests between them that hold (here between the pillar's
+/// and the bridge's fixed voxels, which touch); the forces must still be the descent's,
+/// listed or descended, in one lane and in eight.
+#[test]
+fn contact_forces_match_evogyms_tree_descent_on_a_bridge_with_fixed_ends() {
+    let scene = bridge_scene();
+    let model = Model::build(&scene);
+    let plan = ContactPlan::new(&model);
+    for name in ["bridge", "pillar"] {
+        let object = model.object_index(name).unwrap();
+        assert!(!model.objects[object].is_static, "{name} can move");
+        let frozen = &plan.trees[object].frozen;
+        assert!(frozen.contains(&true) && frozen.contains(&false), "{name}");
+    }
+    let constant_hits: usize = plan
+        .pairs
+        .iter()
+        .filter(|pair| pair.a != pair.b)
+        .map(|pair| match &pair.search {
+            PairSearch::Moving { touching, .. } => touching.len(),
+            _ => 0,
+        })
+        .sum();
+    assert!(constant_hits > 0, "the touching fixed voxels' tests hold");
+    for tally in check_both_searches_against_the_descent::<1>(&scene, 300, 13, shaken) {
+        assert!(
+            tally.contacts > 2000,
+            "the trials produce many contacts ({})",
+            tally.contacts
+        );
+    }
+    let crumpled = |_: &mut Lcg, trial: usize| Disturbance {
+        shake: 0.12 + 0.2 * (trial % 5) as f64 / 4.0,
+        offset: -0.05,
+    };
+    for tally in check_both_searches_against_the_descent::<8>(&scene, 60, 14, crumpled) {
+        assert!(tally.contacts > 2000, "crumpled: {}", tally.contacts);
+    }
 }
 
 /// Eight lanes of the Ubot lifted clear of the platform and crumpled (every point moved by
@@ -243,17 +342,18 @@ fn check_crumpled_lanes(scene: &Scene, seed: u64) {
         shake: 0.12 + 0.2 * (trial % 5) as f64 / 4.0,
         offset: 1.0,
     };
-    let tally = check_contacts_against_the_descent::<8>(scene, 100, seed, crumpled);
-    assert!(
-        tally.contacts > 2000,
-        "the crumpled lanes touch themselves ({})",
-        tally.contacts
-    );
-    assert!(
-        tally.verdicts[0] > 50 && tally.verdicts[1] > 50,
-        "lanes without and with self-collision: {:?}",
-        tally.verdicts
-    );
+    for tally in check_both_searches_against_the_descent::<8>(scene, 100, seed, crumpled) {
+        assert!(
+            tally.contacts > 2000,
+            "the crumpled lanes touch themselves ({})",
+            tally.contacts
+        );
+        assert!(
+            tally.verdicts[0] > 50 && tally.verdicts[1] > 50,
+            "lanes without and with self-collision: {:?}",
+            tally.verdicts
+        );
+    }
 }
 
 #[test]
