@@ -222,6 +222,13 @@ impl Bodies for InchwormBody {
         }
     }
 
+    fn read_internal_positions(&self, lane: usize, xs: &mut [f64], ys: &mut [f64]) {
+        self.read_positions(lane, xs, ys);
+        for v in xs.iter_mut().chain(ys.iter_mut()) {
+            *v *= spikewalk_engine::physics::constants::VOXEL_SIZE;
+        }
+    }
+
     fn read_velocities(&self, _lane: usize, vxs: &mut [f64], vys: &mut [f64]) {
         vxs.fill(0.0);
         vys.fill(0.0);

@@ -12,6 +12,7 @@ mod control_sine;
 mod control_snn;
 mod control_telemetry;
 mod evaluate_lockstep;
+mod evogym_tasks;
 mod evolve_driver;
 mod evolve_integrity;
 mod evolve_pruning;

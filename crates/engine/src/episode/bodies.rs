@@ -22,8 +22,27 @@ pub trait Bodies {
     fn actuator_axes(&self) -> Vec<ActuatorAxis>;
     /// Writes lane `lane`'s robot positions into `xs`, `ys`.
     fn read_positions(&self, lane: usize, xs: &mut [f64], ys: &mut [f64]);
+    /// Writes lane `lane`'s robot positions in internal units (a voxel is 0.1 wide) into
+    /// `xs`, `ys`: what EvoGym's simulator computes orientations from.
+    fn read_internal_positions(&self, lane: usize, xs: &mut [f64], ys: &mut [f64]);
     /// Writes lane `lane`'s robot velocities into `vxs`, `vys`.
     fn read_velocities(&self, lane: usize, vxs: &mut [f64], vys: &mut [f64]);
+    /// Number of points of object `object` (load order), 0 if the world has no such object
+    /// (the default: bodies of a robot alone).
+    fn object_point_count(&self, object: usize) -> usize {
+        let _ = object;
+        0
+    }
+    /// Writes lane `lane`'s positions (voxel units) and velocities (x, y, vx, vy) of object
+    /// `object` ([`Bodies::object_point_count`] values each; none by default).
+    fn read_object(&self, lane: usize, object: usize, points: [&mut [f64]; 4]) {
+        let _ = (lane, object, points);
+    }
+    /// Writes lane `lane`'s positions of object `object` in internal units (none by
+    /// default).
+    fn read_object_internal(&self, lane: usize, object: usize, xs: &mut [f64], ys: &mut [f64]) {
+        let _ = (lane, object, xs, ys);
+    }
     /// Sets lane `lane`'s actuator targets until the next call (no clipping).
     fn set_action(&mut self, lane: usize, action: &[f64]);
     /// One physics step of every lane; `self_collided[lane]` says whether EvoGym's
@@ -67,6 +86,12 @@ impl Bodies for Lockstep {
         self.robot_positions(lane, xs, ys);
     }
 
+    fn read_internal_positions(&self, lane: usize, xs: &mut [f64], ys: &mut [f64]) {
+        if let Some(robot) = self.robot_index() {
+            self.object_internal_positions(lane, robot, xs, ys);
+        }
+    }
+
     fn read_velocities(&self, lane: usize, vxs: &mut [f64], vys: &mut [f64]) {
         if let Some(robot) = self.robot_index() {
             self.object_velocities(lane, robot, vxs, vys);
@@ -75,6 +100,22 @@ impl Bodies for Lockstep {
 
     fn set_action(&mut self, lane: usize, action: &[f64]) {
         self.set_lane_action(lane, action);
+    }
+
+    fn object_point_count(&self, object: usize) -> usize {
+        self.model()
+            .objects
+            .get(object)
+            .map_or(0, |object| object.points.len())
+    }
+
+    fn read_object(&self, lane: usize, object: usize, [xs, ys, vxs, vys]: [&mut [f64]; 4]) {
+        self.object_positions(lane, object, xs, ys);
+        self.object_velocities(lane, object, vxs, vys);
+    }
+
+    fn read_object_internal(&self, lane: usize, object: usize, xs: &mut [f64], ys: &mut [f64]) {
+        self.object_internal_positions(lane, object, xs, ys);
     }
 
     fn step(&mut self, self_collided: &mut [bool]) {

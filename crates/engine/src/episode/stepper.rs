@@ -1,6 +1,7 @@
 //! [`Stepper`]: the one way an episode advances. It keeps what a task needs of every lane
-//! of some [`Bodies`] (the robot's points now, before the last step and at time 0, and
-//! velocities where the task reads them) and steps them: set an action, take a step, and
+//! of some [`Bodies`] (the robot's points now, before the last step and at time 0,
+//! velocities where the task reads them, and the points of the one other object a task may
+//! watch, now and before the last step) and steps them: set an action, take a step, and
 //! hear per lane the reward, EvoGym's `terminated` and `truncated` (kept apart), the
 //! self-collision flag and whether a position became non-finite. Observations are computed
 //! on request. The stepper holds no borrow of the bodies between calls, so a caller may keep
@@ -9,7 +10,7 @@
 use std::sync::Arc;
 
 use crate::control::clip_action;
-use crate::task::{LaneView, StepView, Task};
+use crate::task::{InternalPositions, LaneView, ObjectView, StepView, Task};
 
 use super::{first_non_finite, Bodies, EpisodeError, Score};
 
@@ -47,6 +48,15 @@ pub struct Stepper {
     initial_ys: Vec<f64>,
     vxs: Vec<f64>,
     vys: Vec<f64>,
+    /// Internal-unit positions now and at time 0 (x, y), where the task reads orientations.
+    internal: [Vec<f64>; 4],
+    /// The watched object's index and point count, where the task watches one.
+    object: Option<(usize, usize)>,
+    /// The watched object's x, y, vx, vy now and x, y before the last step, lane by lane.
+    object_points: [Vec<f64>; 6],
+    /// The watched object's internal-unit positions now and at time 0, where the task reads
+    /// orientations.
+    object_internal: [Vec<f64>; 4],
     /// The clipped action in force in each lane.
     actions: Vec<f64>,
     collided: Vec<bool>,
@@ -70,6 +80,16 @@ impl Stepper {
         let actuators = bodies.actuator_count();
         let all = points * lanes;
         let velocities = if task.reads_velocities() { all } else { 0 };
+        let internal = if task.reads_orientation() { all } else { 0 };
+        let object = task
+            .watched_object()
+            .map(|index| (index, bodies.object_point_count(index)));
+        let object_all = object.map_or(0, |(_, m)| m * lanes);
+        let object_internal = if task.reads_orientation() {
+            object_all
+        } else {
+            0
+        };
         let mut stepper = Stepper {
             task,
             lanes,
@@ -85,6 +105,10 @@ impl Stepper {
             initial_ys: vec![0.0; all],
             vxs: vec![0.0; velocities],
             vys: vec![0.0; velocities],
+            internal: std::array::from_fn(|_| vec![0.0; internal]),
+            object,
+            object_points: std::array::from_fn(|_| vec![0.0; object_all]),
+            object_internal: std::array::from_fn(|_| vec![0.0; object_internal]),
             actions: vec![0.0; actuators * lanes],
             collided: vec![false; lanes],
             steps: vec![
@@ -111,8 +135,17 @@ impl Stepper {
         }
         self.initial_xs.copy_from_slice(&self.xs);
         self.initial_ys.copy_from_slice(&self.ys);
+        let [xs, ys, initial_xs, initial_ys] = &mut self.internal;
+        initial_xs.copy_from_slice(xs);
+        initial_ys.copy_from_slice(ys);
         self.xs_before.copy_from_slice(&self.xs);
         self.ys_before.copy_from_slice(&self.ys);
+        let [xs, ys, _, _, xs_before, ys_before] = &mut self.object_points;
+        xs_before.copy_from_slice(xs);
+        ys_before.copy_from_slice(ys);
+        let [xs, ys, initial_xs, initial_ys] = &mut self.object_internal;
+        initial_xs.copy_from_slice(xs);
+        initial_ys.copy_from_slice(ys);
         self.time = 0;
         self.returns.fill(0.0);
         for lane in 0..self.lanes {
@@ -131,6 +164,12 @@ impl Stepper {
         lane * self.points..(lane + 1) * self.points
     }
 
+    /// Lane `lane`'s slots of the watched object's points (empty without one).
+    fn object_range(&self, lane: usize) -> std::ops::Range<usize> {
+        let m = self.object.map_or(0, |(_, m)| m);
+        lane * m..(lane + 1) * m
+    }
+
     fn read_lane<B: Bodies + ?Sized>(&mut self, bodies: &B, lane: usize) {
         let range = self.range(lane);
         bodies.read_positions(
@@ -139,7 +178,33 @@ impl Stepper {
             &mut self.ys[range.clone()],
         );
         if !self.vxs.is_empty() {
-            bodies.read_velocities(lane, &mut self.vxs[range.clone()], &mut self.vys[range]);
+            bodies.read_velocities(
+                lane,
+                &mut self.vxs[range.clone()],
+                &mut self.vys[range.clone()],
+            );
+        }
+        if !self.internal[0].is_empty() {
+            let [xs, ys, ..] = &mut self.internal;
+            bodies.read_internal_positions(lane, &mut xs[range.clone()], &mut ys[range]);
+        }
+        if let Some((object, _)) = self.object {
+            let slots = self.object_range(lane);
+            let [xs, ys, vxs, vys, ..] = &mut self.object_points;
+            bodies.read_object(
+                lane,
+                object,
+                [
+                    &mut xs[slots.clone()],
+                    &mut ys[slots.clone()],
+                    &mut vxs[slots.clone()],
+                    &mut vys[slots.clone()],
+                ],
+            );
+            if !self.object_internal[0].is_empty() {
+                let [xs, ys, ..] = &mut self.object_internal;
+                bodies.read_object_internal(lane, object, &mut xs[slots.clone()], &mut ys[slots]);
+            }
         }
     }
 
@@ -214,16 +279,22 @@ impl Stepper {
     ) -> &[LaneStep] {
         std::mem::swap(&mut self.xs, &mut self.xs_before);
         std::mem::swap(&mut self.ys, &mut self.ys_before);
+        let [xs, ys, _, _, xs_before, ys_before] = &mut self.object_points;
+        std::mem::swap(xs, xs_before);
+        std::mem::swap(ys, ys_before);
         self.time += 1;
         let truncated = self.max_steps.is_some_and(|max| self.time >= max);
         for (lane, &self_collision) in self_collided.iter().enumerate().take(self.lanes) {
             self.read_lane(bodies, lane);
             let range = self.range(lane);
             let non_finite = first_non_finite(&self.xs[range.clone()], &self.ys[range.clone()]);
+            let objects = self.object_range(lane);
             let view = StepView {
                 after: self.view(lane),
                 xs_before: &self.xs_before[range.clone()],
                 ys_before: &self.ys_before[range],
+                object_xs_before: &self.object_points[4][objects.clone()],
+                object_ys_before: &self.object_points[5][objects],
                 self_collision,
             };
             let reward = self.task.reward(&view);
@@ -254,6 +325,20 @@ impl Stepper {
         } else {
             range.clone()
         };
+        let internal = if self.internal[0].is_empty() {
+            0..0
+        } else {
+            range.clone()
+        };
+        let [xs, ys, initial_xs, initial_ys] = &self.internal;
+        let objects = self.object_range(lane);
+        let [oxs, oys, ovxs, ovys, ..] = &self.object_points;
+        let object_internal = if self.object_internal[0].is_empty() {
+            0..0
+        } else {
+            objects.clone()
+        };
+        let [ixs, iys, initial_ixs, initial_iys] = &self.object_internal;
         LaneView {
             xs: &self.xs[range.clone()],
             ys: &self.ys[range.clone()],
@@ -261,6 +346,24 @@ impl Stepper {
             vys: &self.vys[velocities],
             initial_xs: &self.initial_xs[range.clone()],
             initial_ys: &self.initial_ys[range],
+            internal: InternalPositions {
+                xs: &xs[internal.clone()],
+                ys: &ys[internal.clone()],
+                initial_xs: &initial_xs[internal.clone()],
+                initial_ys: &initial_ys[internal],
+            },
+            object: ObjectView {
+                xs: &oxs[objects.clone()],
+                ys: &oys[objects.clone()],
+                vxs: &ovxs[objects.clone()],
+                vys: &ovys[objects],
+                internal: InternalPositions {
+                    xs: &ixs[object_internal.clone()],
+                    ys: &iys[object_internal.clone()],
+                    initial_xs: &initial_ixs[object_internal.clone()],
+                    initial_ys: &initial_iys[object_internal],
+                },
+            },
             time: self.time,
         }
     }

@@ -5,17 +5,49 @@
 //!
 //! - [`platform`]: the paper's task, a robot walking along its world (the Ubot on the
 //!   100-voxel platform): fitness 100 − displacement of the mean x.
-//! - [`walker`]: EvoGym's `Walker-v0`, to the bit.
+//! - [`walker`]: EvoGym's `Walker-v0`, `BridgeWalker-v0`, `Climber-v0` and `Climber-v1`, to
+//!   the bit.
+//! - [`jumper`]: EvoGym's `Jumper-v0`, to the bit.
+//! - [`traverse`]: EvoGym's traversals of fixed terrain (`UpStepper-v0`, `DownStepper-v0`,
+//!   `ObstacleTraverser-v0/v1`, `Hurdler-v0`, `PlatformJumper-v0`, `GapJumper-v0`), to the
+//!   bit.
+//! - [`pipe`]: EvoGym's `Climber-v2`, to the bit.
+//! - [`package`]: EvoGym's `Carrier-v0/v1`, `Pusher-v0/v1`, `Thrower-v0` and `Lifter-v0`,
+//!   to the bit.
+//! - [`beam`]: EvoGym's `BeamToppler-v0` and `BeamSlider-v0`, to the bit.
+//! - [`balancer`]: EvoGym's `Balancer-v0` and `Balancer-v1`, to the bit.
+//! - [`shape`]: EvoGym's shape-change tasks (`AreaMaximizer-v0`, `AreaMinimizer-v0`,
+//!   `WingspanMazimizer-v0`, `HeightMaximizer-v0`), to the bit.
+//! - [`evogym`]: the observation and reward arithmetic EvoGym's environments share.
+//! - [`suite`]: EvoGym's environments by name, with their worlds, placements and lengths,
+//!   each built for a world's model.
 //!
 //! A task is built for one robot (it may keep the robot's actuator corners or initial
 //! shape) and shared by every lane and thread that runs it.
 
+pub mod balancer;
+pub mod beam;
+pub mod evogym;
+pub mod jumper;
+pub mod package;
+pub mod pipe;
 pub mod platform;
+pub mod shape;
+pub mod suite;
+pub mod traverse;
 pub mod walker;
 
 use std::fmt::Debug;
 
+pub use balancer::BalancerTask;
+pub use beam::BeamTask;
+pub use jumper::JumperTask;
+pub use package::PackageTask;
+pub use pipe::PipeClimberTask;
 pub use platform::PlatformTask;
+pub use shape::ShapeTask;
+pub use suite::{EvoGymEnv, SuiteError, UnknownTask, SUITE};
+pub use traverse::TraverseTask;
 pub use walker::WalkerTask;
 
 use crate::episode::Score;
@@ -37,9 +69,56 @@ pub struct LaneView<'a> {
     pub initial_xs: &'a [f64],
     /// y at time 0.
     pub initial_ys: &'a [f64],
+    /// x and y of every robot point now and at time 0 in internal units (a voxel is 0.1
+    /// wide), for orientations; empty unless the task [reads them](Task::reads_orientation).
+    pub internal: InternalPositions<'a>,
+    /// The object the task watches ([`Task::watched_object`]) now: empty slices unless it
+    /// watches one.
+    pub object: ObjectView<'a>,
     /// Steps taken since the episode started (EvoGym's `get_time()`, except that steps a
     /// self-collision aborted count here too).
     pub time: usize,
+}
+
+/// The points of the object a task watches (the package, the beam), voxel units, as
+/// EvoGym's `object_pos_at_time` and `object_vel_at_time` report them.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ObjectView<'a> {
+    /// x of every point of the object.
+    pub xs: &'a [f64],
+    /// y of every point.
+    pub ys: &'a [f64],
+    /// Velocities (x).
+    pub vxs: &'a [f64],
+    /// Velocities (y).
+    pub vys: &'a [f64],
+    /// The object's points in internal units now and at time 0, for its orientation: empty
+    /// unless the task also [reads orientations](Task::reads_orientation).
+    pub internal: InternalPositions<'a>,
+}
+
+/// The robot's points in internal units, now and at time 0 (see [`LaneView::internal`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct InternalPositions<'a> {
+    /// x now.
+    pub xs: &'a [f64],
+    /// y now.
+    pub ys: &'a [f64],
+    /// x at time 0.
+    pub initial_xs: &'a [f64],
+    /// y at time 0.
+    pub initial_ys: &'a [f64],
+}
+
+impl InternalPositions<'_> {
+    /// EvoGym's `object_orientation_at_time(get_time(), "robot")`: the robot's rotation since
+    /// time 0, radians in [0, 2π) ([`crate::physics::orientation`]).
+    pub fn orientation(&self) -> f64 {
+        crate::physics::orientation::orientation(
+            (self.xs, self.ys),
+            (self.initial_xs, self.initial_ys),
+        )
+    }
 }
 
 /// One step just taken, as a task rewards it.
@@ -51,6 +130,10 @@ pub struct StepView<'a> {
     pub xs_before: &'a [f64],
     /// y of every robot point before the step.
     pub ys_before: &'a [f64],
+    /// x of every point of the watched object before the step (empty without one).
+    pub object_xs_before: &'a [f64],
+    /// y of every point of the watched object before the step.
+    pub object_ys_before: &'a [f64],
     /// EvoGym's self-collision test ended the step early: the robot did not move.
     pub self_collision: bool,
 }
@@ -75,6 +158,20 @@ pub trait Task: Send + Sync + Debug {
         false
     }
 
+    /// Whether [`Task::observe`] or [`Task::reward`] read the robot's orientation
+    /// ([`LaneView::internal`]): the stepper keeps internal positions only then.
+    fn reads_orientation(&self) -> bool {
+        false
+    }
+
+    /// The object, besides the robot, whose points the task reads (its load-order index in
+    /// the model): the stepper keeps its positions now and before each step, its velocities
+    /// now and, for a task that reads orientations, its internal-unit positions now and at
+    /// time 0 ([`LaneView::object`]).
+    fn watched_object(&self) -> Option<usize> {
+        None
+    }
+
     /// Whether a position that becomes NaN or infinite terminates the episode (EvoGym's
     /// own environments do not look).
     fn ends_on_non_finite(&self) -> bool {
@@ -92,4 +189,21 @@ pub trait Task: Send + Sync + Debug {
 
     /// The fitness of the episode so far (minimised), with what it came from.
     fn score(&self, lane: &LaneView<'_>) -> Score;
+}
+
+/// A lane of a robot at `xs`, `ys` (now and at time 0) with nothing else kept, for the
+/// tasks' unit tests.
+#[cfg(test)]
+pub(crate) fn still_lane<'a>(xs: &'a [f64], ys: &'a [f64]) -> LaneView<'a> {
+    LaneView {
+        xs,
+        ys,
+        vxs: &[],
+        vys: &[],
+        initial_xs: xs,
+        initial_ys: ys,
+        internal: InternalPositions::default(),
+        object: ObjectView::default(),
+        time: 0,
+    }
 }

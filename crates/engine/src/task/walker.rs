@@ -1,74 +1,114 @@
-//! EvoGym 2.0's `Walker-v0` (`evogym.envs.walk:WalkingFlat`), to the bit: a robot at voxel
-//! (1, 1) of a flat 100-voxel ground (tests/reference/README.md describes the measured
-//! episodes this is checked against).
+//! EvoGym 2.0's walking tasks, to the bit: `Walker-v0` (`evogym.envs.walk:WalkingFlat`, a
+//! robot at voxel (1, 1) of a flat 100-voxel ground) and `BridgeWalker-v0`
+//! (`evogym.envs.walk:SoftBridge`, a robot at (2, 5) on a soft bridge whose ends are fixed);
+//! and the two climbs that are walks upwards, `Climber-v0` (`evogym.envs.climb:Climb0`, a
+//! robot at (1, 1) in a vertical shaft) and `Climber-v1` (`Climb1`, a shaft with soft
+//! walls). tests/reference/README.md describes the measured episodes they are checked
+//! against.
 //!
-//! EvoGym's environment reads positions and velocities in its benchmark units (EvoSim's
-//! voxel units times 0.1) and reduces them with numpy, whose means over a point array's
-//! second axis add the values one after the other (the array is Fortran-ordered, so that
-//! axis is not the contiguous one and numpy does not use its pairwise sum). The arithmetic
-//! here is written out in that order:
+//! The arithmetic is EvoGym's, written out in its order ([`super::evogym`]):
 //!
-//! - observation: the mean velocity (x, y) times 0.1, then every point's position minus
-//!   the mean position, all x then all y, times 0.1 (`2 + 2 n` values);
-//! - reward: the mean x after the step minus before (both from positions times 0.1), minus
-//!   3 when the self-collision test fired (which also terminates), plus 1 once the mean x
-//!   passes 99 voxels (which terminates too);
+//! - observation: the mean velocity (x, y) times 0.1, for `BridgeWalker-v0` then the robot's
+//!   orientation (EvoGym's `object_orientation_at_time`, radians, not scaled), then every
+//!   point's position minus the mean position, all x then all y, times 0.1 (`2 + 2 n`
+//!   values, `3 + 2 n` with the orientation);
+//! - reward: the mean x (the climbs: y) after the step minus before (both from positions
+//!   times 0.1), minus 3 when the self-collision test fired (which also terminates), plus 1
+//!   once the mean passes the goal (99 voxels on `Walker-v0`, 60 on `BridgeWalker-v0`, a
+//!   height of 86 on `Climber-v0` and 65 on `Climber-v1`; which terminates too);
 //! - no fitness of its own beyond the episode's return; [`Task::score`] gives the paper's
 //!   displacement form so that a walker run ranks like the platform.
 
-use crate::episode::{FallPenalty, Score};
+use crate::episode::Score;
 
+use super::evogym::{
+    body_observation, body_observation_len, displacement_score, mean_of_scaled, unless_unstable,
+    BENCHMARK_UNIT,
+};
 use super::{LaneView, Reward, StepView, Task};
 
-/// EvoGym's environment id.
+/// EvoGym's environment id of the flat walk.
 pub const WALKER_TASK: &str = "Walker-v0";
+/// EvoGym's environment id of the walk over the soft bridge.
+pub const BRIDGE_WALKER_TASK: &str = "BridgeWalker-v0";
+/// EvoGym's environment id of the climb up the rigid shaft.
+pub const CLIMBER_TASK: &str = "Climber-v0";
+/// EvoGym's environment id of the climb up the shaft with soft walls.
+pub const CLIMBER_SOFT_TASK: &str = "Climber-v1";
 
-/// EvoGym's benchmark unit: positions and velocities of EvoSim (voxel units) times this.
-const BENCHMARK_UNIT: f64 = 0.1;
-/// The reward lost when the self-collision test fires ("SIMULATION UNSTABLE").
-const UNSTABLE_PENALTY: f64 = 3.0;
-/// The reward gained, and the episode's end, once the mean x passes this many voxels.
-const GOAL_VOXELS: f64 = 99.0;
-/// The bonus for reaching it.
+/// The bonus for reaching the goal.
 const GOAL_BONUS: f64 = 1.0;
 
-/// `Walker-v0` for a robot of `points` point masses.
+/// One of EvoGym's walking tasks for a robot of `points` point masses.
 #[derive(Debug, Clone)]
 pub struct WalkerTask {
+    name: &'static str,
     points: usize,
+    /// The reward gained, and the episode's end, once the mean passes this many voxels.
+    goal_voxels: f64,
+    /// The walk goes up (the climbs: rewards and the goal count y) rather than right.
+    upwards: bool,
+    /// The observation holds the robot's orientation after its velocity.
+    orientation: bool,
 }
 
 impl WalkerTask {
-    /// The task for a robot of `points` point masses.
+    /// `Walker-v0` for a robot of `points` point masses.
     pub fn new(points: usize) -> Self {
-        WalkerTask { points }
+        WalkerTask {
+            name: WALKER_TASK,
+            points,
+            goal_voxels: 99.0,
+            upwards: false,
+            orientation: false,
+        }
     }
-}
 
-/// numpy's `add.reduce` along a strided axis: the first value, then each next one added.
-fn sum_in_order(values: impl IntoIterator<Item = f64>) -> f64 {
-    let mut values = values.into_iter();
-    let first = values.next().unwrap_or(0.0);
-    values.fold(first, |total, value| total + value)
-}
+    /// `BridgeWalker-v0` for a robot of `points` point masses.
+    pub fn bridge_walker(points: usize) -> Self {
+        WalkerTask {
+            name: BRIDGE_WALKER_TASK,
+            points,
+            goal_voxels: 60.0,
+            upwards: false,
+            orientation: true,
+        }
+    }
 
-/// `np.mean(a * 0.1, axis=1)[0]`-style: the mean of `values` each scaled first.
-fn mean_of_scaled(values: &[f64]) -> f64 {
-    sum_in_order(values.iter().map(|v| v * BENCHMARK_UNIT)) / values.len() as f64
-}
+    /// `Climber-v0` for a robot of `points` point masses.
+    pub fn climber(points: usize) -> Self {
+        WalkerTask {
+            name: CLIMBER_TASK,
+            points,
+            goal_voxels: 86.0,
+            upwards: true,
+            orientation: false,
+        }
+    }
 
-/// The mean of `values`, summed in order.
-fn mean(values: &[f64]) -> f64 {
-    sum_in_order(values.iter().copied()) / values.len() as f64
+    /// `Climber-v1` for a robot of `points` point masses.
+    pub fn soft_climber(points: usize) -> Self {
+        WalkerTask {
+            name: CLIMBER_SOFT_TASK,
+            points,
+            goal_voxels: 65.0,
+            upwards: true,
+            orientation: false,
+        }
+    }
 }
 
 impl Task for WalkerTask {
     fn name(&self) -> &str {
-        WALKER_TASK
+        self.name
     }
 
     fn reads_velocities(&self) -> bool {
         true
+    }
+
+    fn reads_orientation(&self) -> bool {
+        self.orientation
     }
 
     fn ends_on_non_finite(&self) -> bool {
@@ -76,41 +116,67 @@ impl Task for WalkerTask {
     }
 
     fn observation_len(&self) -> usize {
-        2 + 2 * self.points
+        body_observation_len(self.points, self.orientation, None)
     }
 
     fn observe(&self, lane: &LaneView<'_>, out: &mut [f64]) {
-        let n = lane.xs.len();
-        out[0] = mean(lane.vxs) * BENCHMARK_UNIT;
-        out[1] = mean(lane.vys) * BENCHMARK_UNIT;
-        let (cx, cy) = (mean(lane.xs), mean(lane.ys));
-        for i in 0..n {
-            out[2 + i] = (lane.xs[i] - cx) * BENCHMARK_UNIT;
-            out[2 + n + i] = (lane.ys[i] - cy) * BENCHMARK_UNIT;
-        }
+        body_observation(lane, self.orientation, None, out);
     }
 
     fn reward(&self, step: &StepView<'_>) -> Reward {
-        let before = mean_of_scaled(step.xs_before);
-        let after = mean_of_scaled(step.after.xs);
-        let mut value = after - before;
-        let mut terminated = step.self_collision;
-        if step.self_collision {
-            value -= UNSTABLE_PENALTY;
+        let (before, after) = if self.upwards {
+            (step.ys_before, step.after.ys)
+        } else {
+            (step.xs_before, step.after.xs)
+        };
+        let (before, after) = (mean_of_scaled(before), mean_of_scaled(after));
+        let mut reward = unless_unstable(after - before, step.self_collision);
+        if after > self.goal_voxels * BENCHMARK_UNIT {
+            reward.terminated = true;
+            reward.value += GOAL_BONUS;
         }
-        if after > GOAL_VOXELS * BENCHMARK_UNIT {
-            terminated = true;
-            value += GOAL_BONUS;
-        }
-        Reward { value, terminated }
+        reward
     }
 
     fn score(&self, lane: &LaneView<'_>) -> Score {
-        crate::episode::score(
-            (lane.initial_xs, lane.initial_ys),
-            (lane.xs, lane.ys),
-            &[],
-            FallPenalty::None,
-        )
+        displacement_score(lane)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::task::still_lane;
+
+    /// The step's reward for a robot of two points moved from `before` to `after` (voxels,
+    /// both points at the same place).
+    fn reward(task: &WalkerTask, before: (f64, f64), after: (f64, f64)) -> Reward {
+        let (xs, ys) = ([after.0; 2], [after.1; 2]);
+        task.reward(&StepView {
+            after: still_lane(&xs, &ys),
+            xs_before: &[before.0; 2],
+            ys_before: &[before.1; 2],
+            object_xs_before: &[],
+            object_ys_before: &[],
+            self_collision: false,
+        })
+    }
+
+    #[test]
+    fn passing_the_goal_along_the_tasks_axis_ends_the_episode_with_the_bonus() {
+        // EvoGym compares the mean in benchmark units with `goal * 0.1`.
+        let walk = WalkerTask::new(2);
+        assert!(!reward(&walk, (98.0, 50.0), (99.0, 50.0)).terminated);
+        let done = reward(&walk, (98.5, 50.0), (99.5, 50.0));
+        assert!(done.terminated);
+        assert_eq!(done.value, 99.5 * 0.1 - 98.5 * 0.1 + 1.0);
+        let climb = WalkerTask::climber(2);
+        // Far to the right but not high enough: a climb counts y only.
+        assert!(!reward(&climb, (1.0, 80.0), (200.0, 85.0)).terminated);
+        let done = reward(&climb, (1.0, 85.5), (1.0, 86.5));
+        assert!(done.terminated);
+        assert_eq!(done.value, 86.5 * 0.1 - 85.5 * 0.1 + 1.0);
+        assert!(reward(&WalkerTask::soft_climber(2), (1.0, 64.0), (1.0, 65.5)).terminated);
+        assert!(!reward(&WalkerTask::bridge_walker(2), (59.0, 1.0), (59.9, 1.0)).terminated);
     }
 }

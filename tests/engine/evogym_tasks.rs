@@ -1,0 +1,271 @@
+//! EvoGym's tasks of the engine's suite on its episode stepper against EvoGym's own episodes
+//! (`tests/reference/<prefix>_ubot.csv`, measured by `tests/reference/measure/evogym_tasks.py`):
+//! the Ubot on each environment's world (EvoGym's file, `tests/reference/worlds/`) at the
+//! suite's placement, the recorded actions, and every observation, reward, `terminated` and
+//! `truncated` to the bit, in two lockstep lanes, to the suite's step limit.
+
+use std::sync::Arc;
+
+use spikewalk_engine::episode::Stepper;
+use spikewalk_engine::physics::Lockstep;
+use spikewalk_engine::task::suite;
+use spikewalk_engine::world::{Model, Scene};
+
+use crate::support::{read_csv, reference, robot_file};
+
+fn replay(name: &str, episode: &str) {
+    let env = suite::find(name).unwrap();
+    let scene = Scene::load(
+        &reference("worlds").join(env.world),
+        &robot_file("ubot.json"),
+        env.at,
+    )
+    .expect("EvoGym's world loads with the Ubot");
+    let model = Model::build(&scene);
+    let task = env.task(&model).unwrap();
+    let mut bodies = Lockstep::new(Arc::new(model), 2);
+    let mut stepper = Stepper::new(&bodies, task, Some(env.max_episode_steps)).unwrap();
+    let (header, rows) = read_csv(&reference(episode));
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let actions: Vec<usize> = (0..8).map(|i| column(&format!("a{i}"))).collect();
+    let observed: Vec<usize> = (0..stepper.observation_len())
+        .map(|i| column(&format!("o{i}")))
+        .collect();
+    assert_eq!(
+        header.iter().filter(|h| h.starts_with('o')).count(),
+        observed.len(),
+        "{name}: observation length"
+    );
+    let (reward, terminated, truncated) =
+        (column("reward"), column("terminated"), column("truncated"));
+    let mut observation = vec![0.0; observed.len()];
+    let check = |stepper: &Stepper, observation: &mut [f64], row: &[f64], t: usize| {
+        for lane in 0..2 {
+            stepper.observe(lane, observation);
+            for (i, (&found, &c)) in observation.iter().zip(&observed).enumerate() {
+                assert_eq!(
+                    found.to_bits(),
+                    row[c].to_bits(),
+                    "{name}: lane {lane}, o{i} at step {t}: {found:?}, EvoGym has {:?}",
+                    row[c]
+                );
+            }
+        }
+    };
+    check(&stepper, &mut observation, &rows[0], 0);
+    for (t, row) in rows.iter().enumerate().skip(1) {
+        let action: Vec<f64> = actions.iter().map(|&c| row[c]).collect();
+        for lane in 0..2 {
+            stepper.set_action(&mut bodies, lane, &action);
+        }
+        let steps = stepper.step(&mut bodies).to_vec();
+        for step in &steps {
+            assert_eq!(
+                step.reward.to_bits(),
+                row[reward].to_bits(),
+                "{name}: reward {t}"
+            );
+            assert_eq!(
+                step.terminated,
+                row[terminated] == 1.0,
+                "{name}: terminated {t}"
+            );
+            assert_eq!(
+                step.truncated,
+                row[truncated] == 1.0,
+                "{name}: truncated {t}"
+            );
+        }
+        check(&stepper, &mut observation, row, t);
+    }
+    // The recorded episode ran until EvoGym ended it: by its time limit or a termination,
+    // which the checks above saw the stepper report at the same step.
+    let last = rows.last().unwrap();
+    assert!(
+        last[terminated] == 1.0 || last[truncated] == 1.0,
+        "{name}: the recorded episode ends"
+    );
+    assert_eq!(
+        last[truncated] == 1.0,
+        rows.len() == env.max_episode_steps + 1,
+        "{name}: truncated exactly at the time limit"
+    );
+}
+
+/// The Ubot on the world of suite entry `env`, at its placement.
+fn ubot_on(env: &suite::EvoGymEnv) -> Model {
+    let scene = Scene::load(
+        &reference("worlds").join(env.world),
+        &robot_file("ubot.json"),
+        env.at,
+    )
+    .expect("EvoGym's world loads with the Ubot");
+    Model::build(&scene)
+}
+
+#[test]
+fn every_suite_entry_builds_a_task_of_its_own_name_on_its_world() {
+    for env in suite::SUITE {
+        let task = env.task(&ubot_on(env)).unwrap();
+        assert_eq!(task.name(), env.name);
+        assert_eq!(suite::find(env.name).unwrap().world, env.world);
+    }
+}
+
+#[test]
+fn a_task_refuses_a_world_without_the_terrain_it_looks_at_or_without_an_actuator() {
+    let jumper = suite::find("Jumper-v0").unwrap();
+    // Climber-v0's world holds a "pipe" and no "ground": the jumper has nothing to look at.
+    let shaft = ubot_on(suite::find("Climber-v0").unwrap());
+    let error = jumper.task(&shaft).unwrap_err().to_string();
+    assert_eq!(
+        error,
+        "Jumper-v0 looks at the object \"ground\", which the world does not have"
+    );
+    let scene = Scene::load(
+        &reference("worlds").join(jumper.world),
+        &reference("worlds").join("rigid_2x2.json"),
+        jumper.at,
+    )
+    .unwrap();
+    let error = jumper.task(&Model::build(&scene)).unwrap_err().to_string();
+    assert_eq!(
+        error,
+        "Jumper-v0 needs a body with at least one actuator (voxel type 3 or 4); this one has none"
+    );
+}
+
+#[test]
+fn walker_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Walker-v0", "walker_v0_ubot.csv");
+}
+
+#[test]
+fn bridge_walker_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("BridgeWalker-v0", "bridge_walker_v0_ubot.csv");
+}
+
+#[test]
+fn jumper_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Jumper-v0", "jumper_v0_ubot.csv");
+}
+
+#[test]
+fn balancer_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Balancer-v0", "balancer_v0_ubot.csv");
+}
+
+#[test]
+fn balancer_v1_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Balancer-v1", "balancer_v1_ubot.csv");
+}
+
+#[test]
+fn up_stepper_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("UpStepper-v0", "up_stepper_v0_ubot.csv");
+}
+
+#[test]
+fn down_stepper_v0_turns_over_on_the_stepper_as_in_evogyms_episode_bit_for_bit() {
+    replay("DownStepper-v0", "down_stepper_v0_ubot.csv");
+}
+
+#[test]
+fn obstacle_traverser_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("ObstacleTraverser-v0", "obstacle_traverser_v0_ubot.csv");
+}
+
+#[test]
+fn obstacle_traverser_v1_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("ObstacleTraverser-v1", "obstacle_traverser_v1_ubot.csv");
+}
+
+#[test]
+fn hurdler_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Hurdler-v0", "hurdler_v0_ubot.csv");
+}
+
+#[test]
+fn gap_jumper_v0_falls_on_the_stepper_as_in_evogyms_episode_bit_for_bit() {
+    replay("GapJumper-v0", "gap_jumper_v0_ubot.csv");
+}
+
+#[test]
+fn platform_jumper_v0_falls_and_turns_over_on_the_stepper_as_in_evogyms_episode_bit_for_bit() {
+    replay("PlatformJumper-v0", "platform_jumper_v0_ubot.csv");
+}
+
+#[test]
+fn carrier_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Carrier-v0", "carrier_v0_ubot.csv");
+}
+
+#[test]
+fn carrier_v1_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Carrier-v1", "carrier_v1_ubot.csv");
+}
+
+#[test]
+fn pusher_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Pusher-v0", "pusher_v0_ubot.csv");
+}
+
+#[test]
+fn pusher_v1_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Pusher-v1", "pusher_v1_ubot.csv");
+}
+
+#[test]
+fn lifter_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Lifter-v0", "lifter_v0_ubot.csv");
+}
+
+#[test]
+fn beam_toppler_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("BeamToppler-v0", "beam_toppler_v0_ubot.csv");
+}
+
+#[test]
+fn beam_slider_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("BeamSlider-v0", "beam_slider_v0_ubot.csv");
+}
+
+#[test]
+fn thrower_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Thrower-v0", "thrower_v0_ubot.csv");
+}
+
+#[test]
+fn area_maximizer_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("AreaMaximizer-v0", "area_maximizer_v0_ubot.csv");
+}
+
+#[test]
+fn area_minimizer_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("AreaMinimizer-v0", "area_minimizer_v0_ubot.csv");
+}
+
+#[test]
+fn wingspan_mazimizer_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("WingspanMazimizer-v0", "wingspan_mazimizer_v0_ubot.csv");
+}
+
+#[test]
+fn height_maximizer_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("HeightMaximizer-v0", "height_maximizer_v0_ubot.csv");
+}
+
+#[test]
+fn climber_v0_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Climber-v0", "climber_v0_ubot.csv");
+}
+
+#[test]
+fn climber_v1_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Climber-v1", "climber_v1_ubot.csv");
+}
+
+#[test]
+fn climber_v2_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
+    replay("Climber-v2", "climber_v2_ubot.csv");
+}
