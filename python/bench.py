@@ -3,7 +3,7 @@
 Not a test. Run from the repository root after ``pip install ./python``:
 
     python3 python/bench.py [--runs 5] [--evogym-python /work/evogym-venv/bin/python]
-                            [--spikewalk-bin target/debug/spikewalk]
+                            [--spikewalk-bin target/debug/spikewalk] [--env Walker-v0]
 
 The episode is the paper's loop on the Ubot world (robots/platform.json with robots/ubot.json
 at (3, 1)): 1000 steps of EvoGym's square schedule, each step reading the robot's positions,
@@ -16,8 +16,11 @@ built outside the timed part; the median over ``--runs``.
 - ``EvoSim.step_many``: the same episode in one call, the engine without Python per step;
   the difference to the line above is what crossing into Python costs;
 - ``SimBatch`` of 16 copies (1 thread, then 2 threads): per episode, amortized;
-- ``Walker-v0``: steps per second of ``env.step`` with random actions;
-- EvoGym's ``EvoSim`` and ``Walker-v0`` in a subprocess of ``--evogym-python`` (skipped if
+- ``--env`` (default ``Walker-v0``; any of EvoGym's environments that spikewalk runs, see
+  ``spikewalk._native.evogym_envs()``): steps per second of ``env.step`` of
+  ``gym.make(NAME, body=<the Ubot>)`` with random actions, 500 steps (fewer if the episode
+  ends), the environment's own observation and reward code included;
+- EvoGym's ``EvoSim`` and the same environment in a subprocess of ``--evogym-python`` (skipped if
   that interpreter is missing), so the figures come from the same minutes;
 - with ``--spikewalk-bin``, ``spikewalk bench``'s Rust figures of the same machine.
 """
@@ -52,7 +55,7 @@ def median(values):
     return statistics.median(values)
 
 
-def spikewalk_figures(runs):
+def spikewalk_figures(runs, env_name):
     import gymnasium as gym
 
     import spikewalk
@@ -93,22 +96,25 @@ def spikewalk_figures(runs):
             b.step()
         return (clock() - t0) / copies
 
-    def walker():
-        env = gym.make("spikewalk/Walker-v0", body=WorldObject.from_json(UBOT).get_structure())
+    def env_rate():
+        env = gym.make(f"spikewalk/{env_name}", body=WorldObject.from_json(UBOT).get_structure())
         env.reset()
         rng = np.random.default_rng(0)
         acts = rng.uniform(0.6, 1.6, size=(500, 8))
         t0 = time.process_time()
+        steps = 0
         for a in acts:
-            env.step(a)
-        return 500 / (time.process_time() - t0)
+            steps += 1
+            if any(env.step(a)[2:4]):
+                break
+        return steps / (time.process_time() - t0)
 
     lone_python()  # warm up
     out["evosim_python_loop_s"] = median([lone_python() for _ in range(runs)])
     out["evosim_step_many_s"] = median([lone_native() for _ in range(runs)])
     out["simbatch16_1thread_per_episode_s"] = median([batch(16, 1) for _ in range(runs)])
     out["simbatch16_2threads_per_episode_wall_s"] = median([batch(16, 2) for _ in range(runs)])
-    out["walker_v0_steps_per_s"] = median([walker() for _ in range(runs)])
+    out["env_steps_per_s"] = median([env_rate() for _ in range(runs)])
     out["spikewalk_engine"] = spikewalk.ENGINE_VERSION
     return out
 
@@ -121,7 +127,8 @@ EVOGYM_SNIPPET = textwrap.dedent(
     with contextlib.redirect_stdout(io.StringIO()):
         from evogym import EvoSim, EvoWorld, WorldObject
         import evogym.envs
-    platform, ubot, runs, steps = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+    platform, ubot, env_name = sys.argv[1], sys.argv[2], sys.argv[5]
+    runs, steps = int(sys.argv[3]), int(sys.argv[4])
     def world():
         w = EvoWorld.from_json(platform)
         robot = WorldObject.from_json(ubot)
@@ -137,29 +144,33 @@ EVOGYM_SNIPPET = textwrap.dedent(
             sim.set_action("robot", actions[t])
             sim.step()
         return time.process_time() - t0
-    def walker():
+    def env_rate():
         with contextlib.redirect_stdout(io.StringIO()):
-            env = gym.make("Walker-v0", body=WorldObject.from_json(ubot).get_structure())
+            env = gym.make(env_name, body=WorldObject.from_json(ubot).get_structure())
         env.reset()
         rng = np.random.default_rng(0)
         acts = rng.uniform(0.6, 1.6, size=(500, 8))
         t0 = time.process_time()
-        for a in acts:
-            env.step(a)
-        return 500 / (time.process_time() - t0)
+        steps = 0
+        with contextlib.redirect_stdout(io.StringIO()):
+            for a in acts:
+                steps += 1
+                if any(env.step(a)[2:4]):
+                    break
+        return steps / (time.process_time() - t0)
     episode()
     out = {"evosim_python_loop_s": statistics.median([episode() for _ in range(runs)]),
-           "walker_v0_steps_per_s": statistics.median([walker() for _ in range(max(1, runs // 2))])}
+           "env_steps_per_s": statistics.median([env_rate() for _ in range(max(1, runs // 2))])}
     print(json.dumps(out))
     """
 )
 
 
-def evogym_figures(python, runs):
+def evogym_figures(python, runs, env_name):
     if not python or not os.path.isfile(python):
         return None
     done = subprocess.run(
-        [python, "-c", EVOGYM_SNIPPET, PLATFORM, UBOT, str(runs), str(STEPS)],
+        [python, "-c", EVOGYM_SNIPPET, PLATFORM, UBOT, str(runs), str(STEPS), env_name],
         capture_output=True,
         text=True,
     )
@@ -186,16 +197,23 @@ def main():
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--evogym-python", default="/work/evogym-venv/bin/python")
     parser.add_argument("--spikewalk-bin", default=None)
+    parser.add_argument("--env", default="Walker-v0", help="the environment env.step is timed on")
     args = parser.parse_args()
+    import spikewalk
+
+    known = [name for name, *_ in spikewalk._native.evogym_envs()]
+    if args.env not in known:
+        sys.exit(f"unknown environment {args.env!r}; spikewalk runs {', '.join(known)}")
     report = {
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "nproc": os.cpu_count(),
         "loadavg": os.getloadavg(),
         "runs": args.runs,
+        "env": args.env,
     }
     # Alternate the two sides so that a drift of the machine's speed hits both.
-    report["evogym"] = evogym_figures(args.evogym_python, args.runs)
-    report["spikewalk"] = spikewalk_figures(args.runs)
+    report["evogym"] = evogym_figures(args.evogym_python, args.runs, args.env)
+    report["spikewalk"] = spikewalk_figures(args.runs, args.env)
     report["rust_bench"] = rust_figures(args.spikewalk_bin, max(1, args.runs // 2))
     sw, eg = report["spikewalk"], report["evogym"]
     print(json.dumps(report, indent=1))
@@ -214,8 +232,9 @@ def main():
     print(f"{'crossing into Python per step adds':55s} {overhead * 100:8.1f} %")
     if eg:
         print(f"{'EvoGym EvoSim, Python loop (ms/episode)':55s} {eg['evosim_python_loop_s'] * 1e3:9.1f}")
-        print(f"{'Walker-v0 steps/s: spikewalk / EvoGym':55s} "
-              f"{sw['walker_v0_steps_per_s']:9.0f} / {eg['walker_v0_steps_per_s']:.0f}")
+        label = f"{args.env} steps/s: spikewalk / EvoGym"
+        print(f"{label:55s} {sw['env_steps_per_s']:9.0f} / {eg['env_steps_per_s']:.0f}"
+              f"  {sw['env_steps_per_s'] / eg['env_steps_per_s']:6.1f}x")
 
 
 if __name__ == "__main__":

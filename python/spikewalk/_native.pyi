@@ -103,11 +103,13 @@ class SimBatch:
 class Env:
     """An episode of one of the engine's tasks on a native ``Sim``, one physics step per
     ``step``, on the episode stepper every spikewalk episode runs on: the native half of the
-    gymnasium environments. Made by ``Env.walker`` or ``Env.platform``."""
+    gymnasium environments. Made by ``Env.evogym`` or ``Env.platform``."""
 
     @staticmethod
-    def walker(sim: Sim) -> "Env":
-        """EvoGym's ``Walker-v0`` on ``sim`` (a world with a robot on Walker-v0's ground)."""
+    def evogym(name: str, sim: Sim) -> "Env":
+        """EvoGym's environment ``name`` (one of ``evogym_envs()``) on ``sim``, a world built
+        as that environment builds its own (its world file, the robot at its placement).
+        An unknown name raises ``ValueError`` listing the known ones."""
     @staticmethod
     def platform(preset: str) -> "Env":
         """The paper's task under ``preset`` (a built-in name such as ``paper``, or a config
@@ -152,3 +154,7 @@ def evaluate_genome(
     """The fitness of a genome file (or of a row of a CSV in the published layout), as
     ``spikewalk run`` prints it: ``preset`` overrides the file's configuration,
     ``generation`` picks the CSV row (default the best), ``steps`` the episode length."""
+
+def evogym_envs() -> List[Tuple[str, str, Tuple[int, int], int]]:
+    """EvoGym's environments the engine runs, in EvoGym's order: ``(name, world file, (x, y)
+    of the robot's placement, gymnasium's max_episode_steps)`` each."""

@@ -3,6 +3,46 @@
 - ``spikewalk/Walker-v0``: EvoGym 2.0's ``Walker-v0`` (a robot on a flat 100-voxel ground;
   observation: centre-of-mass velocity and point positions relative to the centre of mass;
   reward: forward motion of the centre of mass), equal to EvoGym's environment to the bit.
+- ``spikewalk/BridgeWalker-v0``: EvoGym 2.0's ``BridgeWalker-v0`` (a robot on a soft bridge
+  whose ends are fixed; the observation adds the robot's orientation after its velocity; the
+  goal is 60 voxels instead of 99), equal to EvoGym's environment to the bit.
+- ``spikewalk/Jumper-v0``: EvoGym 2.0's ``Jumper-v0`` (a robot at (32, 1) on a flat ground;
+  observation as ``Walker-v0``'s plus the floor seen 2 voxel columns to each side of the
+  centre of mass; reward: 10 times the rise of the centre of mass minus 5 times its sideways
+  drift), equal to EvoGym's environment to the bit; made by ``EvoGymTaskEnv`` itself.
+- ``spikewalk/Balancer-v0``: EvoGym 2.0's ``Balancer-v0`` (a robot at (15, 3) on top of a
+  thin pole; observation: the robot's orientation, then point positions relative to the
+  centre of mass; reward: how much closer the centre of mass came to (17, 5) voxels in x and
+  in y), equal to EvoGym's environment to the bit.
+- ``spikewalk/Balancer-v1``: EvoGym 2.0's ``Balancer-v1`` (the robot at (10, 1) beside the
+  pole, to jump onto it; the target is (17.5, 6)), equal to EvoGym's environment to the bit.
+- ``spikewalk/UpStepper-v0``, ``DownStepper-v0``, ``ObstacleTraverser-v0``, ``-v1``,
+  ``Hurdler-v0``, ``GapJumper-v0``, ``PlatformJumper-v0``: EvoGym 2.0's traversals of fixed
+  terrain (observation: velocity, orientation, relative positions, the floor 5 columns to each
+  side; reward: forward motion, +2 at the goal, -3 for falling or turning over, each of which
+  ends the episode, as each environment has them), equal to EvoGym's to the bit; made by
+  ``EvoGymTaskEnv`` itself.
+- ``spikewalk/Lifter-v0``, ``Carrier-v0``, ``Carrier-v1``, ``Pusher-v0``, ``Pusher-v1``,
+  ``Thrower-v0``: EvoGym 2.0's tasks of lifting, carrying, pushing or throwing a package (observation: the robot's velocity, the package's position
+  relative to the robot and its velocity, then the robot's relative positions; reward as each
+  environment has it), equal to EvoGym's to the bit; made by ``EvoGymTaskEnv`` itself.
+- ``spikewalk/BeamToppler-v0``, ``BeamSlider-v0``: EvoGym 2.0's beam tasks (observation: the
+  beam's position relative to the robot, both velocities, the beam's orientation, the robot's
+  relative positions), equal to EvoGym's to the bit; made by ``EvoGymTaskEnv`` itself.
+- ``spikewalk/AreaMaximizer-v0``, ``AreaMinimizer-v0``, ``WingspanMazimizer-v0`` (EvoGym's
+  spelling), ``HeightMaximizer-v0``: EvoGym 2.0's shape-change tasks (a robot at (7, 1) on a
+  flat ground; observation: point positions relative to the centre of mass; reward: the
+  growth, or for ``AreaMinimizer-v0`` the shrinking, of the convex hull's area times 10, of
+  the width or of the height), equal to EvoGym's environments to the bit; made by
+  ``EvoGymTaskEnv`` itself (``task=`` the name, which the registration passes).
+- ``spikewalk/Climber-v0``, ``spikewalk/Climber-v1``: EvoGym 2.0's climbs (a robot at (1, 1)
+  in a vertical shaft, rigid or with soft walls; observation and reward as ``Walker-v0``'s,
+  upwards: the reward is the centre of mass's rise, the goal a height of 86 or 65 voxels),
+  equal to EvoGym's environments to the bit.
+- ``spikewalk/Climber-v2``: EvoGym 2.0's climb through a winding pipe (observation:
+  velocity, orientation, relative positions, the ceiling 3 columns to each side; reward: the
+  rise plus 0.2 times the move right), equal to EvoGym's to the bit; made by
+  ``EvoGymTaskEnv`` itself.
 - ``spikewalk/UbotPlatform-v0``: the paper's task, the Ubot on the platform: observation =
   the spiking controllers' raw telemetry (per actuator, as the preset's ``snn_input`` says),
   action = actuator targets (clipped to [0.6, 1.6]), reward = forward displacement of the
@@ -21,7 +61,17 @@ from . import _native
 from .sim import EvoSim, _action_array
 from .world import EvoWorld, WorldObject
 
-__all__ = ["WalkerEnv", "UbotPlatformEnv", "register_envs"]
+__all__ = [
+    "EvoGymTaskEnv",
+    "WalkerEnv",
+    "BridgeWalkerEnv",
+    "BalancerEnv",
+    "BalancerJumpEnv",
+    "ClimberEnv",
+    "SoftClimberEnv",
+    "UbotPlatformEnv",
+    "register_envs",
+]
 
 def _data(name: str) -> str:
     from . import data_path
@@ -29,28 +79,43 @@ def _data(name: str) -> str:
     return data_path(name)
 
 
-class WalkerEnv(gym.Env):
-    """EvoGym's ``Walker-v0`` (``evogym.envs.walk:WalkingFlat``): the robot ``body`` (a
-    structure array, row 0 at the top) with ``connections`` (default: all side-by-side
-    voxels) at voxel (1, 1) on a ground of 100 fixed voxels.
+# name -> (world file, (x, y) of the robot's placement, max_episode_steps), from the engine.
+_SUITE = {name: (world, at, steps) for name, world, at, steps in _native.evogym_envs()}
 
-    The engine's ``Walker-v0`` task runs it, on the episode stepper every spikewalk episode
-    runs on, equal to EvoGym's environment to the bit. Units follow EvoGym's benchmark
-    environments: positions and velocities in internal units (voxel units times 0.1).
-    ``step`` clips the action to [0.6, 1.6]; the reward is the x displacement of the mean
-    point, minus 3 when the self-collision test fires (which ends the episode), plus 1 (and
-    the episode ends) once the mean x passes 99 voxels. Registered with gymnasium's 500-step
-    time limit. ``sim`` is the ``EvoSim`` the environment steps.
-    """
+
+class EvoGymTaskEnv(gym.Env):
+    """One of EvoGym's environments, ``task`` (EvoGym's id, ``Walker-v0``): the robot
+    ``body`` (a structure array, row 0 at the top) with ``connections`` (default: all
+    side-by-side voxels) at the environment's placement on its world (EvoGym's own world
+    file, shipped unchanged), stepped by the engine's task of the same name, on the episode
+    stepper every spikewalk episode runs on, equal to EvoGym's environment to the bit.
+
+    Units follow EvoGym's benchmark environments: positions and velocities in internal
+    units (voxel units times 0.1). ``step`` clips the action to [0.6, 1.6]; when the
+    self-collision test fires, the step loses 3 and ends the episode, and
+    ``SIMULATION UNSTABLE... TERMINATING`` is printed as EvoGym does. ``sim`` is the
+    ``EvoSim`` the environment steps."""
 
     metadata: Dict[str, Any] = {"render_modes": []}
+    _TASK = ""
 
-    def __init__(self, body: np.ndarray, connections: Optional[np.ndarray] = None) -> None:
+    def __init__(
+        self,
+        body: np.ndarray,
+        connections: Optional[np.ndarray] = None,
+        task: Optional[str] = None,
+    ) -> None:
         super().__init__()
-        self.world = EvoWorld.from_json(_data("Walker-v0.json"))
-        self.world.add_from_array("robot", body, 1, 1, connections=connections)
+        task = task or self._TASK
+        if task not in _SUITE:
+            raise ValueError(
+                f"unknown task {task!r}; the known ones are {', '.join(_SUITE)}"
+            )
+        world, at, _ = _SUITE[task]
+        self.world = EvoWorld.from_json(_data(world))
+        self.world.add_from_array("robot", body, *at, connections=connections)
         self._sim = EvoSim(self.world)
-        self._env = _native.Env.walker(self._sim._sim)
+        self._env = _native.Env.evogym(task, self._sim._sim)
         self.action_space = spaces.Box(
             low=0.6, high=1.6, shape=(self._env.action_size,), dtype=np.float64
         )
@@ -74,6 +139,61 @@ class WalkerEnv(gym.Env):
         # skips) changes nothing but lets gymnasium's checker pass.
         super().reset(seed=seed)
         return self._env.reset(), {}
+
+
+class WalkerEnv(EvoGymTaskEnv):
+    """EvoGym's ``Walker-v0`` (``evogym.envs.walk:WalkingFlat``): the robot at voxel (1, 1)
+    on a ground of 100 fixed voxels. The observation is the centre of mass's velocity, then
+    every point's position relative to the centre of mass; the reward is the x displacement
+    of the mean point, plus 1 (and the episode ends) once the mean x passes 99 voxels.
+    Registered with gymnasium's 500-step time limit."""
+
+    _TASK = "Walker-v0"
+
+
+class BridgeWalkerEnv(EvoGymTaskEnv):
+    """EvoGym's ``BridgeWalker-v0`` (``evogym.envs.walk:SoftBridge``): the robot at voxel
+    (2, 5) on a soft bridge whose ends are fixed. As ``WalkerEnv``, with the robot's
+    orientation (``object_orientation_at_time``, radians) after the velocity in the
+    observation, and the goal at 60 voxels. Registered with gymnasium's 500-step time limit.
+    """
+
+    _TASK = "BridgeWalker-v0"
+
+
+class BalancerEnv(EvoGymTaskEnv):
+    """EvoGym's ``Balancer-v0`` (``evogym.envs.balance:Balance``): the robot at voxel (15, 3)
+    on top of a thin pole. Observation: the robot's orientation (radians), then every
+    point's position relative to the centre of mass. Reward: how much closer the centre of
+    mass came to (17, 5) voxels, in x plus in y. Only the self-collision test ends an
+    episode early. Registered with gymnasium's 600-step time limit."""
+
+    _TASK = "Balancer-v0"
+
+
+class BalancerJumpEnv(EvoGymTaskEnv):
+    """EvoGym's ``Balancer-v1`` (``evogym.envs.balance:BalanceJump``): as ``BalancerEnv``,
+    with the robot at voxel (10, 1) beside the pole, to jump onto it, and the target at
+    (17.5, 6) voxels. Registered with gymnasium's 600-step time limit."""
+
+    _TASK = "Balancer-v1"
+
+
+class ClimberEnv(EvoGymTaskEnv):
+    """EvoGym's ``Climber-v0`` (``evogym.envs.climb:Climb0``): the robot at voxel (1, 1) at
+    the bottom of a vertical shaft of fixed voxels. As ``WalkerEnv``, upwards: the reward is
+    the rise of the mean point, plus 1 (and the episode ends) once it passes a height of 86
+    voxels. Registered with gymnasium's 400-step time limit."""
+
+    _TASK = "Climber-v0"
+
+
+class SoftClimberEnv(EvoGymTaskEnv):
+    """EvoGym's ``Climber-v1`` (``evogym.envs.climb:Climb1``): as ``ClimberEnv`` in a shaft
+    whose walls are soft, with the goal at a height of 65 voxels. Registered with
+    gymnasium's 600-step time limit."""
+
+    _TASK = "Climber-v1"
 
 
 class UbotPlatformEnv(gym.Env):
@@ -125,12 +245,16 @@ def _action(action) -> np.ndarray:
 def register_envs() -> None:
     """Registers the environments with gymnasium (done on ``import spikewalk``)."""
     registered = gym.envs.registry
-    if "spikewalk/Walker-v0" not in registered:
-        gym.register(
-            id="spikewalk/Walker-v0",
-            entry_point="spikewalk.envs:WalkerEnv",
-            max_episode_steps=500,
-        )
+    classes = {cls._TASK: cls for cls in EvoGymTaskEnv.__subclasses__()}
+    for name, (_, _, steps) in _SUITE.items():
+        if f"spikewalk/{name}" not in registered:
+            cls = classes.get(name, EvoGymTaskEnv)
+            gym.register(
+                id=f"spikewalk/{name}",
+                entry_point=f"spikewalk.envs:{cls.__name__}",
+                kwargs={} if cls._TASK == name else {"task": name},
+                max_episode_steps=steps,
+            )
     if "spikewalk/UbotPlatform-v0" not in registered:
         gym.register(id="spikewalk/UbotPlatform-v0", entry_point="spikewalk.envs:UbotPlatformEnv")
 

@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use spikewalk_engine::config::Config;
 use spikewalk_engine::episode::Stepper;
 use spikewalk_engine::evaluate::Evaluator;
-use spikewalk_engine::task::{Task, WalkerTask};
+use spikewalk_engine::task::{suite, Task};
 
 use crate::scene::BuiltWorld;
 use crate::sim::{check_action, Sim};
@@ -59,21 +59,15 @@ impl Env {
 
 #[pymethods]
 impl Env {
-    /// EvoGym's `Walker-v0` on `sim` (the robot on Walker-v0's ground).
+    /// EvoGym's environment `name` (`Walker-v0`, `Balancer-v1`, ...) on `sim`, a world built
+    /// as that environment builds its own (its world file, the robot at its placement).
     #[staticmethod]
-    fn walker(py: Python<'_>, sim: Py<Sim>) -> PyResult<Self> {
-        let points = {
-            let native = sim.borrow(py);
-            let world = native.world();
-            let robot = world.robot.ok_or_else(|| {
-                PyValueError::new_err(
-                    "Walker-v0 needs a body with at least one actuator (voxel type 3 or \
-                         4); this one has none",
-                )
-            })?;
-            world.model.objects[robot].points.len()
-        };
-        Self::start(py, sim, Arc::new(WalkerTask::new(points)), None)
+    fn evogym(py: Python<'_>, name: &str, sim: Py<Sim>) -> PyResult<Self> {
+        let env = suite::find(name).map_err(value_error)?;
+        let task = env
+            .task(&sim.borrow(py).world().model)
+            .map_err(value_error)?;
+        Self::start(py, sim, task, None)
     }
 
     /// The paper's task under `preset` (a built-in name or a config file): its robot on its
@@ -182,4 +176,14 @@ impl Env {
         }
         out.into_pyarray(py)
     }
+}
+
+/// EvoGym's environments the engine runs, in EvoGym's order: `(name, world file, (x, y) of
+/// the robot's placement, gymnasium's max_episode_steps)` each.
+#[pyfunction]
+pub fn evogym_envs() -> Vec<(&'static str, &'static str, (i64, i64), usize)> {
+    suite::SUITE
+        .iter()
+        .map(|env| (env.name, env.world, env.at, env.max_episode_steps))
+        .collect()
 }

@@ -18,6 +18,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<batch::SimBatch>()?;
     m.add_class::<env::Env>()?;
     m.add_function(wrap_pyfunction!(tasks::evaluate_genome, m)?)?;
+    m.add_function(wrap_pyfunction!(env::evogym_envs, m)?)?;
     m.add("ENGINE_VERSION", spikewalk_engine::VERSION)?;
     Ok(())
 }

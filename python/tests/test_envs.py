@@ -1,6 +1,7 @@
-"""The gymnasium environments: spikewalk/Walker-v0 equal to EvoGym's Walker-v0 to the bit
-over the recorded 500-step episodes (tests/reference/walker_v0_*.csv), the paper's task
-against the reference Ubot runs, and gymnasium's checker on both."""
+"""The gymnasium environments: EvoGym's tasks (spikewalk/Walker-v0, BridgeWalker-v0,
+Jumper-v0, Balancer-v0, Balancer-v1, the seven traversals of fixed terrain, Lifter-v0, Carrier-v0/v1, Pusher-v0/v1, the beam tasks, Thrower-v0, the four shape-change tasks, Climber-v0, Climber-v1, Climber-v2) equal to EvoGym's to the bit over the recorded episodes
+(tests/reference/<prefix>_*.csv, measure/evogym_tasks.py), the paper's task against the
+reference Ubot runs, and gymnasium's checker on them."""
 
 import gymnasium as gym
 import numpy as np
@@ -12,14 +13,44 @@ import spikewalk  # noqa: F401 - registers the environments
 from conftest import assert_bits_equal, read_json, read_rows, read_table
 
 BODIES = read_json("walker_v0_bodies.json")["bodies"]
+TASKS = {
+    "Walker-v0": BODIES,
+    "BridgeWalker-v0": read_json("bridge_walker_v0_bodies.json")["bodies"],
+    "Jumper-v0": read_json("jumper_v0_bodies.json")["bodies"],
+    "Balancer-v0": read_json("balancer_v0_bodies.json")["bodies"],
+    "UpStepper-v0": read_json("up_stepper_v0_bodies.json")["bodies"],
+    "DownStepper-v0": read_json("down_stepper_v0_bodies.json")["bodies"],
+    "ObstacleTraverser-v0": read_json("obstacle_traverser_v0_bodies.json")["bodies"],
+    "ObstacleTraverser-v1": read_json("obstacle_traverser_v1_bodies.json")["bodies"],
+    "Hurdler-v0": read_json("hurdler_v0_bodies.json")["bodies"],
+    "GapJumper-v0": read_json("gap_jumper_v0_bodies.json")["bodies"],
+    "PlatformJumper-v0": read_json("platform_jumper_v0_bodies.json")["bodies"],
+    "Balancer-v1": read_json("balancer_v1_bodies.json")["bodies"],
+    "Lifter-v0": read_json("lifter_v0_bodies.json")["bodies"],
+    "Carrier-v0": read_json("carrier_v0_bodies.json")["bodies"],
+    "Carrier-v1": read_json("carrier_v1_bodies.json")["bodies"],
+    "Pusher-v0": read_json("pusher_v0_bodies.json")["bodies"],
+    "Pusher-v1": read_json("pusher_v1_bodies.json")["bodies"],
+    "BeamToppler-v0": read_json("beam_toppler_v0_bodies.json")["bodies"],
+    "BeamSlider-v0": read_json("beam_slider_v0_bodies.json")["bodies"],
+    "Thrower-v0": read_json("thrower_v0_bodies.json")["bodies"],
+    "AreaMaximizer-v0": read_json("area_maximizer_v0_bodies.json")["bodies"],
+    "AreaMinimizer-v0": read_json("area_minimizer_v0_bodies.json")["bodies"],
+    "WingspanMazimizer-v0": read_json("wingspan_mazimizer_v0_bodies.json")["bodies"],
+    "HeightMaximizer-v0": read_json("height_maximizer_v0_bodies.json")["bodies"],
+    "Climber-v0": read_json("climber_v0_bodies.json")["bodies"],
+    "Climber-v1": read_json("climber_v1_bodies.json")["bodies"],
+    "Climber-v2": read_json("climber_v2_bodies.json")["bodies"],
+}
 
 
+@pytest.mark.parametrize("env_id", list(TASKS))
 @pytest.mark.parametrize("body", ["ubot", "sampled"])
-def test_walker_v0_equals_evogyms_episode(body):
-    spec = BODIES[body]
+def test_evogym_task_env_equals_evogyms_episode(env_id, body):
+    spec = TASKS[env_id][body]
     structure = np.array(spec["structure_row0_top"])
     connections = np.array(spec["connections"])
-    env = gym.make("spikewalk/Walker-v0", body=structure, connections=connections)
+    env = gym.make(f"spikewalk/{env_id}", body=structure, connections=connections)
     header, rows = read_rows(spec["actions_file"])
     k = sum(1 for h in header if h.startswith("a"))
     obs_cols = [i for i, h in enumerate(header) if h.startswith("o")]
@@ -41,7 +72,9 @@ def test_walker_v0_equals_evogyms_episode(body):
         assert int(truncated) == int(row[reward_col + 2]), t
         assert isinstance(terminated, bool)
         total += reward
-    assert truncated and t == 500
+    assert t == spec["steps"] and truncated == spec["truncated"]
+    assert terminated == spec["terminated"]
+    assert env.spec.max_episode_steps == spec["max_episode_steps"]
     assert repr(float(total)) == spec["total_reward"]
 
 
@@ -107,10 +140,25 @@ def test_ubot_platform_clips_and_checks_actions():
         env.step(np.full(8, np.nan))
 
 
-@pytest.mark.parametrize("env_id", ["spikewalk/Walker-v0", "spikewalk/UbotPlatform-v0"])
+@pytest.mark.parametrize(
+    "env_id",
+    [f"spikewalk/{name}" for name in TASKS] + ["spikewalk/UbotPlatform-v0"],
+)
 def test_gymnasium_check_env(env_id):
     kwargs = {}
-    if env_id == "spikewalk/Walker-v0":
+    if env_id != "spikewalk/UbotPlatform-v0":
         kwargs = {"body": np.array(BODIES["ubot"]["structure_row0_top"])}
     env = gym.make(env_id, **kwargs)
     check_env(env.unwrapped, skip_render_check=True)
+
+
+def test_an_unknown_task_is_refused_with_the_known_ones_listed():
+    body = np.array(BODIES["ubot"]["structure_row0_top"])
+    known = r"unknown task 'Balancer-v9'; the known ones are .*Balancer-v1"
+    with pytest.raises(ValueError, match=known):
+        spikewalk.envs.EvoGymTaskEnv(body, task="Balancer-v9")
+
+
+def test_a_body_without_an_actuator_is_refused_by_name():
+    with pytest.raises(ValueError, match="Balancer-v0 needs a body with at least one actuator"):
+        gym.make("spikewalk/Balancer-v0", body=np.ones((3, 3)))
