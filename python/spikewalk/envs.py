@@ -43,6 +43,10 @@
   velocity, orientation, relative positions, the ceiling 3 columns to each side; reward: the
   rise plus 0.2 times the move right), equal to EvoGym's to the bit; made by
   ``EvoGymTaskEnv`` itself.
+- ``spikewalk/Flipper-v0``: EvoGym 2.0's flips (a robot at (60, 1) on a flat ground;
+  observation: orientation, relative positions; reward: the counter-clockwise turn, the
+  orientation unwrapped by the flips counted so far; the episode ends when the centre of mass
+  passes x = 0.1), equal to EvoGym's to the bit; made by ``EvoGymTaskEnv`` itself.
 - ``spikewalk/UbotPlatform-v0``: the paper's task, the Ubot on the platform: observation =
   the spiking controllers' raw telemetry (per actuator, as the preset's ``snn_input`` says),
   action = actuator targets (clipped to [0.6, 1.6]), reward = forward displacement of the

@@ -269,3 +269,8 @@ fn climber_v1_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
 fn climber_v2_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
     replay("Climber-v2", "climber_v2_ubot.csv");
 }
+
+#[test]
+fn flipper_v0_counts_its_flips_on_the_stepper_as_in_evogyms_episode_bit_for_bit() {
+    replay("Flipper-v0", "flipper_v0_ubot.csv");
+}

@@ -1,6 +1,6 @@
 """EvoGym's environments that spikewalk's engine runs (the keys of ENVS: the walks, the
 jump, the balancers, the seven traversals of fixed terrain, the lifter, carriers, pushers, beam tasks and thrower, the
-four shape-change tasks and the three climbs), over one episode of random actions each, for two bodies.
+four shape-change tasks, the three climbs and the flipper), over one episode of random actions each, for two bodies.
 
 Run: /work/evogym-venv/bin/python tests/reference/measure/evogym_tasks.py [ENV_ID ...]
 (set up the venv as `evogym_common.py` says; gymnasium comes with evogym). Deterministic.
@@ -14,7 +14,7 @@ Writes tests/reference/walker_v0_ubot.csv, walker_v0_sampled.csv (one row per st
        platform_jumper_v0_*, carrier_v0_*, carrier_v1_*, pusher_v0_*, pusher_v1_*,
        thrower_v0_*, lifter_v0_*, beam_toppler_v0_*, beam_slider_v0_*, area_maximizer_v0_*, area_minimizer_v0_*,
        wingspan_mazimizer_v0_*, height_maximizer_v0_*, climber_v0_*, climber_v1_*,
-       climber_v2_*).
+       climber_v2_*, flipper_v0_*).
 
 Bodies: "ubot", the Ubot's structure from robots/ubot.json in EvoGym's array layout (row 0 =
 top, as `WorldObject.get_structure()` gives it) with the connections listed in its file
@@ -316,6 +316,30 @@ def shape_model(measure):
     return model
 
 
+def flipper_model():
+    """Flipper-v0: orientation, relative positions; reward the turn since the last step
+    counter-clockwise, the orientation unwrapped by the flips counted so far (a crossing of
+    0 from within pi/3 of it to within pi/3 of 2 pi counts one flip back, the other way one
+    flip on). Keeps the count across the calls of one episode (t_before None starts one)."""
+    flips = [0]
+
+    def model(sim, t, t_before):
+        pos = robot_pos(sim, t)
+        ort_2 = Sim.object_orientation_at_time(sim, t, "robot")
+        obs = np.concatenate(([ort_2], *relative_pos(pos)))
+        if t_before is None:
+            flips[0] = 0
+            return obs, None
+        ort_1 = Sim.object_orientation_at_time(sim, t_before, "robot")
+        unwrapped_1 = flips[0] * 2 * math.pi + ort_1
+        if ort_1 < math.pi / 3 and ort_2 > 5 * math.pi / 3:
+            flips[0] -= 1
+        if ort_1 > 5 * math.pi / 3 and ort_2 < math.pi / 3:
+            flips[0] += 1
+        return obs, (flips[0] * 2 * math.pi + ort_2) - unwrapped_1
+    return model
+
+
 # Environment id -> file prefix, and a model of its observation and reward (`model(sim, t,
 # t_before)`: the observation and reward of the environment at time t, rebuilt from the C++
 # simulator's raw arrays with the arithmetic written out, to check bit for bit the
@@ -352,6 +376,7 @@ ENVS = {
     "Climber-v0": ("climber_v0", walker_model(False, axis=1)),
     "Climber-v1": ("climber_v1", walker_model(False, axis=1)),
     "Climber-v2": ("climber_v2", pipe_model),
+    "Flipper-v0": ("flipper_v0", flipper_model()),
 }
 
 

@@ -62,6 +62,8 @@ pub struct Stepper {
     collided: Vec<bool>,
     steps: Vec<LaneStep>,
     returns: Vec<f64>,
+    /// What the task carries from step to step ([`Task::state_len`] values a lane).
+    state: Vec<f64>,
 }
 
 impl Stepper {
@@ -85,6 +87,7 @@ impl Stepper {
             .watched_object()
             .map(|index| (index, bodies.object_point_count(index)));
         let object_all = object.map_or(0, |(_, m)| m * lanes);
+        let state = vec![0.0; task.state_len() * lanes];
         let object_internal = if task.reads_orientation() {
             object_all
         } else {
@@ -122,6 +125,7 @@ impl Stepper {
                 lanes
             ],
             returns: vec![0.0; lanes],
+            state,
         };
         stepper.restart(bodies);
         Ok(stepper)
@@ -148,7 +152,13 @@ impl Stepper {
         initial_ys.copy_from_slice(ys);
         self.time = 0;
         self.returns.fill(0.0);
+        let mut state = std::mem::take(&mut self.state);
+        let carried = self.task.state_len();
         for lane in 0..self.lanes {
+            self.task.start_state(
+                &self.view(lane),
+                &mut state[lane * carried..(lane + 1) * carried],
+            );
             let range = self.range(lane);
             self.steps[lane] = LaneStep {
                 reward: 0.0,
@@ -158,6 +168,7 @@ impl Stepper {
                 non_finite: first_non_finite(&self.xs[range.clone()], &self.ys[range]),
             };
         }
+        self.state = state;
     }
 
     fn range(&self, lane: usize) -> std::ops::Range<usize> {
@@ -284,6 +295,8 @@ impl Stepper {
         std::mem::swap(ys, ys_before);
         self.time += 1;
         let truncated = self.max_steps.is_some_and(|max| self.time >= max);
+        let mut state = std::mem::take(&mut self.state);
+        let carried = self.task.state_len();
         for (lane, &self_collision) in self_collided.iter().enumerate().take(self.lanes) {
             self.read_lane(bodies, lane);
             let range = self.range(lane);
@@ -297,7 +310,9 @@ impl Stepper {
                 object_ys_before: &self.object_points[5][objects],
                 self_collision,
             };
-            let reward = self.task.reward(&view);
+            let reward = self
+                .task
+                .reward(&view, &mut state[lane * carried..(lane + 1) * carried]);
             self.returns[lane] += reward.value;
             self.steps[lane] = LaneStep {
                 reward: reward.value,
@@ -308,6 +323,7 @@ impl Stepper {
                 non_finite,
             };
         }
+        self.state = state;
         &self.steps
     }
 

@@ -74,7 +74,7 @@ impl Task for BalancerTask {
         relative_positions(lane, &mut out[1..1 + 2 * lane.xs.len()]);
     }
 
-    fn reward(&self, step: &StepView<'_>) -> Reward {
+    fn reward(&self, step: &StepView<'_>, _state: &mut [f64]) -> Reward {
         let (tx, ty) = (
             self.target.0 * BENCHMARK_UNIT,
             self.target.1 * BENCHMARK_UNIT,

@@ -98,7 +98,7 @@ impl Task for BeamTask {
         relative_positions(lane, &mut out[7..7 + 2 * lane.xs.len()]);
     }
 
-    fn reward(&self, step: &StepView<'_>) -> Reward {
+    fn reward(&self, step: &StepView<'_>, _state: &mut [f64]) -> Reward {
         let beam = &step.after.object;
         let (bx1, by1) = (
             mean_of_scaled(step.object_xs_before),

@@ -8,6 +8,8 @@
 //! - [`walker`]: EvoGym's `Walker-v0`, `BridgeWalker-v0`, `Climber-v0` and `Climber-v1`, to
 //!   the bit.
 //! - [`jumper`]: EvoGym's `Jumper-v0`, to the bit.
+//! - [`flipper`]: EvoGym's `Flipper-v0`, to the bit (a task that carries state from step
+//!   to step: [`Task::state_len`]).
 //! - [`traverse`]: EvoGym's traversals of fixed terrain (`UpStepper-v0`, `DownStepper-v0`,
 //!   `ObstacleTraverser-v0/v1`, `Hurdler-v0`, `PlatformJumper-v0`, `GapJumper-v0`), to the
 //!   bit.
@@ -28,6 +30,7 @@
 pub mod balancer;
 pub mod beam;
 pub mod evogym;
+pub mod flipper;
 pub mod jumper;
 pub mod package;
 pub mod pipe;
@@ -41,6 +44,7 @@ use std::fmt::Debug;
 
 pub use balancer::BalancerTask;
 pub use beam::BeamTask;
+pub use flipper::FlipperTask;
 pub use jumper::JumperTask;
 pub use package::PackageTask;
 pub use pipe::PipeClimberTask;
@@ -184,8 +188,19 @@ pub trait Task: Send + Sync + Debug {
     /// Writes the observation of a lane (`out` has [`Task::observation_len`] values).
     fn observe(&self, lane: &LaneView<'_>, out: &mut [f64]);
 
-    /// The reward of the step just taken, and whether it ends the episode.
-    fn reward(&self, step: &StepView<'_>) -> Reward;
+    /// How many values the task carries from step to step of each lane's episode
+    /// (`Flipper-v0`'s count of flips and last orientation): most tasks carry none. The
+    /// stepper keeps them per lane, so one task still serves every lane and thread.
+    fn state_len(&self) -> usize {
+        0
+    }
+
+    /// Writes a lane's carried values at time 0 (`state` has [`Task::state_len`] values).
+    fn start_state(&self, _lane: &LaneView<'_>, _state: &mut [f64]) {}
+
+    /// The reward of the step just taken, and whether it ends the episode; `state` is the
+    /// lane's carried values ([`Task::state_len`]), to update for the next step.
+    fn reward(&self, step: &StepView<'_>, state: &mut [f64]) -> Reward;
 
     /// The fitness of the episode so far (minimised), with what it came from.
     fn score(&self, lane: &LaneView<'_>) -> Score;

@@ -140,7 +140,7 @@ impl Task for PackageTask {
         relative_positions(lane, &mut out[at..at + 2 * lane.xs.len()]);
     }
 
-    fn reward(&self, step: &StepView<'_>) -> Reward {
+    fn reward(&self, step: &StepView<'_>, _state: &mut [f64]) -> Reward {
         let package = &step.after.object;
         let (px1, py1) = (
             mean_of_scaled(step.object_xs_before),

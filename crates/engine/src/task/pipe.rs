@@ -64,7 +64,7 @@ impl Task for PipeClimberTask {
         body_observation(lane, true, Some(&self.ceiling), out);
     }
 
-    fn reward(&self, step: &StepView<'_>) -> Reward {
+    fn reward(&self, step: &StepView<'_>, _state: &mut [f64]) -> Reward {
         let (x1, y1) = (
             mean_of_scaled(step.xs_before),
             mean_of_scaled(step.ys_before),

@@ -70,7 +70,7 @@ impl Task for PlatformTask {
         }
     }
 
-    fn reward(&self, step: &StepView<'_>) -> Reward {
+    fn reward(&self, step: &StepView<'_>, _state: &mut [f64]) -> Reward {
         Reward {
             value: numpy_mean(step.after.xs) - numpy_mean(step.xs_before),
             terminated: false,

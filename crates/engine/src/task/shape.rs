@@ -161,7 +161,7 @@ impl Task for ShapeTask {
         relative_positions(lane, &mut out[..2 * lane.xs.len()]);
     }
 
-    fn reward(&self, step: &StepView<'_>) -> Reward {
+    fn reward(&self, step: &StepView<'_>, _state: &mut [f64]) -> Reward {
         let (before, after) = (
             (step.xs_before, step.ys_before),
             (step.after.xs, step.after.ys),

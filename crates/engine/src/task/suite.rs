@@ -12,6 +12,7 @@ use crate::world::Model;
 use super::balancer::{BalancerTask, BALANCER_JUMP_TASK, BALANCER_TASK};
 use super::beam::BeamTask;
 use super::evogym::TerrainSight;
+use super::flipper::{FlipperTask, FLIPPER_TASK};
 use super::jumper::{JumperTask, JUMPER_SIGHT, JUMPER_TASK};
 use super::package::{PackageKind, PackageTask};
 use super::pipe::{PipeClimberTask, CLIMBER_PIPE_TASK, PIPE_SIGHT};
@@ -154,6 +155,13 @@ pub const SUITE: &[EvoGymEnv] = &[
             let floor = fixed_floor(JUMPER_TASK, model, &["ground"], JUMPER_SIGHT)?;
             Ok(Arc::new(JumperTask::new(points, floor)))
         },
+    },
+    EvoGymEnv {
+        name: FLIPPER_TASK,
+        world: "Flipper-v0.json",
+        at: (60, 1),
+        max_episode_steps: 600,
+        build: |_, points| Ok(Arc::new(FlipperTask::new(points))),
     },
     EvoGymEnv {
         name: BALANCER_TASK,

@@ -162,7 +162,7 @@ impl Task for TraverseTask {
         body_observation(lane, true, Some(&self.floor), out);
     }
 
-    fn reward(&self, step: &StepView<'_>) -> Reward {
+    fn reward(&self, step: &StepView<'_>, _state: &mut [f64]) -> Reward {
         let x = mean_of_scaled(step.after.xs);
         let mut reward = unless_unstable(x - mean_of_scaled(step.xs_before), step.self_collision);
         if let Some(goal) = self.kind.goal_voxels {

@@ -123,7 +123,7 @@ impl Task for WalkerTask {
         body_observation(lane, self.orientation, None, out);
     }
 
-    fn reward(&self, step: &StepView<'_>) -> Reward {
+    fn reward(&self, step: &StepView<'_>, _state: &mut [f64]) -> Reward {
         let (before, after) = if self.upwards {
             (step.ys_before, step.after.ys)
         } else {
@@ -152,14 +152,17 @@ mod tests {
     /// both points at the same place).
     fn reward(task: &WalkerTask, before: (f64, f64), after: (f64, f64)) -> Reward {
         let (xs, ys) = ([after.0; 2], [after.1; 2]);
-        task.reward(&StepView {
-            after: still_lane(&xs, &ys),
-            xs_before: &[before.0; 2],
-            ys_before: &[before.1; 2],
-            object_xs_before: &[],
-            object_ys_before: &[],
-            self_collision: false,
-        })
+        task.reward(
+            &StepView {
+                after: still_lane(&xs, &ys),
+                xs_before: &[before.0; 2],
+                ys_before: &[before.1; 2],
+                object_xs_before: &[],
+                object_ys_before: &[],
+                self_collision: false,
+            },
+            &mut [],
+        )
     }
 
     #[test]
