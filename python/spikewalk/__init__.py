@@ -44,7 +44,7 @@ def data_path(name: str) -> str:
     Ubot), ``platform.json`` (the 100-voxel platform), ``Walker-v0.json`` (Walker-v0's
     ground), and EvoGym's own world files of the other tasks it runs, under their environments'
     names (``BridgeWalker-v0.json``, ``Jumper-v0.json``, ``Balancer-v0.json``, ``UpStepper-v0.json``, ``Carrier-v0.json``, ``BeamToppler-v0.json``, ``Balancer-v1.json``,
-    ``Climber-v0.json``, ``Climber-v1.json``, ``Climber-v2.json``, ``Flipper-v0.json``, ``ShapeChange.json``)."""
+    ``Climber-v0.json``, ``Climber-v1.json``, ``Climber-v2.json``, ``Flipper-v0.json``, ``CaveCrawler-v0.json``, ``ShapeChange.json``)."""
     path = _os.path.join(_DATA, name)
     if not _os.path.isfile(path):
         shipped = ", ".join(sorted(_os.listdir(_DATA)))

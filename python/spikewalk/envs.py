@@ -6,6 +6,10 @@
 - ``spikewalk/BridgeWalker-v0``: EvoGym 2.0's ``BridgeWalker-v0`` (a robot on a soft bridge
   whose ends are fixed; the observation adds the robot's orientation after its velocity; the
   goal is 60 voxels instead of 99), equal to EvoGym's environment to the bit.
+- ``spikewalk/CaveCrawler-v0``: EvoGym 2.0's crawl through a cave of soft and fixed voxels
+  (a robot at (1, 2); observation as ``Walker-v0``'s plus the cave's floor and ceiling seen 5
+  voxel columns to each side, where the cave's points are at that step; goal 69 voxels), equal
+  to EvoGym's environment to the bit; made by ``EvoGymTaskEnv`` itself.
 - ``spikewalk/Jumper-v0``: EvoGym 2.0's ``Jumper-v0`` (a robot at (32, 1) on a flat ground;
   observation as ``Walker-v0``'s plus the floor seen 2 voxel columns to each side of the
   centre of mass; reward: 10 times the rise of the centre of mass minus 5 times its sideways

@@ -1,5 +1,5 @@
 """The gymnasium environments: EvoGym's tasks (spikewalk/Walker-v0, BridgeWalker-v0,
-Jumper-v0, Balancer-v0, Balancer-v1, the seven traversals of fixed terrain, Lifter-v0, Carrier-v0/v1, Pusher-v0/v1, the beam tasks, Thrower-v0, the four shape-change tasks, Climber-v0, Climber-v1, Climber-v2, Flipper-v0) equal to EvoGym's to the bit over the recorded episodes
+Jumper-v0, Balancer-v0, Balancer-v1, the seven traversals of fixed terrain, Lifter-v0, Carrier-v0/v1, Pusher-v0/v1, the beam tasks, Thrower-v0, the four shape-change tasks, Climber-v0, Climber-v1, Climber-v2, Flipper-v0, CaveCrawler-v0) equal to EvoGym's to the bit over the recorded episodes
 (tests/reference/<prefix>_*.csv, measure/evogym_tasks.py), the paper's task against the
 reference Ubot runs, and gymnasium's checker on them."""
 
@@ -42,6 +42,7 @@ TASKS = {
     "Climber-v1": read_json("climber_v1_bodies.json")["bodies"],
     "Climber-v2": read_json("climber_v2_bodies.json")["bodies"],
     "Flipper-v0": read_json("flipper_v0_bodies.json")["bodies"],
+    "CaveCrawler-v0": read_json("cave_crawler_v0_bodies.json")["bodies"],
 }
 
 

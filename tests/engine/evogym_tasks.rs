@@ -274,3 +274,8 @@ fn climber_v2_on_the_stepper_equals_evogyms_episode_bit_for_bit() {
 fn flipper_v0_counts_its_flips_on_the_stepper_as_in_evogyms_episode_bit_for_bit() {
     replay("Flipper-v0", "flipper_v0_ubot.csv");
 }
+
+#[test]
+fn cave_crawler_v0_sees_its_soft_cave_move_on_the_stepper_as_in_evogyms_episode_bit_for_bit() {
+    replay("CaveCrawler-v0", "cave_crawler_v0_ubot.csv");
+}

@@ -1,6 +1,6 @@
 """EvoGym's environments that spikewalk's engine runs (the keys of ENVS: the walks, the
 jump, the balancers, the seven traversals of fixed terrain, the lifter, carriers, pushers, beam tasks and thrower, the
-four shape-change tasks, the three climbs and the flipper), over one episode of random actions each, for two bodies.
+four shape-change tasks, the three climbs, the flipper and the cave crawl), over one episode of random actions each, for two bodies.
 
 Run: /work/evogym-venv/bin/python tests/reference/measure/evogym_tasks.py [ENV_ID ...]
 (set up the venv as `evogym_common.py` says; gymnasium comes with evogym). Deterministic.
@@ -14,7 +14,7 @@ Writes tests/reference/walker_v0_ubot.csv, walker_v0_sampled.csv (one row per st
        platform_jumper_v0_*, carrier_v0_*, carrier_v1_*, pusher_v0_*, pusher_v1_*,
        thrower_v0_*, lifter_v0_*, beam_toppler_v0_*, beam_slider_v0_*, area_maximizer_v0_*, area_minimizer_v0_*,
        wingspan_mazimizer_v0_*, height_maximizer_v0_*, climber_v0_*, climber_v1_*,
-       climber_v2_*, flipper_v0_*).
+       climber_v2_*, flipper_v0_*, cave_crawler_v0_*).
 
 Bodies: "ubot", the Ubot's structure from robots/ubot.json in EvoGym's array layout (row 0 =
 top, as `WorldObject.get_structure()` gives it) with the connections listed in its file
@@ -316,6 +316,22 @@ def shape_model(measure):
     return model
 
 
+def cave_model(sim, t, t_before):
+    """CaveCrawler-v0: velocity, relative positions, the cave's floor and ceiling 5 columns to
+    each side, where the cave's points are at time t (its soft voxels move); reward the mean
+    point's move right."""
+    pos = robot_pos(sim, t)
+    vel = np.array(Sim.object_vel_at_time(sim, t, "robot")) / 0.1
+    obs = np.concatenate(([seq_mean(list(vel[0])) * 0.1, seq_mean(list(vel[1])) * 0.1],
+                          *relative_pos(pos), floor_sight(sim, t, pos, ["terrain"], 5),
+                          floor_sight(sim, t, pos, ["terrain"], 5, up=True)))
+    if t_before is None:
+        return obs, None
+    before = robot_pos(sim, t_before) * 0.1
+    after = pos * 0.1
+    return obs, seq_mean(list(after[0])) - seq_mean(list(before[0]))
+
+
 def flipper_model():
     """Flipper-v0: orientation, relative positions; reward the turn since the last step
     counter-clockwise, the orientation unwrapped by the flips counted so far (a crossing of
@@ -377,6 +393,7 @@ ENVS = {
     "Climber-v1": ("climber_v1", walker_model(False, axis=1)),
     "Climber-v2": ("climber_v2", pipe_model),
     "Flipper-v0": ("flipper_v0", flipper_model()),
+    "CaveCrawler-v0": ("cave_crawler_v0", cave_model),
 }
 
 

@@ -108,28 +108,35 @@ pub fn displacement_score(lane: &LaneView<'_>) -> Score {
 const SIGHT_RANGE: f64 = 5.0;
 
 /// EvoGym's `get_floor_obs(robot, terrain, sight_dist)` or `get_ceil_obs` of a benchmark
-/// environment over terrain that never moves (every point fixed), so its points are read once,
-/// when the task is built. EvoGym computes it in EvoSim's voxel units and scales the result by
-/// 0.1; the arithmetic below is its, in its order (the extrema and the masks do not depend on
-/// it).
+/// environment. Over terrain that never moves (every point fixed) the points are read once,
+/// when the task is built; over terrain that moves (CaveCrawler-v0's soft cave) they are the
+/// points of the object the task watches ([`super::Task::watched_object`]), read after every
+/// step. EvoGym computes it in EvoSim's voxel units and scales the result by 0.1; the
+/// arithmetic below is its, in its order (the extrema and the masks do not depend on it).
 #[derive(Debug, Clone)]
 pub struct TerrainSight {
-    /// x of every terrain point, voxel units, in EvoGym's concatenation order.
-    xs: Vec<f64>,
-    /// y of every terrain point.
-    ys: Vec<f64>,
+    /// The terrain's points.
+    terrain: Terrain,
     /// Columns seen on each side of the centre of mass.
     sight_dist: usize,
     /// The ceiling above (`get_ceil_obs`) rather than the floor below.
     up: bool,
 }
 
+/// Where a [`TerrainSight`] finds the terrain's points.
+#[derive(Debug, Clone)]
+enum Terrain {
+    /// Fixed points, voxel units, in EvoGym's concatenation order.
+    Fixed { xs: Vec<f64>, ys: Vec<f64> },
+    /// The lane's watched object, as it is now ([`LaneView::object`]).
+    Watched,
+}
+
 impl TerrainSight {
     /// The floor below, over `xs`, `ys` (voxel units), `sight_dist` columns to each side.
     pub fn floor(xs: Vec<f64>, ys: Vec<f64>, sight_dist: usize) -> Self {
         TerrainSight {
-            xs,
-            ys,
+            terrain: Terrain::Fixed { xs, ys },
             sight_dist,
             up: false,
         }
@@ -140,6 +147,16 @@ impl TerrainSight {
         TerrainSight {
             up: true,
             ..Self::floor(xs, ys, sight_dist)
+        }
+    }
+
+    /// The floor below, or with `up` the ceiling above, over the points of the object the
+    /// task watches, where they are at each step; `sight_dist` columns to each side.
+    pub fn of_watched_object(sight_dist: usize, up: bool) -> Self {
+        TerrainSight {
+            terrain: Terrain::Watched,
+            sight_dist,
+            up,
         }
     }
 
@@ -161,13 +178,18 @@ impl TerrainSight {
         let (cx, cy) = (mean(lane.xs), mean(lane.ys));
         let d = self.sight_dist as f64;
         let out = &mut out[..self.len()];
-        // Each column's extreme so far, NaN while it has none (terrain points are finite).
+        // Each column's extreme so far, NaN while it has none (a point that passes the tests
+        // below is not NaN).
         // EvoGym first keeps the points within the whole window and on the right side of
         // the centre, then takes each column's extreme over them; an extreme does not
         // depend on the order, so one pass over the points, with the same tests, gives the
         // same values without a list of them on every step.
         out.fill(f64::NAN);
-        for (&x, &y) in self.xs.iter().zip(&self.ys) {
+        let (xs, ys) = match &self.terrain {
+            Terrain::Fixed { xs, ys } => (xs.as_slice(), ys.as_slice()),
+            Terrain::Watched => (lane.object.xs, lane.object.ys),
+        };
+        for (&x, &y) in xs.iter().zip(ys) {
             let inside = x > cx - (d + 0.5) && x < cx + (d + 0.5);
             let beyond = if self.up { y > cy } else { y < cy };
             if !(inside && beyond) {

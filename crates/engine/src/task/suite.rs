@@ -21,7 +21,9 @@ use super::shape::{
     WINGSPAN_MAXIMIZER_TASK,
 };
 use super::traverse::{Traverse, TraverseTask, TRAVERSE_SIGHT};
-use super::walker::{WalkerTask, BRIDGE_WALKER_TASK, CLIMBER_SOFT_TASK, CLIMBER_TASK, WALKER_TASK};
+use super::walker::{
+    WalkerTask, BRIDGE_WALKER_TASK, CAVE_CRAWLER_TASK, CLIMBER_SOFT_TASK, CLIMBER_TASK, WALKER_TASK,
+};
 use super::Task;
 
 /// One of EvoGym's environments (see the [module](self) documentation).
@@ -145,6 +147,16 @@ pub const SUITE: &[EvoGymEnv] = &[
         at: (2, 5),
         max_episode_steps: 500,
         build: |_, points| Ok(Arc::new(WalkerTask::bridge_walker(points))),
+    },
+    EvoGymEnv {
+        name: CAVE_CRAWLER_TASK,
+        world: "CaveCrawler-v0.json",
+        at: (1, 2),
+        max_episode_steps: 1000,
+        build: |model, points| {
+            let cave = object_index(model, CAVE_CRAWLER_TASK, "terrain")?;
+            Ok(Arc::new(WalkerTask::cave_crawler(points, cave)))
+        },
     },
     EvoGymEnv {
         name: JUMPER_TASK,

@@ -3,18 +3,22 @@
 //! (`evogym.envs.walk:SoftBridge`, a robot at (2, 5) on a soft bridge whose ends are fixed);
 //! and the two climbs that are walks upwards, `Climber-v0` (`evogym.envs.climb:Climb0`, a
 //! robot at (1, 1) in a vertical shaft) and `Climber-v1` (`Climb1`, a shaft with soft
-//! walls). tests/reference/README.md describes the measured episodes they are checked
-//! against.
+//! walls); and `CaveCrawler-v0` (`evogym.envs.walk:Duck`, a robot at (1, 2) crawling
+//! through a cave of soft and fixed voxels that gives as it passes). tests/reference/README.md
+//! describes the measured episodes they are checked against.
 //!
 //! The arithmetic is EvoGym's, written out in its order ([`super::evogym`]):
 //!
 //! - observation: the mean velocity (x, y) times 0.1, for `BridgeWalker-v0` then the robot's
 //!   orientation (EvoGym's `object_orientation_at_time`, radians, not scaled), then every
 //!   point's position minus the mean position, all x then all y, times 0.1 (`2 + 2 n`
-//!   values, `3 + 2 n` with the orientation);
+//!   values, `3 + 2 n` with the orientation); `CaveCrawler-v0` adds the cave's floor and
+//!   ceiling seen 5 columns to each side of the centre of mass, where the cave's points are
+//!   after the step ([`TerrainSight::of_watched_object`]; `2 + 2 n + 22` values);
 //! - reward: the mean x (the climbs: y) after the step minus before (both from positions
 //!   times 0.1), minus 3 when the self-collision test fired (which also terminates), plus 1
-//!   once the mean passes the goal (99 voxels on `Walker-v0`, 60 on `BridgeWalker-v0`, a
+//!   once the mean passes the goal (99 voxels on `Walker-v0`, 60 on `BridgeWalker-v0`, 69
+//!   on `CaveCrawler-v0`, a
 //!   height of 86 on `Climber-v0` and 65 on `Climber-v1`; which terminates too);
 //! - no fitness of its own beyond the episode's return; [`Task::score`] gives the paper's
 //!   displacement form so that a walker run ranks like the platform.
@@ -23,7 +27,7 @@ use crate::episode::Score;
 
 use super::evogym::{
     body_observation, body_observation_len, displacement_score, mean_of_scaled, unless_unstable,
-    BENCHMARK_UNIT,
+    TerrainSight, BENCHMARK_UNIT,
 };
 use super::{LaneView, Reward, StepView, Task};
 
@@ -31,6 +35,11 @@ use super::{LaneView, Reward, StepView, Task};
 pub const WALKER_TASK: &str = "Walker-v0";
 /// EvoGym's environment id of the walk over the soft bridge.
 pub const BRIDGE_WALKER_TASK: &str = "BridgeWalker-v0";
+/// EvoGym's environment id of the crawl through the soft cave.
+pub const CAVE_CRAWLER_TASK: &str = "CaveCrawler-v0";
+/// Columns of the cave's floor and ceiling the crawler sees on each side (EvoGym's
+/// `self.sight_dist`).
+pub const CAVE_SIGHT: usize = 5;
 /// EvoGym's environment id of the climb up the rigid shaft.
 pub const CLIMBER_TASK: &str = "Climber-v0";
 /// EvoGym's environment id of the climb up the shaft with soft walls.
@@ -50,6 +59,9 @@ pub struct WalkerTask {
     upwards: bool,
     /// The observation holds the robot's orientation after its velocity.
     orientation: bool,
+    /// The terrain object whose floor and ceiling the observation ends with, where it is
+    /// now (`CaveCrawler-v0`'s cave): its index in the model and the two sights.
+    cave: Option<(usize, [TerrainSight; 2])>,
 }
 
 impl WalkerTask {
@@ -61,6 +73,7 @@ impl WalkerTask {
             goal_voxels: 99.0,
             upwards: false,
             orientation: false,
+            cave: None,
         }
     }
 
@@ -72,6 +85,26 @@ impl WalkerTask {
             goal_voxels: 60.0,
             upwards: false,
             orientation: true,
+            cave: None,
+        }
+    }
+
+    /// `CaveCrawler-v0` for a robot of `points` point masses, in the cave that is object
+    /// `cave` of the world's model.
+    pub fn cave_crawler(points: usize, cave: usize) -> Self {
+        WalkerTask {
+            name: CAVE_CRAWLER_TASK,
+            points,
+            goal_voxels: 69.0,
+            upwards: false,
+            orientation: false,
+            cave: Some((
+                cave,
+                [
+                    TerrainSight::of_watched_object(CAVE_SIGHT, false),
+                    TerrainSight::of_watched_object(CAVE_SIGHT, true),
+                ],
+            )),
         }
     }
 
@@ -83,6 +116,7 @@ impl WalkerTask {
             goal_voxels: 86.0,
             upwards: true,
             orientation: false,
+            cave: None,
         }
     }
 
@@ -94,6 +128,7 @@ impl WalkerTask {
             goal_voxels: 65.0,
             upwards: true,
             orientation: false,
+            cave: None,
         }
     }
 }
@@ -115,12 +150,26 @@ impl Task for WalkerTask {
         false
     }
 
+    fn watched_object(&self) -> Option<usize> {
+        self.cave.as_ref().map(|(cave, _)| *cave)
+    }
+
     fn observation_len(&self) -> usize {
-        body_observation_len(self.points, self.orientation, None)
+        let sights = self
+            .cave
+            .as_ref()
+            .map_or(0, |(_, [floor, ceiling])| floor.len() + ceiling.len());
+        body_observation_len(self.points, self.orientation, None) + sights
     }
 
     fn observe(&self, lane: &LaneView<'_>, out: &mut [f64]) {
-        body_observation(lane, self.orientation, None, out);
+        let body = body_observation_len(self.points, self.orientation, None);
+        body_observation(lane, self.orientation, None, &mut out[..body]);
+        if let Some((_, [floor, ceiling])) = &self.cave {
+            let (below, above) = out[body..].split_at_mut(floor.len());
+            floor.observe(lane, below);
+            ceiling.observe(lane, above);
+        }
     }
 
     fn reward(&self, step: &StepView<'_>, _state: &mut [f64]) -> Reward {
