@@ -8,21 +8,36 @@ use std::sync::Arc;
 
 use spikewalk_engine::episode::Stepper;
 use spikewalk_engine::physics::Lockstep;
-use spikewalk_engine::task::suite;
+use spikewalk_engine::task::{suite, Draws};
 use spikewalk_engine::world::{Model, Scene};
 
-use crate::support::{read_csv, reference, robot_file};
+use crate::support::{read_csv, read_json, reference, robot_file};
 
 fn replay(name: &str, episode: &str) {
     let env = suite::find(name).unwrap();
-    let scene = Scene::load(
-        &reference("worlds").join(env.world),
-        &robot_file("ubot.json"),
-        env.at,
-    )
-    .expect("EvoGym's world loads with the Ubot");
+    // An environment that moves its added objects by a random offset recorded the one in
+    // effect beside the episode.
+    let bodies = read_json(&reference(&episode.replace("_ubot.csv", "_bodies.json")));
+    let offset = match &bodies["bodies"]["ubot"]["package_offset"] {
+        serde_json::Value::Array(xy) => (xy[0].as_i64().unwrap(), xy[1].as_i64().unwrap()),
+        _ => (0, 0),
+    };
+    assert!(
+        matches!(env.draws, Some(Draws::AddedOffset(_))) || offset == (0, 0),
+        "{name}: an offset for an environment that draws none"
+    );
+    let scene = env
+        .scene_at_offset(&reference("worlds"), &robot_file("ubot.json"), offset)
+        .expect("EvoGym's world loads with the Ubot");
     let model = Model::build(&scene);
-    let task = env.task(&model).unwrap();
+    // An environment that draws its goals recorded those of the episode.
+    let task = match &bodies["bodies"]["ubot"]["goals"] {
+        serde_json::Value::Array(goals) => {
+            let goals = goals.iter().map(|g| g.as_i64().unwrap()).collect();
+            env.task_with_goals(&model, goals).unwrap()
+        }
+        _ => env.task(&model).unwrap(),
+    };
     let mut bodies = Lockstep::new(Arc::new(model), 2);
     let mut stepper = Stepper::new(&bodies, task, Some(env.max_episode_steps)).unwrap();
     let (header, rows) = read_csv(&reference(episode));
@@ -92,21 +107,39 @@ fn replay(name: &str, episode: &str) {
     );
 }
 
-/// The Ubot on the world of suite entry `env`, at its placement.
+/// The Ubot on the world of suite entry `env`, at its placement, with the objects it adds.
 fn ubot_on(env: &suite::EvoGymEnv) -> Model {
-    let scene = Scene::load(
-        &reference("worlds").join(env.world),
-        &robot_file("ubot.json"),
-        env.at,
-    )
-    .expect("EvoGym's world loads with the Ubot");
+    let scene = env
+        .scene(&reference("worlds"), &robot_file("ubot.json"))
+        .expect("EvoGym's world loads with the Ubot");
     Model::build(&scene)
 }
 
 #[test]
 fn every_suite_entry_builds_a_task_of_its_own_name_on_its_world() {
     for env in suite::SUITE {
-        let task = env.task(&ubot_on(env)).unwrap();
+        let model = ubot_on(env);
+        let task = match env.draws {
+            Some(Draws::Goals(_)) => {
+                let error = env.task(&model).unwrap_err().to_string();
+                assert_eq!(
+                    error,
+                    format!(
+                        "{} walks to goals drawn for each episode: give them (task_with_goals)",
+                        env.name
+                    )
+                );
+                env.task_with_goals(&model, vec![40]).unwrap()
+            }
+            _ => {
+                let error = env.task_with_goals(&model, vec![40]).unwrap_err();
+                assert_eq!(
+                    error.to_string(),
+                    format!("{} does not walk to goals", env.name)
+                );
+                env.task(&model).unwrap()
+            }
+        };
         assert_eq!(task.name(), env.name);
         assert_eq!(suite::find(env.name).unwrap().world, env.world);
     }
@@ -278,4 +311,19 @@ fn flipper_v0_counts_its_flips_on_the_stepper_as_in_evogyms_episode_bit_for_bit(
 #[test]
 fn cave_crawler_v0_sees_its_soft_cave_move_on_the_stepper_as_in_evogyms_episode_bit_for_bit() {
     replay("CaveCrawler-v0", "cave_crawler_v0_ubot.csv");
+}
+
+#[test]
+fn traverser_v0_sees_its_free_blocks_move_on_the_stepper_as_in_evogyms_episode_bit_for_bit() {
+    replay("Traverser-v0", "traverser_v0_ubot.csv");
+}
+
+#[test]
+fn catcher_v0_with_its_package_where_evogym_drew_it_equals_evogyms_episode_bit_for_bit() {
+    replay("Catcher-v0", "catcher_v0_ubot.csv");
+}
+
+#[test]
+fn bidirectional_walker_v0_walks_to_the_goals_evogym_drew_bit_for_bit() {
+    replay("BidirectionalWalker-v0", "bidirectional_walker_v0_ubot.csv");
 }

@@ -38,6 +38,11 @@ pub trait Bodies {
     fn read_object(&self, lane: usize, object: usize, points: [&mut [f64]; 4]) {
         let _ = (lane, object, points);
     }
+    /// Writes lane `lane`'s positions (voxel units) of object `object`
+    /// ([`Bodies::object_point_count`] values each; none by default).
+    fn read_object_positions(&self, lane: usize, object: usize, xs: &mut [f64], ys: &mut [f64]) {
+        let _ = (lane, object, xs, ys);
+    }
     /// Writes lane `lane`'s positions of object `object` in internal units (none by
     /// default).
     fn read_object_internal(&self, lane: usize, object: usize, xs: &mut [f64], ys: &mut [f64]) {
@@ -112,6 +117,10 @@ impl Bodies for Lockstep {
     fn read_object(&self, lane: usize, object: usize, [xs, ys, vxs, vys]: [&mut [f64]; 4]) {
         self.object_positions(lane, object, xs, ys);
         self.object_velocities(lane, object, vxs, vys);
+    }
+
+    fn read_object_positions(&self, lane: usize, object: usize, xs: &mut [f64], ys: &mut [f64]) {
+        self.object_positions(lane, object, xs, ys);
     }
 
     fn read_object_internal(&self, lane: usize, object: usize, xs: &mut [f64], ys: &mut [f64]) {

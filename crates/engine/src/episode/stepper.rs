@@ -1,7 +1,8 @@
 //! [`Stepper`]: the one way an episode advances. It keeps what a task needs of every lane
 //! of some [`Bodies`] (the robot's points now, before the last step and at time 0,
 //! velocities where the task reads them, and the points of the one other object a task may
-//! watch, now and before the last step) and steps them: set an action, take a step, and
+//! watch, now and before the last step, and of the terrain that moves where a task sees
+//! some) and steps them: set an action, take a step, and
 //! hear per lane the reward, EvoGym's `terminated` and `truncated` (kept apart), the
 //! self-collision flag and whether a position became non-finite. Observations are computed
 //! on request. The stepper holds no borrow of the bodies between calls, so a caller may keep
@@ -10,7 +11,7 @@
 use std::sync::Arc;
 
 use crate::control::clip_action;
-use crate::task::{InternalPositions, LaneView, ObjectView, StepView, Task};
+use crate::task::{InternalPositions, LaneView, ObjectView, StepView, Task, TerrainView};
 
 use super::{first_non_finite, Bodies, EpisodeError, Score};
 
@@ -57,6 +58,10 @@ pub struct Stepper {
     /// The watched object's internal-unit positions now and at time 0, where the task reads
     /// orientations.
     object_internal: [Vec<f64>; 4],
+    /// The moving terrain's objects with their point counts, where the task sees some.
+    terrain: Vec<(usize, usize)>,
+    /// Its points' x and y now, lane by lane.
+    terrain_points: [Vec<f64>; 2],
     /// The clipped action in force in each lane.
     actions: Vec<f64>,
     collided: Vec<bool>,
@@ -88,6 +93,12 @@ impl Stepper {
             .map(|index| (index, bodies.object_point_count(index)));
         let object_all = object.map_or(0, |(_, m)| m * lanes);
         let state = vec![0.0; task.state_len() * lanes];
+        let terrain: Vec<(usize, usize)> = task
+            .moving_terrain()
+            .iter()
+            .map(|&index| (index, bodies.object_point_count(index)))
+            .collect();
+        let terrain_all = terrain.iter().map(|&(_, m)| m).sum::<usize>() * lanes;
         let object_internal = if task.reads_orientation() {
             object_all
         } else {
@@ -112,6 +123,8 @@ impl Stepper {
             object,
             object_points: std::array::from_fn(|_| vec![0.0; object_all]),
             object_internal: std::array::from_fn(|_| vec![0.0; object_internal]),
+            terrain,
+            terrain_points: std::array::from_fn(|_| vec![0.0; terrain_all]),
             actions: vec![0.0; actuators * lanes],
             collided: vec![false; lanes],
             steps: vec![
@@ -181,6 +194,12 @@ impl Stepper {
         lane * m..(lane + 1) * m
     }
 
+    /// Lane `lane`'s slots of the moving terrain's points (empty without any).
+    fn terrain_range(&self, lane: usize) -> std::ops::Range<usize> {
+        let m = self.terrain_points[0].len() / self.lanes;
+        lane * m..(lane + 1) * m
+    }
+
     fn read_lane<B: Bodies + ?Sized>(&mut self, bodies: &B, lane: usize) {
         let range = self.range(lane);
         bodies.read_positions(
@@ -216,6 +235,12 @@ impl Stepper {
                 let [xs, ys, ..] = &mut self.object_internal;
                 bodies.read_object_internal(lane, object, &mut xs[slots.clone()], &mut ys[slots]);
             }
+        }
+        let mut at = self.terrain_range(lane).start;
+        let [xs, ys] = &mut self.terrain_points;
+        for &(object, m) in &self.terrain {
+            bodies.read_object_positions(lane, object, &mut xs[at..at + m], &mut ys[at..at + m]);
+            at += m;
         }
     }
 
@@ -355,6 +380,13 @@ impl Stepper {
             objects.clone()
         };
         let [ixs, iys, initial_ixs, initial_iys] = &self.object_internal;
+        let terrain = self.terrain_range(lane);
+        let carried = self.task.state_len();
+        let state = if self.state.is_empty() {
+            &[][..]
+        } else {
+            &self.state[lane * carried..(lane + 1) * carried]
+        };
         LaneView {
             xs: &self.xs[range.clone()],
             ys: &self.ys[range.clone()],
@@ -380,6 +412,11 @@ impl Stepper {
                     initial_ys: &initial_iys[object_internal],
                 },
             },
+            terrain: TerrainView {
+                xs: &self.terrain_points[0][terrain.clone()],
+                ys: &self.terrain_points[1][terrain],
+            },
+            state,
             time: self.time,
         }
     }

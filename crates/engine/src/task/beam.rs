@@ -1,6 +1,9 @@
 //! EvoGym 2.0's beam tasks (`evogym.envs.manipulate`), to the bit: `BeamToppler-v0`
 //! (`ToppleBeam`: knock over a beam standing on pegs) and `BeamSlider-v0` (`SlideBeam`: slide
-//! it to the left), the robot at voxel (1, 1) of each world. tests/reference/README.md
+//! it to the left), the robot at voxel (1, 1) of each world; and `Catcher-v0`
+//! (`CatchSmallRect`: catch a package that falls from above onto two pegs, the robot at
+//! (22, 1) on Walker-v0's ground), whose observation is theirs with the package for the beam.
+//! tests/reference/README.md
 //! describes the measured episodes they are checked against. In EvoGym's arithmetic
 //! ([`super::evogym`]), with the means before (1) and after (2) the step of the beam (b) and
 //! the robot (r), from positions times 0.1 summed in order:
@@ -12,7 +15,10 @@
 //! - reward: `|bx1 − rx1| − |bx2 − rx2|` (the robot coming closer to the beam), then for the
 //!   toppler `+ |bx2 − bx1| + 3 |by2 − by1| + 10 (by1 − by2)`, for the slider `+ (bx2 − bx1)`;
 //!   minus 3 when the self-collision test fired; plus 1 once the beam's mean x is below 0.2,
-//!   which ends the episode, as the self-collision test does.
+//!   which ends the episode, as the self-collision test does;
+//! - the catcher's reward: `|rx1 − px1| − |rx2 − px2|` (the robot keeping under the package
+//!   p), plus `10 (py2 − py1)` while the package's mean height `py2` is below 0.5 (5 voxels),
+//!   minus 3 when the self-collision test fired, which alone ends its episode.
 
 use crate::episode::Score;
 
@@ -26,19 +32,35 @@ use super::{LaneView, Reward, StepView, Task};
 pub const BEAM_TOPPLER_TASK: &str = "BeamToppler-v0";
 /// EvoGym's environment id of the sliding.
 pub const BEAM_SLIDER_TASK: &str = "BeamSlider-v0";
+/// EvoGym's environment id of the catch.
+pub const CATCHER_TASK: &str = "Catcher-v0";
 
 /// The bonus for getting the beam there.
 const DONE_BONUS: f64 = 1.0;
+/// Below this height (voxels; EvoGym's `thresh_height = 5.0*self.VOXEL_SIZE`) the catcher
+/// pays for the package's fall.
+const CATCH_HEIGHT: f64 = 5.0;
 
 /// One of EvoGym's beam tasks for one robot (see the [module](self) documentation).
 #[derive(Debug, Clone)]
 pub struct BeamTask {
     name: &'static str,
     points: usize,
-    /// The beam's load-order index in the world's model.
+    /// The beam's (the package's) load-order index in the world's model.
     beam: usize,
-    /// The toppler's reward (the beam's every move and fall count) rather than the slider's.
-    topple: bool,
+    /// Which reward.
+    kind: BeamKind,
+}
+
+/// The reward of a [`BeamTask`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum BeamKind {
+    /// The toppler's: the beam's every move and fall count.
+    Topple,
+    /// The slider's: the beam's move left counts.
+    Slide,
+    /// The catcher's: staying under the package, and its fall near the ground.
+    Catch,
 }
 
 impl BeamTask {
@@ -48,7 +70,7 @@ impl BeamTask {
             name: BEAM_TOPPLER_TASK,
             points,
             beam,
-            topple: true,
+            kind: BeamKind::Topple,
         }
     }
 
@@ -58,7 +80,17 @@ impl BeamTask {
             name: BEAM_SLIDER_TASK,
             points,
             beam,
-            topple: false,
+            kind: BeamKind::Slide,
+        }
+    }
+
+    /// `Catcher-v0` for a robot of `points` point masses and the package, object `package`.
+    pub fn catcher(points: usize, package: usize) -> Self {
+        BeamTask {
+            name: CATCHER_TASK,
+            points,
+            beam: package,
+            kind: BeamKind::Catch,
         }
     }
 }
@@ -107,8 +139,17 @@ impl Task for BeamTask {
         let (bx2, by2) = (mean_of_scaled(beam.xs), mean_of_scaled(beam.ys));
         let rx1 = mean_of_scaled(step.xs_before);
         let rx2 = mean_of_scaled(step.after.xs);
+        if self.kind == BeamKind::Catch {
+            // EvoGym writes |r − p|; a difference's absolute value does not depend on the
+            // order, to the bit.
+            let mut value = (rx1 - bx1).abs() - (rx2 - bx2).abs();
+            if by2 < CATCH_HEIGHT * BENCHMARK_UNIT {
+                value += 10.0 * (by2 - by1);
+            }
+            return unless_unstable(value, step.self_collision);
+        }
         let mut value = (bx1 - rx1).abs() - (bx2 - rx2).abs();
-        if self.topple {
+        if self.kind == BeamKind::Topple {
             value += (bx2 - bx1).abs() * 1.0;
             value += (by2 - by1).abs() * 3.0;
             value += (by1 - by2) * 10.0;

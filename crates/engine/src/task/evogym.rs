@@ -109,9 +109,9 @@ const SIGHT_RANGE: f64 = 5.0;
 
 /// EvoGym's `get_floor_obs(robot, terrain, sight_dist)` or `get_ceil_obs` of a benchmark
 /// environment. Over terrain that never moves (every point fixed) the points are read once,
-/// when the task is built; over terrain that moves (CaveCrawler-v0's soft cave) they are the
-/// points of the object the task watches ([`super::Task::watched_object`]), read after every
-/// step. EvoGym computes it in EvoSim's voxel units and scales the result by 0.1; the
+/// when the task is built; over terrain that moves (CaveCrawler-v0's soft cave, Traverser-v0's
+/// free blocks) they are the task's moving terrain ([`super::Task::moving_terrain`]), read
+/// after every step. EvoGym computes it in EvoSim's voxel units and scales the result by 0.1; the
 /// arithmetic below is its, in its order (the extrema and the masks do not depend on it).
 #[derive(Debug, Clone)]
 pub struct TerrainSight {
@@ -128,8 +128,8 @@ pub struct TerrainSight {
 enum Terrain {
     /// Fixed points, voxel units, in EvoGym's concatenation order.
     Fixed { xs: Vec<f64>, ys: Vec<f64> },
-    /// The lane's watched object, as it is now ([`LaneView::object`]).
-    Watched,
+    /// The lane's moving terrain, as it is now ([`LaneView::terrain`]).
+    Moving,
 }
 
 impl TerrainSight {
@@ -150,11 +150,11 @@ impl TerrainSight {
         }
     }
 
-    /// The floor below, or with `up` the ceiling above, over the points of the object the
-    /// task watches, where they are at each step; `sight_dist` columns to each side.
-    pub fn of_watched_object(sight_dist: usize, up: bool) -> Self {
+    /// The floor below, or with `up` the ceiling above, over the task's moving terrain,
+    /// where it is at each step; `sight_dist` columns to each side.
+    pub fn of_moving_terrain(sight_dist: usize, up: bool) -> Self {
         TerrainSight {
-            terrain: Terrain::Watched,
+            terrain: Terrain::Moving,
             sight_dist,
             up,
         }
@@ -187,7 +187,7 @@ impl TerrainSight {
         out.fill(f64::NAN);
         let (xs, ys) = match &self.terrain {
             Terrain::Fixed { xs, ys } => (xs.as_slice(), ys.as_slice()),
-            Terrain::Watched => (lane.object.xs, lane.object.ys),
+            Terrain::Moving => (lane.terrain.xs, lane.terrain.ys),
         };
         for (&x, &y) in xs.iter().zip(ys) {
             let inside = x > cx - (d + 0.5) && x < cx + (d + 0.5);

@@ -5,18 +5,20 @@
 //!
 //! - [`platform`]: the paper's task, a robot walking along its world (the Ubot on the
 //!   100-voxel platform): fitness 100 − displacement of the mean x.
-//! - [`walker`]: EvoGym's `Walker-v0`, `BridgeWalker-v0`, `Climber-v0` and `Climber-v1`, to
-//!   the bit.
+//! - [`walker`]: EvoGym's `Walker-v0`, `BridgeWalker-v0`, `CaveCrawler-v0` (whose cave of
+//!   soft voxels is terrain that moves: [`Task::moving_terrain`]), `Climber-v0` and
+//!   `Climber-v1`, to the bit.
 //! - [`jumper`]: EvoGym's `Jumper-v0`, to the bit.
 //! - [`flipper`]: EvoGym's `Flipper-v0`, to the bit (a task that carries state from step
 //!   to step: [`Task::state_len`]).
+//! - [`goals`]: EvoGym's `BidirectionalWalker-v0`, to the bit, for goals drawn per episode.
 //! - [`traverse`]: EvoGym's traversals of fixed terrain (`UpStepper-v0`, `DownStepper-v0`,
-//!   `ObstacleTraverser-v0/v1`, `Hurdler-v0`, `PlatformJumper-v0`, `GapJumper-v0`), to the
-//!   bit.
+//!   `ObstacleTraverser-v0/v1`, `Hurdler-v0`, `PlatformJumper-v0`, `GapJumper-v0`) and of
+//!   free blocks (`Traverser-v0`), to the bit.
 //! - [`pipe`]: EvoGym's `Climber-v2`, to the bit.
 //! - [`package`]: EvoGym's `Carrier-v0/v1`, `Pusher-v0/v1`, `Thrower-v0` and `Lifter-v0`,
 //!   to the bit.
-//! - [`beam`]: EvoGym's `BeamToppler-v0` and `BeamSlider-v0`, to the bit.
+//! - [`beam`]: EvoGym's `BeamToppler-v0`, `BeamSlider-v0` and `Catcher-v0`, to the bit.
 //! - [`balancer`]: EvoGym's `Balancer-v0` and `Balancer-v1`, to the bit.
 //! - [`shape`]: EvoGym's shape-change tasks (`AreaMaximizer-v0`, `AreaMinimizer-v0`,
 //!   `WingspanMazimizer-v0`, `HeightMaximizer-v0`), to the bit.
@@ -31,6 +33,7 @@ pub mod balancer;
 pub mod beam;
 pub mod evogym;
 pub mod flipper;
+pub mod goals;
 pub mod jumper;
 pub mod package;
 pub mod pipe;
@@ -45,12 +48,13 @@ use std::fmt::Debug;
 pub use balancer::BalancerTask;
 pub use beam::BeamTask;
 pub use flipper::FlipperTask;
+pub use goals::WalkGoalsTask;
 pub use jumper::JumperTask;
 pub use package::PackageTask;
 pub use pipe::PipeClimberTask;
 pub use platform::PlatformTask;
 pub use shape::ShapeTask;
-pub use suite::{EvoGymEnv, SuiteError, UnknownTask, SUITE};
+pub use suite::{Added, Draws, EvoGymEnv, RandomOffset, SuiteError, UnknownTask, SUITE};
 pub use traverse::TraverseTask;
 pub use walker::WalkerTask;
 
@@ -79,9 +83,25 @@ pub struct LaneView<'a> {
     /// The object the task watches ([`Task::watched_object`]) now: empty slices unless it
     /// watches one.
     pub object: ObjectView<'a>,
+    /// The points of the terrain that moves ([`Task::moving_terrain`]) now, object after
+    /// object: empty slices unless the task sees such terrain.
+    pub terrain: TerrainView<'a>,
+    /// The task's carried values ([`Task::state_len`]) after the last step; empty in the
+    /// view a reward is given (the reward gets them to update instead).
+    pub state: &'a [f64],
     /// Steps taken since the episode started (EvoGym's `get_time()`, except that steps a
     /// self-collision aborted count here too).
     pub time: usize,
+}
+
+/// The points of a task's moving terrain, voxel units, as EvoGym's `object_pos_at_time` of
+/// each object reports them, concatenated in the task's order.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TerrainView<'a> {
+    /// x of every point.
+    pub xs: &'a [f64],
+    /// y of every point.
+    pub ys: &'a [f64],
 }
 
 /// The points of the object a task watches (the package, the beam), voxel units, as
@@ -176,6 +196,14 @@ pub trait Task: Send + Sync + Debug {
         None
     }
 
+    /// The objects (load-order indices in the model) whose points the task sees as terrain
+    /// that moves (CaveCrawler-v0's soft cave, Traverser-v0's ground and free blocks): the
+    /// stepper reads their positions after every step into [`LaneView::terrain`], in this
+    /// order. Terrain that never moves is better read once, when the task is built.
+    fn moving_terrain(&self) -> &[usize] {
+        &[]
+    }
+
     /// Whether a position that becomes NaN or infinite terminates the episode (EvoGym's
     /// own environments do not look).
     fn ends_on_non_finite(&self) -> bool {
@@ -219,6 +247,8 @@ pub(crate) fn still_lane<'a>(xs: &'a [f64], ys: &'a [f64]) -> LaneView<'a> {
         initial_ys: ys,
         internal: InternalPositions::default(),
         object: ObjectView::default(),
+        terrain: TerrainView::default(),
+        state: &[],
         time: 0,
     }
 }

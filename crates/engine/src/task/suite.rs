@@ -4,15 +4,17 @@
 //! reads the terrain's points there). The Python environments and the tests look tasks up
 //! here, so that a task's world, placement and length are written once.
 
+use std::path::Path;
 use std::sync::Arc;
 
 use crate::physics::constants::VOXEL_SIZE;
-use crate::world::Model;
+use crate::world::{read_objects, Model, Scene, WorldError};
 
 use super::balancer::{BalancerTask, BALANCER_JUMP_TASK, BALANCER_TASK};
-use super::beam::BeamTask;
+use super::beam::{BeamTask, CATCHER_TASK};
 use super::evogym::TerrainSight;
 use super::flipper::{FlipperTask, FLIPPER_TASK};
+use super::goals::{GoalDraw, GoalsError, WalkGoalsTask, BIDIRECTIONAL_WALKER_TASK};
 use super::jumper::{JumperTask, JUMPER_SIGHT, JUMPER_TASK};
 use super::package::{PackageKind, PackageTask};
 use super::pipe::{PipeClimberTask, CLIMBER_PIPE_TASK, PIPE_SIGHT};
@@ -37,22 +39,119 @@ pub struct EvoGymEnv {
     pub at: (i64, i64),
     /// gymnasium's `max_episode_steps` for the environment (truncated from there on).
     pub max_episode_steps: usize,
+    /// The objects the environment adds to its world in code, after the robot (EvoGym's
+    /// `world.add_object`), in that order.
+    pub added: &'static [Added],
+    /// What the environment draws from Python's `random` at `gym.make` and at every
+    /// `reset`, if anything.
+    pub draws: Option<Draws>,
     build: Build,
+}
+
+/// What an environment draws from Python's `random` for each episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Draws {
+    /// An offset of the added objects (Catcher-v0's package and pegs).
+    AddedOffset(RandomOffset),
+    /// The goals walked to (BidirectionalWalker-v0's): a task is built for them,
+    /// [`EvoGymEnv::task_with_goals`].
+    Goals(GoalDraw),
+}
+
+/// A random offset of an environment's added objects, voxels: EvoGym draws
+/// `random.randint(x.0, x.1)`, then `random.randint(y.0, y.1)` (both ends included) from
+/// Python's `random`, and adds it to every added object's place.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RandomOffset {
+    /// The range of x, both ends included.
+    pub x: (i64, i64),
+    /// The range of y, both ends included.
+    pub y: (i64, i64),
+}
+
+/// An object an environment adds to its world in code: EvoGym's
+/// `WorldObject.from_json(file)`, `set_pos(at)`, `rename(name)`, `world.add_object(...)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Added {
+    /// The object's file name in EvoGym's `envs/sim_files/`.
+    pub file: &'static str,
+    /// Where its bottom-left corner goes (voxels).
+    pub at: (i64, i64),
+    /// Its name in the world.
+    pub name: &'static str,
 }
 
 /// How an entry builds its task: from the world's model and the robot's point count.
 type Build = fn(&Model, usize) -> Result<Arc<dyn Task>, SuiteError>;
 
 impl EvoGymEnv {
+    /// The environment's world with `robot` (a robot file) placed as the environment places
+    /// it: the world file and the files of the objects it adds, found in `worlds` (EvoGym's
+    /// `envs/sim_files/`, or a copy of it).
+    pub fn scene(&self, worlds: &Path, robot: &Path) -> Result<Scene, WorldError> {
+        self.scene_at_offset(worlds, robot, (0, 0))
+    }
+
+    /// [`EvoGymEnv::scene`] with the added objects moved by `offset` (voxels), as an
+    /// environment that draws a [`Draws::AddedOffset`] moves them.
+    pub fn scene_at_offset(
+        &self,
+        worlds: &Path,
+        robot: &Path,
+        offset: (i64, i64),
+    ) -> Result<Scene, WorldError> {
+        let world = worlds.join(self.world);
+        let mut objects = read_objects(&world)?;
+        for added in self.added {
+            let path = worlds.join(added.file);
+            let mut shapes = read_objects(&path)?;
+            if shapes.len() != 1 {
+                return Err(WorldError::Invalid {
+                    path,
+                    object: None,
+                    message: format!(
+                        "an added object's file must hold exactly one object, this one holds {}",
+                        shapes.len()
+                    ),
+                });
+            }
+            let mut shape = shapes.remove(0);
+            shape.name = added.name.to_owned();
+            shape.pos = (added.at.0 + offset.0, added.at.1 + offset.1);
+            objects.push(shape);
+        }
+        Scene::assemble(&world, objects, robot, read_objects(robot)?, self.at)
+    }
+
     /// The task for the robot of `model` (the object named `robot`, with an actuator), a
     /// world built from [`EvoGymEnv::world`] with the robot at [`EvoGymEnv::at`].
     pub fn task(&self, model: &Model) -> Result<Arc<dyn Task>, SuiteError> {
-        let robot = model
+        (self.build)(model, self.robot_points(model)?)
+    }
+
+    /// The task of an environment that draws its goals ([`Draws::Goals`]) for one episode's
+    /// `goals` (voxels, in order), for the robot of `model`.
+    pub fn task_with_goals(
+        &self,
+        model: &Model,
+        goals: Vec<i64>,
+    ) -> Result<Arc<dyn Task>, SuiteError> {
+        if !matches!(self.draws, Some(Draws::Goals(_))) {
+            return Err(SuiteError::NoGoals { task: self.name });
+        }
+        let task = WalkGoalsTask::new(self.robot_points(model)?, goals)?;
+        Ok(Arc::new(task))
+    }
+
+    /// The number of points of the robot of `model` (the object named `robot`, with an
+    /// actuator).
+    fn robot_points(&self, model: &Model) -> Result<usize, SuiteError> {
+        model
             .objects
             .iter()
             .find(|object| object.name == "robot" && object.is_robot)
-            .ok_or(SuiteError::NoRobot { task: self.name })?;
-        (self.build)(model, robot.points.len())
+            .map(|robot| robot.points.len())
+            .ok_or(SuiteError::NoRobot { task: self.name })
     }
 }
 
@@ -77,6 +176,22 @@ pub enum SuiteError {
         /// What is wrong with it.
         problem: &'static str,
     },
+    /// The environment draws its goals for each episode: build it with
+    /// [`EvoGymEnv::task_with_goals`].
+    #[error("{task} walks to goals drawn for each episode: give them (task_with_goals)")]
+    NeedsGoals {
+        /// The task's name.
+        task: &'static str,
+    },
+    /// Goals given to an environment that has none.
+    #[error("{task} does not walk to goals")]
+    NoGoals {
+        /// The task's name.
+        task: &'static str,
+    },
+    /// The goals cannot make the task.
+    #[error(transparent)]
+    Goals(#[from] GoalsError),
 }
 
 /// The points of the objects `names` of `model`, in that order, as `task` sees them: all
@@ -132,6 +247,165 @@ fn fixed_floor(
     Ok(TerrainSight::floor(xs, ys, sight_dist))
 }
 
+/// Traverser-v0's blocks (`BlockSoup.blocks`: x, y and side, the file `rigid_<side>x<side>.json`),
+/// named `block_0`, `block_1`, ... in order.
+const TRAVERSER_BLOCKS: &[Added] = &[
+    Added {
+        file: "rigid_3x3.json",
+        at: (20, 1),
+        name: "block_0",
+    },
+    Added {
+        file: "rigid_3x3.json",
+        at: (24, 1),
+        name: "block_1",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (27, 1),
+        name: "block_2",
+    },
+    Added {
+        file: "rigid_3x3.json",
+        at: (31, 1),
+        name: "block_3",
+    },
+    Added {
+        file: "rigid_3x3.json",
+        at: (34, 1),
+        name: "block_4",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (38, 1),
+        name: "block_5",
+    },
+    Added {
+        file: "rigid_3x3.json",
+        at: (41, 1),
+        name: "block_6",
+    },
+    Added {
+        file: "rigid_3x3.json",
+        at: (45, 1),
+        name: "block_7",
+    },
+    Added {
+        file: "rigid_3x3.json",
+        at: (21, 4),
+        name: "block_8",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (24, 4),
+        name: "block_9",
+    },
+    Added {
+        file: "rigid_1x1.json",
+        at: (26, 4),
+        name: "block_10",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (29, 4),
+        name: "block_11",
+    },
+    Added {
+        file: "rigid_3x3.json",
+        at: (31, 4),
+        name: "block_12",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (34, 4),
+        name: "block_13",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (36, 4),
+        name: "block_14",
+    },
+    Added {
+        file: "rigid_3x3.json",
+        at: (40, 4),
+        name: "block_15",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (43, 4),
+        name: "block_16",
+    },
+    Added {
+        file: "rigid_3x3.json",
+        at: (46, 4),
+        name: "block_17",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (20, 7),
+        name: "block_18",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (23, 7),
+        name: "block_19",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (26, 7),
+        name: "block_20",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (29, 7),
+        name: "block_21",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (32, 7),
+        name: "block_22",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (35, 7),
+        name: "block_23",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (38, 7),
+        name: "block_24",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (41, 7),
+        name: "block_25",
+    },
+    Added {
+        file: "rigid_2x2.json",
+        at: (44, 7),
+        name: "block_26",
+    },
+];
+
+/// Catcher-v0's package and pegs before their random offset (`CatchSmallRect.random_init`).
+const CATCHER_OBJECTS: &[Added] = &[
+    Added {
+        file: "package.json",
+        at: (21, 41),
+        name: "package",
+    },
+    Added {
+        file: "peg.json",
+        at: (17, 39),
+        name: "peg1",
+    },
+    Added {
+        file: "peg.json",
+        at: (19, 25),
+        name: "peg2",
+    },
+];
+
 /// Every EvoGym environment the engine runs, in EvoGym's registration order.
 pub const SUITE: &[EvoGymEnv] = &[
     EvoGymEnv {
@@ -139,6 +413,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Walker-v0.json",
         at: (1, 1),
         max_episode_steps: 500,
+        added: &[],
+        draws: None,
         build: |_, points| Ok(Arc::new(WalkerTask::new(points))),
     },
     EvoGymEnv {
@@ -146,6 +422,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "BridgeWalker-v0.json",
         at: (2, 5),
         max_episode_steps: 500,
+        added: &[],
+        draws: None,
         build: |_, points| Ok(Arc::new(WalkerTask::bridge_walker(points))),
     },
     EvoGymEnv {
@@ -153,6 +431,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "CaveCrawler-v0.json",
         at: (1, 2),
         max_episode_steps: 1000,
+        added: &[],
+        draws: None,
         build: |model, points| {
             let cave = object_index(model, CAVE_CRAWLER_TASK, "terrain")?;
             Ok(Arc::new(WalkerTask::cave_crawler(points, cave)))
@@ -163,6 +443,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Jumper-v0.json",
         at: (32, 1),
         max_episode_steps: 500,
+        added: &[],
+        draws: None,
         build: |model, points| {
             let floor = fixed_floor(JUMPER_TASK, model, &["ground"], JUMPER_SIGHT)?;
             Ok(Arc::new(JumperTask::new(points, floor)))
@@ -173,6 +455,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Flipper-v0.json",
         at: (60, 1),
         max_episode_steps: 600,
+        added: &[],
+        draws: None,
         build: |_, points| Ok(Arc::new(FlipperTask::new(points))),
     },
     EvoGymEnv {
@@ -180,6 +464,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Balancer-v0.json",
         at: (15, 3),
         max_episode_steps: 600,
+        added: &[],
+        draws: None,
         build: |_, points| Ok(Arc::new(BalancerTask::new(points))),
     },
     EvoGymEnv {
@@ -187,6 +473,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Balancer-v1.json",
         at: (10, 1),
         max_episode_steps: 600,
+        added: &[],
+        draws: None,
         build: |_, points| Ok(Arc::new(BalancerTask::jump(points))),
     },
     EvoGymEnv {
@@ -194,6 +482,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "UpStepper-v0.json",
         at: (1, 1),
         max_episode_steps: 600,
+        added: &[],
+        draws: None,
         build: |model, points| traverse(Traverse::UP_STEPPER, model, points, &["ground"]),
     },
     EvoGymEnv {
@@ -201,6 +491,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "DownStepper-v0.json",
         at: (1, 11),
         max_episode_steps: 500,
+        added: &[],
+        draws: None,
         build: |model, points| traverse(Traverse::DOWN_STEPPER, model, points, &["ground"]),
     },
     EvoGymEnv {
@@ -208,6 +500,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "ObstacleTraverser-v0.json",
         at: (2, 1),
         max_episode_steps: 1000,
+        added: &[],
+        draws: None,
         build: |model, points| traverse(Traverse::OBSTACLE_TRAVERSER, model, points, &["ground"]),
     },
     EvoGymEnv {
@@ -215,6 +509,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "ObstacleTraverser-v1.json",
         at: (2, 4),
         max_episode_steps: 1000,
+        added: &[],
+        draws: None,
         build: |model, points| {
             traverse(Traverse::OBSTACLE_TRAVERSER_V1, model, points, &["ground"])
         },
@@ -224,6 +520,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Hurdler-v0.json",
         at: (2, 4),
         max_episode_steps: 1000,
+        added: &[],
+        draws: None,
         build: |model, points| traverse(Traverse::HURDLER, model, points, &["ground"]),
     },
     EvoGymEnv {
@@ -231,6 +529,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "GapJumper-v0.json",
         at: (1, 6),
         max_episode_steps: 1000,
+        added: &[],
+        draws: None,
         build: |model, points| traverse(Traverse::GAP_JUMPER, model, points, &PLATFORMS[..5]),
     },
     EvoGymEnv {
@@ -238,13 +538,36 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "PlatformJumper-v0.json",
         at: (1, 6),
         max_episode_steps: 1000,
+        added: &[],
+        draws: None,
         build: |model, points| traverse(Traverse::PLATFORM_JUMPER, model, points, &PLATFORMS),
+    },
+    EvoGymEnv {
+        name: Traverse::TRAVERSER.name,
+        world: "Traverser-v0.json",
+        at: (1, 9),
+        max_episode_steps: 600,
+        added: TRAVERSER_BLOCKS,
+        draws: None,
+        build: |model, points| {
+            let mut terrain = vec![object_index(model, Traverse::TRAVERSER.name, "ground")?];
+            for block in TRAVERSER_BLOCKS {
+                terrain.push(object_index(model, Traverse::TRAVERSER.name, block.name)?);
+            }
+            Ok(Arc::new(TraverseTask::over_moving_terrain(
+                Traverse::TRAVERSER,
+                points,
+                terrain,
+            )))
+        },
     },
     EvoGymEnv {
         name: "Lifter-v0",
         world: "Lifter-v0.json",
         at: (2, 3),
         max_episode_steps: 300,
+        added: &[],
+        draws: None,
         build: |model, points| package(PackageKind::Lift, model, points),
     },
     EvoGymEnv {
@@ -252,6 +575,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Carrier-v0.json",
         at: (1, 1),
         max_episode_steps: 500,
+        added: &[],
+        draws: None,
         build: |model, points| package(PackageKind::Carry, model, points),
     },
     EvoGymEnv {
@@ -259,6 +584,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Carrier-v1.json",
         at: (1, 4),
         max_episode_steps: 1000,
+        added: &[],
+        draws: None,
         build: |model, points| package(PackageKind::CarryToTable, model, points),
     },
     EvoGymEnv {
@@ -266,6 +593,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Pusher-v0.json",
         at: (1, 1),
         max_episode_steps: 500,
+        added: &[],
+        draws: None,
         build: |model, points| package(PackageKind::Push, model, points),
     },
     EvoGymEnv {
@@ -273,6 +602,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Pusher-v1.json",
         at: (13, 1),
         max_episode_steps: 600,
+        added: &[],
+        draws: None,
         build: |model, points| package(PackageKind::PushFromTheOtherSide, model, points),
     },
     EvoGymEnv {
@@ -280,6 +611,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "BeamToppler-v0.json",
         at: (1, 1),
         max_episode_steps: 1000,
+        added: &[],
+        draws: None,
         build: |model, points| {
             let beam = object_index(model, "BeamToppler-v0", "beam")?;
             Ok(Arc::new(BeamTask::toppler(points, beam)))
@@ -290,6 +623,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "BeamSlider-v0.json",
         at: (1, 1),
         max_episode_steps: 1000,
+        added: &[],
+        draws: None,
         build: |model, points| {
             let beam = object_index(model, "BeamSlider-v0", "beam")?;
             Ok(Arc::new(BeamTask::slider(points, beam)))
@@ -300,13 +635,32 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Thrower-v0.json",
         at: (1, 1),
         max_episode_steps: 300,
+        added: &[],
+        draws: None,
         build: |model, points| package(PackageKind::Throw, model, points),
+    },
+    EvoGymEnv {
+        name: CATCHER_TASK,
+        world: "Walker-v0.json",
+        at: (22, 1),
+        max_episode_steps: 400,
+        added: CATCHER_OBJECTS,
+        draws: Some(Draws::AddedOffset(RandomOffset {
+            x: (-6, 4),
+            y: (0, 5),
+        })),
+        build: |model, points| {
+            let package = object_index(model, CATCHER_TASK, "package")?;
+            Ok(Arc::new(BeamTask::catcher(points, package)))
+        },
     },
     EvoGymEnv {
         name: AREA_MAXIMIZER_TASK,
         world: "ShapeChange.json",
         at: (7, 1),
         max_episode_steps: 600,
+        added: &[],
+        draws: None,
         build: |_, points| Ok(Arc::new(ShapeTask::area_maximizer(points))),
     },
     EvoGymEnv {
@@ -314,6 +668,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "ShapeChange.json",
         at: (7, 1),
         max_episode_steps: 600,
+        added: &[],
+        draws: None,
         build: |_, points| Ok(Arc::new(ShapeTask::area_minimizer(points))),
     },
     EvoGymEnv {
@@ -321,6 +677,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "ShapeChange.json",
         at: (7, 1),
         max_episode_steps: 600,
+        added: &[],
+        draws: None,
         build: |_, points| Ok(Arc::new(ShapeTask::wingspan_maximizer(points))),
     },
     EvoGymEnv {
@@ -328,6 +686,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "ShapeChange.json",
         at: (7, 1),
         max_episode_steps: 500,
+        added: &[],
+        draws: None,
         build: |_, points| Ok(Arc::new(ShapeTask::height_maximizer(points))),
     },
     EvoGymEnv {
@@ -335,6 +695,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Climber-v0.json",
         at: (1, 1),
         max_episode_steps: 400,
+        added: &[],
+        draws: None,
         build: |_, points| Ok(Arc::new(WalkerTask::climber(points))),
     },
     EvoGymEnv {
@@ -342,6 +704,8 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Climber-v1.json",
         at: (1, 1),
         max_episode_steps: 600,
+        added: &[],
+        draws: None,
         build: |_, points| Ok(Arc::new(WalkerTask::soft_climber(points))),
     },
     EvoGymEnv {
@@ -349,10 +713,30 @@ pub const SUITE: &[EvoGymEnv] = &[
         world: "Climber-v2.json",
         at: (1, 1),
         max_episode_steps: 1000,
+        added: &[],
+        draws: None,
         build: |model, points| {
             let (xs, ys) = fixed_terrain(CLIMBER_PIPE_TASK, model, &["pipe"])?;
             let ceiling = TerrainSight::ceiling(xs, ys, PIPE_SIGHT);
             Ok(Arc::new(PipeClimberTask::new(points, ceiling)))
+        },
+    },
+    EvoGymEnv {
+        name: BIDIRECTIONAL_WALKER_TASK,
+        world: "BidirectionalWalker-v0.json",
+        at: (33, 1),
+        max_episode_steps: 1000,
+        added: &[],
+        draws: Some(Draws::Goals(GoalDraw {
+            start: 35,
+            low: 20,
+            high: 50,
+            distance: 100,
+        })),
+        build: |_, _| {
+            Err(SuiteError::NeedsGoals {
+                task: BIDIRECTIONAL_WALKER_TASK,
+            })
         },
     },
 ];
@@ -437,7 +821,7 @@ mod tests {
         let error = find("Walker-v9").unwrap_err().to_string();
         assert!(error.contains("\"Walker-v9\""), "{error}");
         assert!(
-            error.contains("Walker-v0, BridgeWalker-v0, Jumper-v0, Balancer-v0"),
+            error.contains("Walker-v0, BridgeWalker-v0, CaveCrawler-v0, Jumper-v0, Flipper-v0"),
             "{error}"
         );
     }

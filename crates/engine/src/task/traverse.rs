@@ -15,7 +15,9 @@
 //!   (the jumps over gaps and platforms); minus 3 when the robot has turned over, its
 //!   orientation strictly between the task's two angles.
 //!
-//! `Traverser-v0` (`BlockSoup`) looks at free blocks, terrain that moves: not here yet.
+//! `Traverser-v0` (`BlockSoup`, the robot at (1, 9) above a soup of 27 free rigid blocks
+//! that EvoGym places at fixed places, in code) sees its floor over the ground and the blocks
+//! where they are after each step ([`TerrainSight::of_moving_terrain`]); its goal is 59.
 
 use std::f64::consts::PI;
 
@@ -41,6 +43,8 @@ pub const HURDLER_TASK: &str = "Hurdler-v0";
 pub const PLATFORM_JUMPER_TASK: &str = "PlatformJumper-v0";
 /// See [`UP_STEPPER_TASK`].
 pub const GAP_JUMPER_TASK: &str = "GapJumper-v0";
+/// See [`UP_STEPPER_TASK`].
+pub const TRAVERSER_TASK: &str = "Traverser-v0";
 
 /// Columns of floor the robot sees on each side (EvoGym's `self.sight_dist`).
 pub const TRAVERSE_SIGHT: usize = 5;
@@ -116,6 +120,13 @@ impl Traverse {
         fall_below: Some(4.0 * BENCHMARK_UNIT),
         turned_over: None,
     };
+    /// `Traverser-v0`: goal 59; turning over allowed.
+    pub const TRAVERSER: Traverse = Traverse {
+        name: TRAVERSER_TASK,
+        goal_voxels: Some(59.0),
+        fall_below: None,
+        turned_over: None,
+    };
 }
 
 /// One traversal task for one robot (see the [module](self) documentation).
@@ -124,6 +135,8 @@ pub struct TraverseTask {
     kind: Traverse,
     points: usize,
     floor: TerrainSight,
+    /// The objects of the terrain that moves, where the floor is seen over them.
+    moving: Vec<usize>,
 }
 
 impl TraverseTask {
@@ -133,6 +146,18 @@ impl TraverseTask {
             kind,
             points,
             floor,
+            moving: Vec::new(),
+        }
+    }
+
+    /// The task `kind` for a robot of `points` point masses, seeing the floor over the
+    /// objects `terrain` of the world's model where they are at each step.
+    pub fn over_moving_terrain(kind: Traverse, points: usize, terrain: Vec<usize>) -> Self {
+        TraverseTask {
+            kind,
+            points,
+            floor: TerrainSight::of_moving_terrain(TRAVERSE_SIGHT, false),
+            moving: terrain,
         }
     }
 }
@@ -152,6 +177,10 @@ impl Task for TraverseTask {
 
     fn ends_on_non_finite(&self) -> bool {
         false
+    }
+
+    fn moving_terrain(&self) -> &[usize] {
+        &self.moving
     }
 
     fn observation_len(&self) -> usize {

@@ -14,7 +14,7 @@
 //!   point's position minus the mean position, all x then all y, times 0.1 (`2 + 2 n`
 //!   values, `3 + 2 n` with the orientation); `CaveCrawler-v0` adds the cave's floor and
 //!   ceiling seen 5 columns to each side of the centre of mass, where the cave's points are
-//!   after the step ([`TerrainSight::of_watched_object`]; `2 + 2 n + 22` values);
+//!   after the step ([`TerrainSight::of_moving_terrain`]; `2 + 2 n + 22` values);
 //! - reward: the mean x (the climbs: y) after the step minus before (both from positions
 //!   times 0.1), minus 3 when the self-collision test fired (which also terminates), plus 1
 //!   once the mean passes the goal (99 voxels on `Walker-v0`, 60 on `BridgeWalker-v0`, 69
@@ -61,7 +61,7 @@ pub struct WalkerTask {
     orientation: bool,
     /// The terrain object whose floor and ceiling the observation ends with, where it is
     /// now (`CaveCrawler-v0`'s cave): its index in the model and the two sights.
-    cave: Option<(usize, [TerrainSight; 2])>,
+    cave: Option<([usize; 1], [TerrainSight; 2])>,
 }
 
 impl WalkerTask {
@@ -99,10 +99,10 @@ impl WalkerTask {
             upwards: false,
             orientation: false,
             cave: Some((
-                cave,
+                [cave],
                 [
-                    TerrainSight::of_watched_object(CAVE_SIGHT, false),
-                    TerrainSight::of_watched_object(CAVE_SIGHT, true),
+                    TerrainSight::of_moving_terrain(CAVE_SIGHT, false),
+                    TerrainSight::of_moving_terrain(CAVE_SIGHT, true),
                 ],
             )),
         }
@@ -150,8 +150,8 @@ impl Task for WalkerTask {
         false
     }
 
-    fn watched_object(&self) -> Option<usize> {
-        self.cave.as_ref().map(|(cave, _)| *cave)
+    fn moving_terrain(&self) -> &[usize] {
+        self.cave.as_ref().map_or(&[], |(cave, _)| cave)
     }
 
     fn observation_len(&self) -> usize {
