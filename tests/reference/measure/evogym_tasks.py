@@ -1,6 +1,7 @@
 """EvoGym's environments that spikewalk's engine runs (the keys of ENVS: the walks, the
 jump, the balancers, the seven traversals of fixed terrain, the lifter, carriers, pushers, beam tasks and thrower, the
-four shape-change tasks, the three climbs, the flipper and the cave crawl), over one episode of random actions each, for two bodies.
+four shape-change tasks, the three climbs, the flipper, the cave crawl, the block soup, the catch and the
+walk to goals), over one episode of random actions each, for two bodies.
 
 Run: /work/evogym-venv/bin/python tests/reference/measure/evogym_tasks.py [ENV_ID ...]
 (set up the venv as `evogym_common.py` says; gymnasium comes with evogym). Deterministic.
@@ -14,14 +15,18 @@ Writes tests/reference/walker_v0_ubot.csv, walker_v0_sampled.csv (one row per st
        platform_jumper_v0_*, carrier_v0_*, carrier_v1_*, pusher_v0_*, pusher_v1_*,
        thrower_v0_*, lifter_v0_*, beam_toppler_v0_*, beam_slider_v0_*, area_maximizer_v0_*, area_minimizer_v0_*,
        wingspan_mazimizer_v0_*, height_maximizer_v0_*, climber_v0_*, climber_v1_*,
-       climber_v2_*, flipper_v0_*, cave_crawler_v0_*).
+       climber_v2_*, flipper_v0_*, cave_crawler_v0_*, traverser_v0_*,
+       catcher_v0_*, bidirectional_walker_v0_*).
 
 Bodies: "ubot", the Ubot's structure from robots/ubot.json in EvoGym's array layout (row 0 =
 top, as `WorldObject.get_structure()` gives it) with the connections listed in its file
 (`get_connections()`); "sampled", `evogym.sample_robot((5, 5))` after `random.seed(SAMPLE_SEED)`
 (sample_robot draws with Python's `random` module, not numpy; numpy is seeded too, to no
-effect) with the connections it returns. For each: `gym.make(ENV_ID, body=...,
-connections=...)`, `reset(seed=RESET_SEED)`, then steps until the episode ends (by
+effect) with the connections it returns. For each, in a process of its own:
+`random.seed(RANDOM_SEEDS[body])` (Catcher-v0 draws its package's place from Python's
+`random` in `gym.make` and again in `reset`, BidirectionalWalker-v0 its goals; the place
+and the goals in effect are recorded as `package_offset` and `goals`), `gym.make(ENV_ID, body=..., connections=...)`, `reset(seed=RESET_SEED)`,
+then steps until the episode ends (by
 termination, or by truncation at the environment's max_episode_steps) of actions `rng.uniform(low, high)` of the action space's bounds from
 `numpy.random.default_rng(ACTION_SEED)`, one draw of the whole action vector per step.
 
@@ -32,6 +37,7 @@ and what it returned (flags as 0/1). Floats are `repr`, round-trip exact.
 
 import json
 import math
+import os
 import random
 import sys
 
@@ -49,6 +55,7 @@ from evogym_common import load_robot, reference_path, repo_path
 SAMPLE_SEED = 7
 RESET_SEED = 42
 ACTION_SEEDS = {"ubot": 2024, "sampled": 2025}
+RANDOM_SEEDS = {"ubot": 11, "sampled": 12}
 MAX_STEPS = 1000
 
 
@@ -272,6 +279,29 @@ def beam_model(topple):
     return model
 
 
+def catch_model(sim, t, t_before):
+    """Catcher-v0: as the beam tasks' observation with the package for the beam; reward the
+    robot keeping under the package in x, plus 10 times the package's fall while its mean
+    height is below 5 voxels."""
+    def scaled(name, at):
+        return (np.array(Sim.object_pos_at_time(sim, at, name)) / 0.1) * 0.1
+    def vel(name):
+        v = np.array(Sim.object_vel_at_time(sim, t, name)) / 0.1
+        return seq_mean(list(v[0])) * 0.1, seq_mean(list(v[1])) * 0.1
+    m = lambda a: (seq_mean(list(a[0])), seq_mean(list(a[1])))  # noqa: E731
+    (rx2, ry2), (px2, py2) = m(scaled("robot", t)), m(scaled("package", t))
+    obs = np.concatenate(([px2 - rx2, py2 - ry2], vel("robot"), vel("package"),
+                          [Sim.object_orientation_at_time(sim, t, "package")],
+                          *relative_pos(robot_pos(sim, t))))
+    if t_before is None:
+        return obs, None
+    (rx1, _), (px1, py1) = m(scaled("robot", t_before)), m(scaled("package", t_before))
+    reward = abs(rx1 - px1) - abs(rx2 - px2)
+    if py2 < 5.0 * 0.1:
+        reward += 10 * (py2 - py1)
+    return obs, reward
+
+
 def balancer_model(target):
     def model(sim, t, t_before):
         """Balancer-v0 / -v1: orientation, relative positions; reward how much closer the
@@ -330,6 +360,44 @@ def cave_model(sim, t, t_before):
     before = robot_pos(sim, t_before) * 0.1
     after = pos * 0.1
     return obs, seq_mean(list(after[0])) - seq_mean(list(before[0]))
+
+
+# The environment being measured (its goals, for goals_model), set by measure_body.
+EPISODE = {}
+
+
+def goals_model():
+    """BidirectionalWalker-v0: velocity, relative positions, the index of the goal walked to,
+    its x times 0.1 and that minus the mean x (the goal as it was before the step's reward);
+    reward how much closer the mean x came to the goal walked to, moving on to the next goal
+    for the same step while the goal is within 0.2 (the goal list is the environment's, drawn
+    at reset; the last goal's bonus left out: no recorded episode reaches it)."""
+    current = [0]
+
+    def model(sim, t, t_before):
+        goals = [g.x_goal for g in EPISODE["env"].goals]
+        pos = robot_pos(sim, t)
+        vel = np.array(Sim.object_vel_at_time(sim, t, "robot")) / 0.1
+        x2 = seq_mean(list(pos[0] * 0.1))
+        if t_before is None:
+            current[0] = 0
+        shown = current[0]
+        obs = np.concatenate(([seq_mean(list(vel[0])) * 0.1, seq_mean(list(vel[1])) * 0.1],
+                              *relative_pos(pos),
+                              [shown, goals[shown] * 0.1, goals[shown] * 0.1 - x2]))
+        if t_before is None:
+            return obs, None
+        x1 = seq_mean(list(robot_pos(sim, t_before)[0] * 0.1))
+        reward = 0
+        while current[0] < len(goals):
+            g = goals[current[0]] * 0.1
+            reward = abs(g - x1) - abs(g - x2)
+            if abs(g - x2) < 2 * 0.1:
+                current[0] += 1
+            else:
+                break
+        return obs, reward
+    return model
 
 
 def flipper_model():
@@ -394,11 +462,110 @@ ENVS = {
     "Climber-v2": ("climber_v2", pipe_model),
     "Flipper-v0": ("flipper_v0", flipper_model()),
     "CaveCrawler-v0": ("cave_crawler_v0", cave_model),
+    # The floor over the ground and BlockSoup's 27 free blocks, where they are at time t.
+    "Traverser-v0": ("traverser_v0",
+                     traverse_model(["ground"] + [f"block_{i}" for i in range(27)], goal=59)),
+    "Catcher-v0": ("catcher_v0", catch_model),
+    "BidirectionalWalker-v0": ("bidirectional_walker_v0", goals_model()),
 }
 
 
 def cell(v):
     return repr(float(v))
+
+
+def in_fresh_process(work):
+    """`work()`'s result (JSON), computed in a forked child: EvoGym 2.0.0's simulator
+    segfaults building a second Traverser-v0 in a process whose first one ran an episode,
+    so every body's episode runs in a process of its own (the results do not change)."""
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(read_end)
+        status = 1
+        try:
+            with os.fdopen(write_end, "w") as out:
+                json.dump(work(), out)
+            status = 0
+        finally:
+            os._exit(status)
+    os.close(write_end)
+    with os.fdopen(read_end) as result:
+        text = result.read()
+    _, status = os.waitpid(pid, 0)
+    if status != 0 or not text:
+        sys.exit(f"the measuring process failed (wait status {status})")
+    return json.loads(text)
+
+
+def measure_body(env_id, prefix, model, name, structure, connections, info):
+    """One body's episode of `env_id`: writes its CSV, returns its summary."""
+    # Catcher-v0 places its package, BidirectionalWalker-v0 draws its goals with Python's
+    # `random`, at `gym.make` and again at `reset`: seeded here, so that their episodes are
+    # the same on every run.
+    random.seed(RANDOM_SEEDS[name])
+    env = gym.make(env_id, body=structure, connections=connections)
+    low, high = env.action_space.low, env.action_space.high
+    n = env.action_space.shape[0]
+    obs, reset_info = env.reset(seed=RESET_SEED)
+    EPISODE["env"] = env.unwrapped
+    sim = env.unwrapped.sim
+    model_exact = bool((model(sim, 0, None)[0] == obs).all())
+    m = obs.shape[0]
+    rng = np.random.default_rng(ACTION_SEEDS[name])
+    header = (["t"] + [f"a{i}" for i in range(n)] + ["reward", "terminated", "truncated"]
+              + [f"o{i}" for i in range(m)])
+    rows = [["0"] + [""] * (n + 3) + [cell(v) for v in obs]]
+    total, t = 0.0, 0
+    terminated = truncated = False
+    while not (terminated or truncated) and t < MAX_STEPS:
+        action = rng.uniform(low, high)
+        obs, reward, terminated, truncated, step_info = env.step(action)
+        t += 1
+        expected_obs, expected_reward = model(sim, sim.get_time(), t - 1)
+        model_exact &= bool((expected_obs == obs).all() and expected_reward == reward)
+        total += reward
+        rows.append([str(t)] + [cell(v) for v in action]
+                    + [cell(reward), str(int(terminated)), str(int(truncated))]
+                    + [cell(v) for v in obs])
+    with open(reference_path(f"{prefix}_{name}.csv"), "w", newline="") as f:
+        f.write("\r\n".join(",".join(r) for r in [header] + rows) + "\r\n")
+    unwrapped = env.unwrapped
+    summary = {
+        **info,
+        "structure_row0_top": np.asarray(structure).astype(int).tolist(),
+        "structure_dtype": str(np.asarray(structure).dtype),
+        "connections": np.asarray(connections).astype(int).tolist(),
+        "connections_count": int(np.asarray(connections).shape[1]),
+        "connections_same_pairs_as_full_connectivity": pairs(connections)
+            == pairs(evogym.get_full_connectivity(np.asarray(structure))),
+        "action_seed": ACTION_SEEDS[name],
+        "python_random_seed": RANDOM_SEEDS[name],
+        "python_random_draw": "random.seed(python_random_seed) just before gym.make",
+        "package_offset": ([unwrapped.offsetx, unwrapped.offsety]
+                           if hasattr(unwrapped, "offsetx") else None),
+        "goals": ([g.x_goal for g in unwrapped.goals] if hasattr(unwrapped, "goals") else None),
+        "action_draw": f"numpy.random.default_rng({ACTION_SEEDS[name]}).uniform(low, high) once per step",
+        "actions_file": f"{prefix}_{name}.csv",
+        "action_space": str(env.action_space),
+        "action_low": [cell(v) for v in low],
+        "action_high": [cell(v) for v in high],
+        "observation_space": str(env.observation_space),
+        "observation_size": m,
+        "robot_points": int(unwrapped.object_pos_at_time(0, "robot").shape[1]),
+        "actuator_indices": [int(i) for i in unwrapped.get_actuator_indices("robot")],
+        "observation_and_reward_rebuilt_bit_for_bit_from_raw_arrays": model_exact,
+        "reset_info": reset_info,
+        "last_step_info": step_info,
+        "steps": t,
+        "terminated": bool(terminated),
+        "truncated": bool(truncated),
+        "total_reward": cell(total),
+        "wrappers": str(env),
+        "max_episode_steps": env.spec.max_episode_steps,
+    }
+    env.close()
+    return summary
 
 
 def measure(env_id, prefix, model):
@@ -411,61 +578,8 @@ def measure(env_id, prefix, model):
         "bodies": {},
     }
     for name, structure, connections, info in bodies():
-        env = gym.make(env_id, body=structure, connections=connections)
-        low, high = env.action_space.low, env.action_space.high
-        n = env.action_space.shape[0]
-        obs, reset_info = env.reset(seed=RESET_SEED)
-        sim = env.unwrapped.sim
-        model_exact = bool((model(sim, 0, None)[0] == obs).all())
-        m = obs.shape[0]
-        rng = np.random.default_rng(ACTION_SEEDS[name])
-        header = (["t"] + [f"a{i}" for i in range(n)] + ["reward", "terminated", "truncated"]
-                  + [f"o{i}" for i in range(m)])
-        rows = [["0"] + [""] * (n + 3) + [cell(v) for v in obs]]
-        total, t = 0.0, 0
-        terminated = truncated = False
-        while not (terminated or truncated) and t < MAX_STEPS:
-            action = rng.uniform(low, high)
-            obs, reward, terminated, truncated, step_info = env.step(action)
-            t += 1
-            expected_obs, expected_reward = model(sim, sim.get_time(), t - 1)
-            model_exact &= bool((expected_obs == obs).all() and expected_reward == reward)
-            total += reward
-            rows.append([str(t)] + [cell(v) for v in action]
-                        + [cell(reward), str(int(terminated)), str(int(truncated))]
-                        + [cell(v) for v in obs])
-        with open(reference_path(f"{prefix}_{name}.csv"), "w", newline="") as f:
-            f.write("\r\n".join(",".join(r) for r in [header] + rows) + "\r\n")
-        unwrapped = env.unwrapped
-        summary["bodies"][name] = {
-            **info,
-            "structure_row0_top": np.asarray(structure).astype(int).tolist(),
-            "structure_dtype": str(np.asarray(structure).dtype),
-            "connections": np.asarray(connections).astype(int).tolist(),
-            "connections_count": int(np.asarray(connections).shape[1]),
-            "connections_same_pairs_as_full_connectivity": pairs(connections)
-                == pairs(evogym.get_full_connectivity(np.asarray(structure))),
-            "action_seed": ACTION_SEEDS[name],
-            "action_draw": f"numpy.random.default_rng({ACTION_SEEDS[name]}).uniform(low, high) once per step",
-            "actions_file": f"{prefix}_{name}.csv",
-            "action_space": str(env.action_space),
-            "action_low": [cell(v) for v in low],
-            "action_high": [cell(v) for v in high],
-            "observation_space": str(env.observation_space),
-            "observation_size": m,
-            "robot_points": int(unwrapped.object_pos_at_time(0, "robot").shape[1]),
-            "actuator_indices": [int(i) for i in unwrapped.get_actuator_indices("robot")],
-            "observation_and_reward_rebuilt_bit_for_bit_from_raw_arrays": model_exact,
-            "reset_info": reset_info,
-            "last_step_info": step_info,
-            "steps": t,
-            "terminated": bool(terminated),
-            "truncated": bool(truncated),
-            "total_reward": cell(total),
-            "wrappers": str(env),
-            "max_episode_steps": env.spec.max_episode_steps,
-        }
-        env.close()
+        summary["bodies"][name] = in_fresh_process(
+            lambda: measure_body(env_id, prefix, model, name, structure, connections, info))
 
     with open(reference_path(f"{prefix}_bodies.json"), "w") as f:
         json.dump(summary, f, indent=1)
