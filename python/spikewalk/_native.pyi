@@ -106,9 +106,11 @@ class Env:
     gymnasium environments. Made by ``Env.evogym`` or ``Env.platform``."""
 
     @staticmethod
-    def evogym(name: str, sim: Sim) -> "Env":
+    def evogym(name: str, sim: Sim, goals: Optional[Sequence[int]] = None) -> "Env":
         """EvoGym's environment ``name`` (one of ``evogym_envs()``) on ``sim``, a world built
-        as that environment builds its own (its world file, the robot at its placement).
+        as that environment builds its own (its world file, the robot at its placement, the
+        objects it adds); ``goals`` (voxels) for an environment that walks to goals drawn for
+        each episode (BidirectionalWalker-v0), and only for it.
         An unknown name raises ``ValueError`` listing the known ones."""
     @staticmethod
     def platform(preset: str) -> "Env":
@@ -155,6 +157,19 @@ def evaluate_genome(
     ``spikewalk run`` prints it: ``preset`` overrides the file's configuration,
     ``generation`` picks the CSV row (default the best), ``steps`` the episode length."""
 
-def evogym_envs() -> List[Tuple[str, str, Tuple[int, int], int]]:
+def evogym_envs() -> List[
+    Tuple[
+        str,
+        str,
+        Tuple[int, int],
+        int,
+        List[Tuple[str, Tuple[int, int], str]],
+        Optional[Tuple[str, List[int]]],
+    ]
+]:
     """EvoGym's environments the engine runs, in EvoGym's order: ``(name, world file, (x, y)
-    of the robot's placement, gymnasium's max_episode_steps)`` each."""
+    of the robot's placement, gymnasium's max_episode_steps, the objects it adds in code as
+    (file, (x, y), name), and what it draws from Python's ``random`` at every reset: None,
+    ``("offset", [x low, x high, y low, y high])`` (an offset of the added objects, both
+    ends included) or ``("goals", [start, low, high, distance])`` (goals
+    ``randrange(low, high)`` until the walk from ``start`` covers ``distance``))`` each."""

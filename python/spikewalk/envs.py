@@ -51,6 +51,22 @@
   observation: orientation, relative positions; reward: the counter-clockwise turn, the
   orientation unwrapped by the flips counted so far; the episode ends when the centre of mass
   passes x = 0.1), equal to EvoGym's to the bit; made by ``EvoGymTaskEnv`` itself.
+- ``spikewalk/Traverser-v0``: EvoGym 2.0's walk over a soup of 27 free rigid blocks (a
+  robot at (1, 9); observation as the traversals', the floor seen over the ground and the
+  blocks where they are at that step; goal 59 voxels), equal to EvoGym's to the bit; made by
+  ``EvoGymTaskEnv`` itself.
+- ``spikewalk/Catcher-v0``: EvoGym 2.0's catch (a robot at (22, 1) on ``Walker-v0``'s
+  ground, a package falling from above onto two pegs, all three moved by an offset drawn
+  from Python's ``random`` at ``gym.make`` and at every ``reset``, as EvoGym draws it;
+  observation as the beam tasks' with the package for the beam; reward: staying under the
+  package, and its fall once below 5 voxels), equal to EvoGym's to the bit after the same
+  ``random.seed``; made by ``EvoGymTaskEnv`` itself.
+- ``spikewalk/BidirectionalWalker-v0``: EvoGym 2.0's walk to goals left and right (a
+  robot at (33, 1) on a flat ground; the goals drawn from Python's ``random`` at
+  ``gym.make`` and at every ``reset``, as EvoGym draws them, and kept in ``env.goals``;
+  observation: velocity, relative positions, the goal's index, its x and its distance in x;
+  reward: coming closer to the goal, plus 1 once the last is reached), equal to EvoGym's to
+  the bit after the same ``random.seed``; made by ``EvoGymTaskEnv`` itself.
 - ``spikewalk/UbotPlatform-v0``: the paper's task, the Ubot on the platform: observation =
   the spiking controllers' raw telemetry (per actuator, as the preset's ``snn_input`` says),
   action = actuator targets (clipped to [0.6, 1.6]), reward = forward displacement of the
@@ -58,6 +74,8 @@
 """
 
 from __future__ import annotations
+
+import random
 
 from typing import Any, Dict, Optional
 
@@ -87,8 +105,10 @@ def _data(name: str) -> str:
     return data_path(name)
 
 
-# name -> (world file, (x, y) of the robot's placement, max_episode_steps), from the engine.
-_SUITE = {name: (world, at, steps) for name, world, at, steps in _native.evogym_envs()}
+# name -> (world file, (x, y) of the robot's placement, max_episode_steps, the objects the
+# environment adds in code as (file, (x, y), name), the ranges of the random offset it moves
+# them by at every reset or None), from the engine.
+_SUITE = {entry[0]: entry[1:] for entry in _native.evogym_envs()}
 
 
 class EvoGymTaskEnv(gym.Env):
@@ -119,11 +139,9 @@ class EvoGymTaskEnv(gym.Env):
             raise ValueError(
                 f"unknown task {task!r}; the known ones are {', '.join(_SUITE)}"
             )
-        world, at, _ = _SUITE[task]
-        self.world = EvoWorld.from_json(_data(world))
-        self.world.add_from_array("robot", body, *at, connections=connections)
-        self._sim = EvoSim(self.world)
-        self._env = _native.Env.evogym(task, self._sim._sim)
+        self._task = task
+        self._body, self._connections = body, connections
+        self._build()
         self.action_space = spaces.Box(
             low=0.6, high=1.6, shape=(self._env.action_size,), dtype=np.float64
         )
@@ -131,8 +149,48 @@ class EvoGymTaskEnv(gym.Env):
             low=-100.0, high=100.0, shape=(self._env.observation_size,), dtype=np.float64
         )
 
+    def _build(self) -> None:
+        """The world as EvoGym's environment builds it (its world file, the robot at its
+        placement, the objects it adds in code), its simulator and the engine's task on it.
+        An environment that moves its added objects by a random offset draws it here from
+        Python's ``random``, as EvoGym does in ``__init__`` and in every ``reset``."""
+        world, at, _, added, draws = _SUITE[self._task]
+        dx = dy = 0
+        if draws is not None and draws[0] == "offset":
+            x_low, x_high, y_low, y_high = draws[1]
+            dx = random.randint(x_low, x_high)
+            dy = random.randint(y_low, y_high)
+        self.world = EvoWorld.from_json(_data(world))
+        self.world.add_from_array("robot", self._body, *at, connections=self._connections)
+        for file, (x, y), name in added:
+            # As EvoGym's environment adds them: from_json, set_pos, rename, add_object.
+            extra = WorldObject.from_json(_data(file))
+            extra.set_pos(x + dx, y + dy)
+            extra.rename(name)
+            self.world.add_object(extra)
+        self._sim = EvoSim(self.world)
+        self._start_task()
+
+    def _start_task(self) -> None:
+        """The engine's task on the simulator; an environment that walks to goals draws
+        them here from Python's ``random``, as EvoGym's ``set_random_goals`` does."""
+        draws = _SUITE[self._task][4]
+        goals = None
+        if draws is not None and draws[0] == "goals":
+            at, low, high, distance = draws[1]
+            goals, covered = [], 0
+            while covered < distance:
+                goal = random.randrange(low, high)
+                covered += abs(at - goal)
+                at = goal
+                goals.append(goal)
+        self.goals = goals
+        self._env = _native.Env.evogym(self._task, self._sim._sim, goals)
+
     @property
     def sim(self) -> EvoSim:
+        """The simulator the environment steps (a new one after every ``reset`` of an
+        environment that places its objects at random, as EvoGym's)."""
         return self._sim
 
     def step(self, action):
@@ -143,9 +201,19 @@ class EvoGymTaskEnv(gym.Env):
         return observation, reward, terminated, truncated, {}
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
-        # The environment has no randomness; seeding gymnasium's generator (which EvoGym
-        # skips) changes nothing but lets gymnasium's checker pass.
+        # `seed` seeds gymnasium's generator, which neither EvoGym's environments nor these
+        # use (it lets gymnasium's checker pass). An environment that places its objects at
+        # random (Catcher-v0) or draws goals (BidirectionalWalker-v0) draws again from
+        # Python's `random`, as EvoGym's does: `random.seed(...)` before `gym.make` gives
+        # EvoGym's episodes.
         super().reset(seed=seed)
+        draws = _SUITE[self._task][4]
+        if draws is not None and draws[0] == "offset":
+            self._build()
+        elif draws is not None:
+            # The same world, new goals (EvoGym's reset resets the simulator, then draws).
+            self._sim.reset()
+            self._start_task()
         return self._env.reset(), {}
 
 
@@ -254,7 +322,7 @@ def register_envs() -> None:
     """Registers the environments with gymnasium (done on ``import spikewalk``)."""
     registered = gym.envs.registry
     classes = {cls._TASK: cls for cls in EvoGymTaskEnv.__subclasses__()}
-    for name, (_, _, steps) in _SUITE.items():
+    for name, (_, _, steps, _, draws) in _SUITE.items():
         if f"spikewalk/{name}" not in registered:
             cls = classes.get(name, EvoGymTaskEnv)
             gym.register(
@@ -262,6 +330,9 @@ def register_envs() -> None:
                 entry_point=f"spikewalk.envs:{cls.__name__}",
                 kwargs={} if cls._TASK == name else {"task": name},
                 max_episode_steps=steps,
+                # An environment that places objects with Python's `random` is not fixed
+                # by reset(seed=...): gymnasium's flag for that (EvoGym leaves it unset).
+                nondeterministic=draws is not None,
             )
     if "spikewalk/UbotPlatform-v0" not in registered:
         gym.register(id="spikewalk/UbotPlatform-v0", entry_point="spikewalk.envs:UbotPlatformEnv")

@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use spikewalk_engine::config::Config;
 use spikewalk_engine::episode::Stepper;
 use spikewalk_engine::evaluate::Evaluator;
-use spikewalk_engine::task::{suite, Task};
+use spikewalk_engine::task::{suite, Draws, Task};
 
 use crate::scene::BuiltWorld;
 use crate::sim::{check_action, Sim};
@@ -60,13 +60,22 @@ impl Env {
 #[pymethods]
 impl Env {
     /// EvoGym's environment `name` (`Walker-v0`, `Balancer-v1`, ...) on `sim`, a world built
-    /// as that environment builds its own (its world file, the robot at its placement).
+    /// as that environment builds its own (its world file, the robot at its placement, the
+    /// objects it adds); `goals` (voxels) for an environment that walks to goals drawn for
+    /// each episode (BidirectionalWalker-v0), and only for it.
     #[staticmethod]
-    fn evogym(py: Python<'_>, name: &str, sim: Py<Sim>) -> PyResult<Self> {
+    #[pyo3(signature = (name, sim, goals=None))]
+    fn evogym(py: Python<'_>, name: &str, sim: Py<Sim>, goals: Option<Vec<i64>>) -> PyResult<Self> {
         let env = suite::find(name).map_err(value_error)?;
-        let task = env
-            .task(&sim.borrow(py).world().model)
-            .map_err(value_error)?;
+        let task = {
+            let sim = sim.borrow(py);
+            let model = &sim.world().model;
+            match goals {
+                Some(goals) => env.task_with_goals(model, goals),
+                None => env.task(model),
+            }
+        }
+        .map_err(value_error)?;
         Self::start(py, sim, task, None)
     }
 
@@ -179,11 +188,46 @@ impl Env {
 }
 
 /// EvoGym's environments the engine runs, in EvoGym's order: `(name, world file, (x, y) of
-/// the robot's placement, gymnasium's max_episode_steps)` each.
+/// the robot's placement, gymnasium's max_episode_steps, the objects it adds in code as
+/// (file, (x, y), name), and what it draws from Python's `random` at every reset: None,
+/// `("offset", [x low, x high, y low, y high])` (an offset of the added objects, both ends
+/// included) or `("goals", [start, low, high, distance])` (goals `randrange(low, high)`
+/// until the walk from `start` covers `distance`))` each.
 #[pyfunction]
-pub fn evogym_envs() -> Vec<(&'static str, &'static str, (i64, i64), usize)> {
+pub fn evogym_envs() -> Vec<SuiteEntry> {
     suite::SUITE
         .iter()
-        .map(|env| (env.name, env.world, env.at, env.max_episode_steps))
+        .map(|env| {
+            let added = env
+                .added
+                .iter()
+                .map(|added| (added.file, added.at, added.name))
+                .collect();
+            let draws = env.draws.map(|draws| match draws {
+                Draws::AddedOffset(o) => ("offset", [o.x.0, o.x.1, o.y.0, o.y.1]),
+                Draws::Goals(g) => ("goals", [g.start, g.low, g.high, g.distance]),
+            });
+            (
+                env.name,
+                env.world,
+                env.at,
+                env.max_episode_steps,
+                added,
+                draws,
+            )
+        })
         .collect()
 }
+
+/// An object an environment adds to its world in code: its file, where it goes, its name.
+type AddedObject = (&'static str, (i64, i64), &'static str);
+
+/// One of [`evogym_envs`]'s entries.
+type SuiteEntry = (
+    &'static str,
+    &'static str,
+    (i64, i64),
+    usize,
+    Vec<AddedObject>,
+    Option<(&'static str, [i64; 4])>,
+);

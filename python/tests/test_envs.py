@@ -1,7 +1,9 @@
 """The gymnasium environments: EvoGym's tasks (spikewalk/Walker-v0, BridgeWalker-v0,
-Jumper-v0, Balancer-v0, Balancer-v1, the seven traversals of fixed terrain, Lifter-v0, Carrier-v0/v1, Pusher-v0/v1, the beam tasks, Thrower-v0, the four shape-change tasks, Climber-v0, Climber-v1, Climber-v2, Flipper-v0, CaveCrawler-v0) equal to EvoGym's to the bit over the recorded episodes
+Jumper-v0, Balancer-v0, Balancer-v1, the seven traversals of fixed terrain, Lifter-v0, Carrier-v0/v1, Pusher-v0/v1, the beam tasks, Thrower-v0, the four shape-change tasks, Climber-v0, Climber-v1, Climber-v2, Flipper-v0, CaveCrawler-v0, Traverser-v0, Catcher-v0, BidirectionalWalker-v0) equal to EvoGym's to the bit over the recorded episodes
 (tests/reference/<prefix>_*.csv, measure/evogym_tasks.py), the paper's task against the
 reference Ubot runs, and gymnasium's checker on them."""
+
+import random
 
 import gymnasium as gym
 import numpy as np
@@ -43,6 +45,9 @@ TASKS = {
     "Climber-v2": read_json("climber_v2_bodies.json")["bodies"],
     "Flipper-v0": read_json("flipper_v0_bodies.json")["bodies"],
     "CaveCrawler-v0": read_json("cave_crawler_v0_bodies.json")["bodies"],
+    "Traverser-v0": read_json("traverser_v0_bodies.json")["bodies"],
+    "Catcher-v0": read_json("catcher_v0_bodies.json")["bodies"],
+    "BidirectionalWalker-v0": read_json("bidirectional_walker_v0_bodies.json")["bodies"],
 }
 
 
@@ -52,6 +57,10 @@ def test_evogym_task_env_equals_evogyms_episode(env_id, body):
     spec = TASKS[env_id][body]
     structure = np.array(spec["structure_row0_top"])
     connections = np.array(spec["connections"])
+    if "python_random_seed" in spec:
+        # Catcher-v0 draws its package's place, BidirectionalWalker-v0 its goals, from
+        # Python's random, as EvoGym's do.
+        random.seed(spec["python_random_seed"])
     env = gym.make(f"spikewalk/{env_id}", body=structure, connections=connections)
     header, rows = read_rows(spec["actions_file"])
     k = sum(1 for h in header if h.startswith("a"))
@@ -164,3 +173,56 @@ def test_an_unknown_task_is_refused_with_the_known_ones_listed():
 def test_a_body_without_an_actuator_is_refused_by_name():
     with pytest.raises(ValueError, match="Balancer-v0 needs a body with at least one actuator"):
         gym.make("spikewalk/Balancer-v0", body=np.ones((3, 3)))
+
+
+def test_catcher_draws_its_package_place_from_pythons_random_at_make_and_at_every_reset():
+    spec = TASKS["Catcher-v0"]["ubot"]
+    body = np.array(spec["structure_row0_top"])
+
+    def package_at_reset(seed, resets):
+        random.seed(seed)
+        env = gym.make("spikewalk/Catcher-v0", body=body)
+        for _ in range(resets):
+            observation, _ = env.reset()
+        # The package's mean position, from the observation's offset to the robot's.
+        return tuple(observation[:2])
+
+    # EvoGym's episode: the draw at make, then the one at the first reset.
+    assert package_at_reset(spec["python_random_seed"], 1) == package_at_reset(
+        spec["python_random_seed"], 1
+    )
+    # Another reset draws again: over a few seeds and resets, the places differ.
+    places = {package_at_reset(seed, resets) for seed in (1, 2, 3) for resets in (1, 2)}
+    assert len(places) > 1
+    # Python's generator, not gymnasium's: reset(seed=...) does not fix the place.
+    random.seed(5)
+    env = gym.make("spikewalk/Catcher-v0", body=body)
+    draws = {tuple(env.reset(seed=0)[0][:2]) for _ in range(4)}
+    assert len(draws) > 1
+
+
+def test_bidirectional_walker_draws_its_goals_from_pythons_random_at_make_and_at_every_reset():
+    spec = TASKS["BidirectionalWalker-v0"]["ubot"]
+    body = np.array(spec["structure_row0_top"])
+    random.seed(spec["python_random_seed"])
+    env = gym.make("spikewalk/BidirectionalWalker-v0", body=body)
+    env.reset(seed=42)
+    # EvoGym's goals for the recorded episode: drawn at make, then again at reset.
+    assert env.unwrapped.goals == spec["goals"]
+    goals = [tuple(env.unwrapped.goals)]
+    for _ in range(3):
+        env.reset()
+        goals.append(tuple(env.unwrapped.goals))
+    assert len(set(goals)) == 4
+    for drawn in goals:
+        # From 35, goals in [20, 50) until the walk between them covers 100 voxels.
+        assert all(20 <= g < 50 for g in drawn)
+        steps = [abs(a - b) for a, b in zip((35,) + drawn, drawn)]
+        assert sum(steps) >= 100 and sum(steps[:-1]) < 100
+
+
+def test_the_package_ships_every_file_the_suites_worlds_are_built_from():
+    for name, world, _, _, added, _ in spikewalk._native.evogym_envs():
+        files = [world] + [file for file, _, _ in added]
+        for file in files:
+            assert spikewalk.data_path(file), (name, file)
