@@ -327,3 +327,49 @@ fn catcher_v0_with_its_package_where_evogym_drew_it_equals_evogyms_episode_bit_f
 fn bidirectional_walker_v0_walks_to_the_goals_evogym_drew_bit_for_bit() {
     replay("BidirectionalWalker-v0", "bidirectional_walker_v0_ubot.csv");
 }
+
+#[test]
+fn a_lane_restarted_alone_starts_over_while_the_other_lanes_go_on() {
+    let env = suite::find("Flipper-v0").unwrap();
+    let model = Arc::new(ubot_on(env));
+    let task = env.task(&model).unwrap();
+    let action = |t: usize| [if (t / 12) % 2 == 0 { 1.6 } else { 0.6 }; 8];
+    // Lane 0 runs 30 steps; lane 1 runs 10, is put back at time 0 alone, then runs 20.
+    let mut pair = Lockstep::new(Arc::clone(&model), 2);
+    let mut stepper = Stepper::new(&pair, Arc::clone(&task), Some(env.max_episode_steps)).unwrap();
+    for t in 0..30 {
+        if t == 10 {
+            pair.reset_lane(1);
+            stepper.restart_lane(&pair, 1);
+            assert_eq!((stepper.time(0), stepper.time(1)), (10, 0));
+        }
+        let lane_one_time = if t < 10 { t } else { t - 10 };
+        stepper.set_action(&mut pair, 0, &action(t));
+        stepper.set_action(&mut pair, 1, &action(lane_one_time));
+        stepper.step(&mut pair);
+    }
+    // Each lane against a lone episode of its own length.
+    let lone = |steps: usize| {
+        let mut one = Lockstep::new(Arc::clone(&model), 1);
+        let mut lone = Stepper::new(&one, Arc::clone(&task), None).unwrap();
+        for t in 0..steps {
+            lone.set_action(&mut one, 0, &action(t));
+            lone.step(&mut one);
+        }
+        let mut observation = vec![0.0; lone.observation_len()];
+        lone.observe(0, &mut observation);
+        (observation, lone.episode_return(0), lone.time(0))
+    };
+    let mut observation = vec![0.0; stepper.observation_len()];
+    for (lane, steps) in [(0, 30), (1, 20)] {
+        stepper.observe(lane, &mut observation);
+        let (expected, episode_return, time) = lone(steps);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&observation), bits(&expected), "lane {lane}");
+        assert_eq!(
+            stepper.episode_return(lane).to_bits(),
+            episode_return.to_bits()
+        );
+        assert_eq!(stepper.time(lane), time);
+    }
+}

@@ -40,7 +40,8 @@ pub struct Stepper {
     points: usize,
     actuators: usize,
     max_steps: Option<usize>,
-    time: usize,
+    /// Steps taken in each lane's episode.
+    times: Vec<usize>,
     xs: Vec<f64>,
     ys: Vec<f64>,
     xs_before: Vec<f64>,
@@ -110,7 +111,7 @@ impl Stepper {
             points,
             actuators,
             max_steps,
-            time: 0,
+            times: vec![0; lanes],
             xs: vec![0.0; all],
             ys: vec![0.0; all],
             xs_before: vec![0.0; all],
@@ -148,40 +149,54 @@ impl Stepper {
     /// at time 0 itself): reads every lane's state as its time 0.
     pub fn restart<B: Bodies + ?Sized>(&mut self, bodies: &B) {
         for lane in 0..self.lanes {
-            self.read_lane(bodies, lane);
+            self.restart_lane(bodies, lane);
         }
-        self.initial_xs.copy_from_slice(&self.xs);
-        self.initial_ys.copy_from_slice(&self.ys);
-        let [xs, ys, initial_xs, initial_ys] = &mut self.internal;
-        initial_xs.copy_from_slice(xs);
-        initial_ys.copy_from_slice(ys);
-        self.xs_before.copy_from_slice(&self.xs);
-        self.ys_before.copy_from_slice(&self.ys);
+    }
+
+    /// Starts a new episode in lane `lane` alone, from the bodies as they are now (the
+    /// caller has put that lane back at time 0 itself); the other lanes go on. Each lane
+    /// counts its own steps, so a vector of environments can reset the copies whose
+    /// episodes ended while the others run on.
+    pub fn restart_lane<B: Bodies + ?Sized>(&mut self, bodies: &B, lane: usize) {
+        self.read_lane(bodies, lane);
+        let range = self.range(lane);
+        let objects = self.object_range(lane);
+        let copy = |from: &[f64], to: &mut [f64], range: &std::ops::Range<usize>| {
+            to[range.clone()].copy_from_slice(&from[range.clone()]);
+        };
+        copy(&self.xs, &mut self.initial_xs, &range);
+        copy(&self.ys, &mut self.initial_ys, &range);
+        copy(&self.xs, &mut self.xs_before, &range);
+        copy(&self.ys, &mut self.ys_before, &range);
+        if !self.internal[0].is_empty() {
+            let [xs, ys, initial_xs, initial_ys] = &mut self.internal;
+            copy(xs, initial_xs, &range);
+            copy(ys, initial_ys, &range);
+        }
         let [xs, ys, _, _, xs_before, ys_before] = &mut self.object_points;
-        xs_before.copy_from_slice(xs);
-        ys_before.copy_from_slice(ys);
-        let [xs, ys, initial_xs, initial_ys] = &mut self.object_internal;
-        initial_xs.copy_from_slice(xs);
-        initial_ys.copy_from_slice(ys);
-        self.time = 0;
-        self.returns.fill(0.0);
+        copy(xs, xs_before, &objects);
+        copy(ys, ys_before, &objects);
+        if !self.object_internal[0].is_empty() {
+            let [xs, ys, initial_xs, initial_ys] = &mut self.object_internal;
+            copy(xs, initial_xs, &objects);
+            copy(ys, initial_ys, &objects);
+        }
+        self.times[lane] = 0;
+        self.returns[lane] = 0.0;
         let mut state = std::mem::take(&mut self.state);
         let carried = self.task.state_len();
-        for lane in 0..self.lanes {
-            self.task.start_state(
-                &self.view(lane),
-                &mut state[lane * carried..(lane + 1) * carried],
-            );
-            let range = self.range(lane);
-            self.steps[lane] = LaneStep {
-                reward: 0.0,
-                terminated: false,
-                truncated: false,
-                self_collision: false,
-                non_finite: first_non_finite(&self.xs[range.clone()], &self.ys[range]),
-            };
-        }
+        self.task.start_state(
+            &self.view(lane),
+            &mut state[lane * carried..(lane + 1) * carried],
+        );
         self.state = state;
+        self.steps[lane] = LaneStep {
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            self_collision: false,
+            non_finite: first_non_finite(&self.xs[range.clone()], &self.ys[range]),
+        };
     }
 
     fn range(&self, lane: usize) -> std::ops::Range<usize> {
@@ -277,9 +292,9 @@ impl Stepper {
         self.max_steps
     }
 
-    /// Steps taken since the episode started.
-    pub fn time(&self) -> usize {
-        self.time
+    /// Steps taken since lane `lane`'s episode started.
+    pub fn time(&self, lane: usize) -> usize {
+        self.times[lane]
     }
 
     /// Sets lane `lane`'s action until the next call: each value clipped to the action
@@ -318,8 +333,9 @@ impl Stepper {
         let [xs, ys, _, _, xs_before, ys_before] = &mut self.object_points;
         std::mem::swap(xs, xs_before);
         std::mem::swap(ys, ys_before);
-        self.time += 1;
-        let truncated = self.max_steps.is_some_and(|max| self.time >= max);
+        for time in &mut self.times {
+            *time += 1;
+        }
         let mut state = std::mem::take(&mut self.state);
         let carried = self.task.state_len();
         for (lane, &self_collision) in self_collided.iter().enumerate().take(self.lanes) {
@@ -343,7 +359,7 @@ impl Stepper {
                 reward: reward.value,
                 terminated: reward.terminated
                     || (non_finite.is_some() && self.task.ends_on_non_finite()),
-                truncated,
+                truncated: self.max_steps.is_some_and(|max| self.times[lane] >= max),
                 self_collision,
                 non_finite,
             };
@@ -417,7 +433,7 @@ impl Stepper {
                 ys: &self.terrain_points[1][terrain],
             },
             state,
-            time: self.time,
+            time: self.times[lane],
         }
     }
 
