@@ -19,7 +19,9 @@ built outside the timed part; the median over ``--runs``.
 - ``--env`` (default ``Walker-v0``; any of EvoGym's environments that spikewalk runs, see
   ``spikewalk._native.evogym_envs()``): steps per second of ``env.step`` of
   ``gym.make(NAME, body=<the Ubot>)`` with random actions, 500 steps (fewer if the episode
-  ends), the environment's own observation and reward code included;
+  ends), the environment's own observation and reward code included; and copy-steps per
+  second of ``spikewalk.make_vec(NAME, num_envs=16)`` on 1 and 2 threads, 500 steps of
+  random actions (autoresets included);
 - EvoGym's ``EvoSim`` and the same environment in a subprocess of ``--evogym-python`` (skipped if
   that interpreter is missing), so the figures come from the same minutes;
 - with ``--spikewalk-bin``, ``spikewalk bench``'s Rust figures of the same machine.
@@ -109,12 +111,28 @@ def spikewalk_figures(runs, env_name):
                 break
         return steps / (time.process_time() - t0)
 
+    def vec_rate(copies, threads):
+        vec = spikewalk.make_vec(
+            env_name, num_envs=copies, threads=threads,
+            body=WorldObject.from_json(UBOT).get_structure(),
+        )
+        vec.reset(seed=0)
+        rng = np.random.default_rng(0)
+        acts = rng.uniform(0.6, 1.6, size=(500, copies, 8))
+        clock = time.perf_counter if threads > 1 else time.process_time
+        t0 = clock()
+        for a in acts:
+            vec.step(a)
+        return copies * len(acts) / (clock() - t0)
+
     lone_python()  # warm up
     out["evosim_python_loop_s"] = median([lone_python() for _ in range(runs)])
     out["evosim_step_many_s"] = median([lone_native() for _ in range(runs)])
     out["simbatch16_1thread_per_episode_s"] = median([batch(16, 1) for _ in range(runs)])
     out["simbatch16_2threads_per_episode_wall_s"] = median([batch(16, 2) for _ in range(runs)])
     out["env_steps_per_s"] = median([env_rate() for _ in range(runs)])
+    out["vec16_1thread_steps_per_s"] = median([vec_rate(16, 1) for _ in range(runs)])
+    out["vec16_2threads_steps_per_s_wall"] = median([vec_rate(16, 2) for _ in range(runs)])
     out["spikewalk_engine"] = spikewalk.ENGINE_VERSION
     return out
 
@@ -235,6 +253,11 @@ def main():
         label = f"{args.env} steps/s: spikewalk / EvoGym"
         print(f"{label:55s} {sw['env_steps_per_s']:9.0f} / {eg['env_steps_per_s']:.0f}"
               f"  {sw['env_steps_per_s'] / eg['env_steps_per_s']:6.1f}x")
+        for key, what in [("vec16_1thread_steps_per_s", "make_vec 16, 1 thread"),
+                          ("vec16_2threads_steps_per_s_wall", "make_vec 16, 2 threads (wall)")]:
+            label = f"{args.env} {what} copy-steps/s / EvoGym lone"
+            print(f"{label:55s} {sw[key]:9.0f} / {eg['env_steps_per_s']:.0f}"
+                  f"  {sw[key] / eg['env_steps_per_s']:6.1f}x")
 
 
 if __name__ == "__main__":

@@ -2,8 +2,9 @@
 ``WorldObject``, ``spikewalk.utils``) on spikewalk's engine, which computes EvoGym's
 trajectories bit for bit; ``EvoViewer``, which writes EvoGym's viewer frames to a Rerun
 recording; ``SimBatch`` for many copies of a world at once; gymnasium
-environments (``spikewalk/Walker-v0``, ``spikewalk/UbotPlatform-v0``, registered when
-gymnasium is installed); and ``evaluate_genome``, the fitness ``spikewalk run`` prints.
+environments (all 32 of EvoGym's as ``spikewalk/<Name>``, and ``spikewalk/UbotPlatform-v0``,
+registered when gymnasium is installed) and ``make_vec``, many copies of one as a gymnasium
+vector environment; and ``evaluate_genome``, the fitness ``spikewalk run`` prints.
 
 A script written for EvoGym's simulator runs after changing its import::
 
@@ -58,5 +59,7 @@ except ImportError:  # pragma: no cover - exercised only without gymnasium
     pass
 else:
     from .envs import register_envs as _register_envs
+    from .vector import make_vec
 
     _register_envs()
+    __all__.append("make_vec")

@@ -100,6 +100,44 @@ class SimBatch:
     def reset(self) -> None:
         """Every copy back to time 0 (actions stay, as EvoGym's ``reset``)."""
 
+class VecEnv:
+    """N copies of one of EvoGym's environments stepped together, the GIL released: the
+    native half of ``spikewalk.make_vec``. Copies given one and the same ``Sim`` share its
+    world in lockstep batches; otherwise each copy runs alone."""
+
+    def __init__(
+        self,
+        name: str,
+        sims: Sequence[Sim],
+        goals: Optional[Sequence[Sequence[int]]] = None,
+        threads: int = 1,
+    ) -> None: ...
+    @property
+    def copies(self) -> int: ...
+    @property
+    def threads(self) -> int: ...
+    @property
+    def batches(self) -> int:
+        """Number of lockstep batches the copies run in."""
+    @property
+    def action_size(self) -> int: ...
+    @property
+    def observation_size(self) -> int: ...
+    def observe(self) -> _Floats:
+        """Every copy's observation now, (copies, observation_size)."""
+    def get_time(self) -> npt.NDArray[np.int64]:
+        """Steps taken in each copy's episode, (copies,)."""
+    def step(
+        self, actions: _Floats, reset: npt.NDArray[np.bool_]
+    ) -> Tuple[_Floats, npt.NDArray[np.bool_], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+        """One step of every copy under its row of ``actions`` (clipped), except the copies
+        ``reset`` marks, which start a new episode instead: rewards, terminated, truncated
+        and self-collision flags, (copies,) each."""
+    def reset(self) -> None:
+        """Every copy back at time 0, a new episode in each."""
+    def replace(self, copy: int, sim: Sim, goals: Optional[Sequence[int]] = None) -> None:
+        """Copy ``copy`` on a new world (and goals) at time 0, for copies that run alone."""
+
 class Env:
     """An episode of one of the engine's tasks on a native ``Sim``, one physics step per
     ``step``, on the episode stepper every spikewalk episode runs on: the native half of the

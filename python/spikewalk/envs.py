@@ -149,17 +149,26 @@ class EvoGymTaskEnv(gym.Env):
             low=-100.0, high=100.0, shape=(self._env.observation_size,), dtype=np.float64
         )
 
+    # Where the environment draws what EvoGym draws from Python's `random` (the `random`
+    # module itself, as EvoGym; a vector's copy may have a generator of its own).
+    _random: Any = random
+
     def _build(self) -> None:
+        """The world as EvoGym's environment builds it, its simulator and the engine's task
+        on it, drawing what EvoGym draws in ``__init__`` and in every ``reset``."""
+        self._build_world()
+        self._start_task()
+
+    def _build_world(self) -> None:
         """The world as EvoGym's environment builds it (its world file, the robot at its
-        placement, the objects it adds in code), its simulator and the engine's task on it.
-        An environment that moves its added objects by a random offset draws it here from
-        Python's ``random``, as EvoGym does in ``__init__`` and in every ``reset``."""
+        placement, the objects it adds in code) and its simulator. An environment that moves
+        its added objects by a random offset draws it here, as EvoGym's does."""
         world, at, _, added, draws = _SUITE[self._task]
         dx = dy = 0
         if draws is not None and draws[0] == "offset":
             x_low, x_high, y_low, y_high = draws[1]
-            dx = random.randint(x_low, x_high)
-            dy = random.randint(y_low, y_high)
+            dx = self._random.randint(x_low, x_high)
+            dy = self._random.randint(y_low, y_high)
         self.world = EvoWorld.from_json(_data(world))
         self.world.add_from_array("robot", self._body, *at, connections=self._connections)
         for file, (x, y), name in added:
@@ -169,23 +178,26 @@ class EvoGymTaskEnv(gym.Env):
             extra.rename(name)
             self.world.add_object(extra)
         self._sim = EvoSim(self.world)
-        self._start_task()
+
+    def _draw_goals(self) -> Optional[list]:
+        """An environment that walks to goals draws them, as EvoGym's ``set_random_goals``:
+        from ``start``, ``randrange(low, high)`` until the walk covers ``distance``."""
+        draws = _SUITE[self._task][4]
+        if draws is None or draws[0] != "goals":
+            return None
+        at, low, high, distance = draws[1]
+        goals, covered = [], 0
+        while covered < distance:
+            goal = self._random.randrange(low, high)
+            covered += abs(at - goal)
+            at = goal
+            goals.append(goal)
+        return goals
 
     def _start_task(self) -> None:
-        """The engine's task on the simulator; an environment that walks to goals draws
-        them here from Python's ``random``, as EvoGym's ``set_random_goals`` does."""
-        draws = _SUITE[self._task][4]
-        goals = None
-        if draws is not None and draws[0] == "goals":
-            at, low, high, distance = draws[1]
-            goals, covered = [], 0
-            while covered < distance:
-                goal = random.randrange(low, high)
-                covered += abs(at - goal)
-                at = goal
-                goals.append(goal)
-        self.goals = goals
-        self._env = _native.Env.evogym(self._task, self._sim._sim, goals)
+        """The engine's task on the simulator, for goals drawn now if it walks to goals."""
+        self.goals = self._draw_goals()
+        self._env = _native.Env.evogym(self._task, self._sim._sim, self.goals)
 
     @property
     def sim(self) -> EvoSim:

@@ -122,7 +122,7 @@ impl Env {
 
     /// Steps taken since the episode started.
     fn get_time(&self) -> usize {
-        self.stepper.time()
+        self.stepper.time(0)
     }
 
     /// A fresh episode (the simulator back at time 0); returns the first observation.

@@ -8,6 +8,7 @@ mod interrupt;
 mod scene;
 mod sim;
 mod tasks;
+mod vector;
 
 use pyo3::prelude::*;
 
@@ -17,6 +18,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::Sim>()?;
     m.add_class::<batch::SimBatch>()?;
     m.add_class::<env::Env>()?;
+    m.add_class::<vector::VecEnv>()?;
     m.add_function(wrap_pyfunction!(tasks::evaluate_genome, m)?)?;
     m.add_function(wrap_pyfunction!(env::evogym_envs, m)?)?;
     m.add("ENGINE_VERSION", spikewalk_engine::VERSION)?;
