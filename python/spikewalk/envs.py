@@ -84,10 +84,13 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _native
+from .base import BenchmarkBase, EvoGymBase
 from .sim import EvoSim, _action_array
 from .world import EvoWorld, WorldObject
 
 __all__ = [
+    "EvoGymBase",
+    "BenchmarkBase",
     "EvoGymTaskEnv",
     "WalkerEnv",
     "BridgeWalkerEnv",
