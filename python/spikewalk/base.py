@@ -83,11 +83,11 @@ class EvoGymBase(gym.Env):
         options = self._render_options or {}
         return self.default_viewer.render(
             self._render_mode,
-            options.get("verbose", False),
-            options.get("hide_background", False),
-            options.get("hide_grid", False),
-            options.get("hide_edges", False),
-            options.get("hide_voxels", False),
+            verbose=options.get("verbose", False),
+            hide_background=options.get("hide_background", False),
+            hide_grid=options.get("hide_grid", False),
+            hide_edges=options.get("hide_edges", False),
+            hide_voxels=options.get("hide_voxels", False),
         )
 
     def close(self) -> None:
