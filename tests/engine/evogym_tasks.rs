@@ -333,7 +333,7 @@ fn a_lane_restarted_alone_starts_over_while_the_other_lanes_go_on() {
     let env = suite::find("Flipper-v0").unwrap();
     let model = Arc::new(ubot_on(env));
     let task = env.task(&model).unwrap();
-    let action = |t: usize| [if (t / 12) % 2 == 0 { 1.6 } else { 0.6 }; 8];
+    let action = |t: usize| [if (t / 12).is_multiple_of(2) { 1.6 } else { 0.6 }; 8];
     // Lane 0 runs 30 steps; lane 1 runs 10, is put back at time 0 alone, then runs 20.
     let mut pair = Lockstep::new(Arc::clone(&model), 2);
     let mut stepper = Stepper::new(&pair, Arc::clone(&task), Some(env.max_episode_steps)).unwrap();
