@@ -29,6 +29,7 @@ mod optim_sep_cma;
 mod optim_state;
 mod parser_fuzz;
 mod pinned_results;
+mod python_random;
 mod run_files_fuzz;
 mod runs_damage;
 mod study;

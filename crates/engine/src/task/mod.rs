@@ -23,6 +23,7 @@
 //! - [`shape`]: EvoGym's shape-change tasks (`AreaMaximizer-v0`, `AreaMinimizer-v0`,
 //!   `WingspanMazimizer-v0`, `HeightMaximizer-v0`), to the bit.
 //! - [`evogym`]: the observation and reward arithmetic EvoGym's environments share.
+//! - [`python_random`]: CPython's `random`, to draw what EvoGym's environments draw.
 //! - [`suite`]: EvoGym's environments by name, with their worlds, placements and lengths,
 //!   each built for a world's model.
 //!
@@ -38,6 +39,7 @@ pub mod jumper;
 pub mod package;
 pub mod pipe;
 pub mod platform;
+pub mod python_random;
 pub mod shape;
 pub mod suite;
 pub mod traverse;
