@@ -5,17 +5,15 @@
 
 use numpy::ndarray::{Array1, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray3, PyReadonlyArray2};
-use pyo3::exceptions::{PyMemoryError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
 use spikewalk_engine::physics::Lockstep;
 
+use crate::copies::{check_memory, state_bytes, thread_pool};
 use crate::scene::{BuiltWorld, ObjectSpec};
 use crate::sim::check_action;
-
-/// Most memory a `SimBatch` may take by estimate (its copies' states): 16 GiB.
-const MAX_BATCH_MEMORY: u64 = 16 << 30;
 
 /// One lockstep batch and the copies it holds.
 struct Group {
@@ -66,24 +64,13 @@ impl SimBatch {
         if copies == 0 {
             return Err(PyValueError::new_err("a batch needs at least one copy"));
         }
-        if threads == 0 {
-            return Err(PyValueError::new_err("threads must be at least 1"));
-        }
+        let (threads, pool) = thread_pool(copies, threads)?;
         let world = BuiltWorld::from_specs(objects)?;
         // Every copy holds its own state: refuse, before allocating, what cannot fit.
-        let per_copy = (world.model.point_count() * 24 + world.model.edge_count() * 8) * 8;
-        let needed = (per_copy as u64).saturating_mul(copies as u64);
-        if needed > MAX_BATCH_MEMORY {
-            return Err(PyMemoryError::new_err(format!(
-                "{copies} copies of this world would need about {}, more than the limit of \
-                 {}; use fewer copies",
-                spikewalk_engine::numeric::bytes(needed),
-                spikewalk_engine::numeric::bytes(MAX_BATCH_MEMORY)
-            )));
-        }
-        // More threads than cores (or than copies) cannot run at once.
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let threads = threads.min(copies).min(cores);
+        check_memory(
+            state_bytes(&world.model).saturating_mul(copies as u64),
+            copies,
+        )?;
         let groups = Lockstep::plan(copies, threads)
             .into_iter()
             .map(|batch| Group {
@@ -92,16 +79,6 @@ impl SimBatch {
                 collided: vec![false; batch.len()],
             })
             .collect();
-        let pool = if threads > 1 {
-            Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| PyValueError::new_err(format!("cannot start threads: {e}")))?,
-            )
-        } else {
-            None
-        };
         Ok(SimBatch {
             world,
             groups,

@@ -16,10 +16,7 @@ use spikewalk_engine::task::{suite, Draws, Task};
 
 use crate::scene::BuiltWorld;
 use crate::sim::{check_action, Sim};
-
-fn value_error(e: impl std::fmt::Display) -> PyErr {
-    PyValueError::new_err(e.to_string())
-}
+use crate::value_error;
 
 /// An episode of a task on a native simulator (`spikewalk._native.Env`).
 #[pyclass(module = "spikewalk._native")]

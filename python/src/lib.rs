@@ -3,6 +3,7 @@
 //! Every error is a Python exception; nothing here panics on user input.
 
 mod batch;
+mod copies;
 mod env;
 mod interrupt;
 mod scene;
@@ -11,6 +12,11 @@ mod tasks;
 mod vector;
 
 use pyo3::prelude::*;
+
+/// An engine error as Python's `ValueError`, its message the error's own line.
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    pyo3::exceptions::PyValueError::new_err(e.to_string())
+}
 
 /// The native half of the `spikewalk` package.
 #[pymodule]

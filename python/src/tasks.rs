@@ -2,17 +2,14 @@
 
 use std::path::{Path, PathBuf};
 
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+
+use crate::value_error;
 
 use spikewalk_engine::evaluate::{Evaluator, Job};
 
 use crate::interrupt::run_interruptibly;
 use spikewalk_engine::runs::genome_source::GenomeSource;
-
-fn value_error(e: impl std::fmt::Display) -> PyErr {
-    PyValueError::new_err(e.to_string())
-}
 
 /// A genome and the evaluator of the configuration it runs under, resolved as `spikewalk
 /// run` resolves them ([`GenomeSource`]); `steps` overrides the episode length.

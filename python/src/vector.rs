@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::{PyMemoryError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
@@ -19,14 +19,9 @@ use spikewalk_engine::physics::Lockstep;
 use spikewalk_engine::task::{suite, EvoGymEnv, Task};
 use spikewalk_engine::world::Model;
 
+use crate::copies::{check_memory, state_bytes, thread_pool};
 use crate::sim::{check_action, Sim};
-
-/// Most memory a `VecEnv` may take by estimate (its copies' states): 16 GiB, as `SimBatch`.
-const MAX_VECTOR_MEMORY: u64 = 16 << 30;
-
-fn value_error(e: impl std::fmt::Display) -> PyErr {
-    PyValueError::new_err(e.to_string())
-}
+use crate::value_error;
 
 /// One lockstep batch of copies and its episode stepper.
 struct Group {
@@ -137,9 +132,7 @@ impl VecEnv {
         if copies == 0 {
             return Err(PyValueError::new_err("a vector needs at least one copy"));
         }
-        if threads == 0 {
-            return Err(PyValueError::new_err("threads must be at least 1"));
-        }
+        let (threads, pool) = thread_pool(copies, threads)?;
         if let Some(goals) = &goals {
             if goals.len() != copies {
                 return Err(PyValueError::new_err(format!(
@@ -152,20 +145,8 @@ impl VecEnv {
             .iter()
             .map(|sim| Arc::clone(&sim.borrow(py).world().model))
             .collect();
-        let per_copy: u64 = models
-            .iter()
-            .map(|m| ((m.point_count() * 24 + m.edge_count() * 8) * 8) as u64)
-            .sum();
-        if per_copy > MAX_VECTOR_MEMORY {
-            return Err(PyMemoryError::new_err(format!(
-                "{copies} copies of this world would need about {}, more than the limit of \
-                 {}; use fewer copies",
-                spikewalk_engine::numeric::bytes(per_copy),
-                spikewalk_engine::numeric::bytes(MAX_VECTOR_MEMORY)
-            )));
-        }
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let threads = threads.min(copies).min(cores);
+        let needed = models.iter().map(|model| state_bytes(model)).sum();
+        check_memory(needed, copies)?;
         let shared = goals.is_none() && sims.iter().all(|sim| sim.is(&sims[0]));
         let steps = env.max_episode_steps;
         let groups = if shared {
@@ -193,16 +174,6 @@ impl VecEnv {
                     Group::new(Arc::clone(model), task, 1, copy, steps)
                 })
                 .collect::<PyResult<Vec<_>>>()?
-        };
-        let pool = if threads > 1 {
-            Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| PyValueError::new_err(format!("cannot start threads: {e}")))?,
-            )
-        } else {
-            None
         };
         Ok(VecEnv {
             env,
