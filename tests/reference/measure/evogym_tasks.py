@@ -250,56 +250,52 @@ def package_model(kind):
     return model
 
 
-def beam_model(topple):
+def held_object_model(name, reward):
+    """The beam tasks (`name` "beam") and Catcher-v0 ("package"): the object's mean position
+    minus the robot's, both mean velocities (mean, then times 0.1), the object's orientation,
+    relative positions; `reward(r1, r2, b1, b2)` from the robot's and the object's mean
+    positions before and after the step (the beam's bonus left out)."""
     def model(sim, t, t_before):
-        """BeamToppler-v0, BeamSlider-v0: the beam's mean position minus the robot's, both
-        mean velocities (mean, then times 0.1), the beam's orientation, relative positions;
-        reward the robot's approach to the beam plus the beam's motion (bonus left out)."""
-        def scaled(name, at):
-            return (np.array(Sim.object_pos_at_time(sim, at, name)) / 0.1) * 0.1
-        def vel(name):
-            v = np.array(Sim.object_vel_at_time(sim, t, name)) / 0.1
+        def scaled(obj, at):
+            return (np.array(Sim.object_pos_at_time(sim, at, obj)) / 0.1) * 0.1
+        def vel(obj):
+            v = np.array(Sim.object_vel_at_time(sim, t, obj)) / 0.1
             return seq_mean(list(v[0])) * 0.1, seq_mean(list(v[1])) * 0.1
         m = lambda a: (seq_mean(list(a[0])), seq_mean(list(a[1])))  # noqa: E731
-        (rx2, ry2), (bx2, by2) = m(scaled("robot", t)), m(scaled("beam", t))
-        obs = np.concatenate(([bx2 - rx2, by2 - ry2], vel("robot"), vel("beam"),
-                              [Sim.object_orientation_at_time(sim, t, "beam")],
+        r2, b2 = m(scaled("robot", t)), m(scaled(name, t))
+        obs = np.concatenate(([b2[0] - r2[0], b2[1] - r2[1]], vel("robot"), vel(name),
+                              [Sim.object_orientation_at_time(sim, t, name)],
                               *relative_pos(robot_pos(sim, t))))
         if t_before is None:
             return obs, None
-        (rx1, _), (bx1, by1) = m(scaled("robot", t_before)), m(scaled("beam", t_before))
-        reward = abs(bx1 - rx1) - abs(bx2 - rx2)
-        if topple:
-            reward += abs(bx2 - bx1) * 1.0
-            reward += abs(by2 - by1) * 3.0
-            reward += (by1 - by2) * 10
-        else:
-            reward += (bx2 - bx1) * 1.0
-        return obs, reward
+        r1, b1 = m(scaled("robot", t_before)), m(scaled(name, t_before))
+        return obs, reward(r1, r2, b1, b2)
     return model
 
 
-def catch_model(sim, t, t_before):
-    """Catcher-v0: as the beam tasks' observation with the package for the beam; reward the
-    robot keeping under the package in x, plus 10 times the package's fall while its mean
-    height is below 5 voxels."""
-    def scaled(name, at):
-        return (np.array(Sim.object_pos_at_time(sim, at, name)) / 0.1) * 0.1
-    def vel(name):
-        v = np.array(Sim.object_vel_at_time(sim, t, name)) / 0.1
-        return seq_mean(list(v[0])) * 0.1, seq_mean(list(v[1])) * 0.1
-    m = lambda a: (seq_mean(list(a[0])), seq_mean(list(a[1])))  # noqa: E731
-    (rx2, ry2), (px2, py2) = m(scaled("robot", t)), m(scaled("package", t))
-    obs = np.concatenate(([px2 - rx2, py2 - ry2], vel("robot"), vel("package"),
-                          [Sim.object_orientation_at_time(sim, t, "package")],
-                          *relative_pos(robot_pos(sim, t))))
-    if t_before is None:
-        return obs, None
-    (rx1, _), (px1, py1) = m(scaled("robot", t_before)), m(scaled("package", t_before))
-    reward = abs(rx1 - px1) - abs(rx2 - px2)
-    if py2 < 5.0 * 0.1:
-        reward += 10 * (py2 - py1)
-    return obs, reward
+def topple_reward(r1, r2, b1, b2):
+    """BeamToppler-v0: the robot's approach to the beam, then the beam's every move and fall."""
+    reward = abs(b1[0] - r1[0]) - abs(b2[0] - r2[0])
+    reward += abs(b2[0] - b1[0]) * 1.0
+    reward += abs(b2[1] - b1[1]) * 3.0
+    reward += (b1[1] - b2[1]) * 10
+    return reward
+
+
+def slide_reward(r1, r2, b1, b2):
+    """BeamSlider-v0: the robot's approach to the beam, then the beam's move."""
+    reward = abs(b1[0] - r1[0]) - abs(b2[0] - r2[0])
+    reward += (b2[0] - b1[0]) * 1.0
+    return reward
+
+
+def catch_reward(r1, r2, p1, p2):
+    """Catcher-v0: the robot keeping under the package in x, plus 10 times the package's fall
+    while its mean height is below 5 voxels."""
+    reward = abs(r1[0] - p1[0]) - abs(r2[0] - p2[0])
+    if p2[1] < 5.0 * 0.1:
+        reward += 10 * (p2[1] - p1[1])
+    return reward
 
 
 def balancer_model(target):
@@ -450,8 +446,8 @@ ENVS = {
     "Carrier-v1": ("carrier_v1", package_model("table")),
     "Pusher-v0": ("pusher_v0", package_model("push")),
     "Pusher-v1": ("pusher_v1", package_model("push")),
-    "BeamToppler-v0": ("beam_toppler_v0", beam_model(True)),
-    "BeamSlider-v0": ("beam_slider_v0", beam_model(False)),
+    "BeamToppler-v0": ("beam_toppler_v0", held_object_model("beam", topple_reward)),
+    "BeamSlider-v0": ("beam_slider_v0", held_object_model("beam", slide_reward)),
     "Thrower-v0": ("thrower_v0", package_model("throw")),
     "AreaMaximizer-v0": ("area_maximizer_v0", shape_model("area_up")),
     "AreaMinimizer-v0": ("area_minimizer_v0", shape_model("area_down")),
@@ -465,7 +461,7 @@ ENVS = {
     # The floor over the ground and BlockSoup's 27 free blocks, where they are at time t.
     "Traverser-v0": ("traverser_v0",
                      traverse_model(["ground"] + [f"block_{i}" for i in range(27)], goal=59)),
-    "Catcher-v0": ("catcher_v0", catch_model),
+    "Catcher-v0": ("catcher_v0", held_object_model("package", catch_reward)),
     "BidirectionalWalker-v0": ("bidirectional_walker_v0", goals_model()),
 }
 
