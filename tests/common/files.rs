@@ -1,5 +1,6 @@
 //! Helpers every test binary shares: the repository's folders (`tests/reference/` holds
-//! data measured with EvoGym, `tests/data/` small worlds, `robots/` the shipped robots),
+//! data measured with EvoGym, `tests/data/` small worlds, `robots/` the shipped robots,
+//! `worlds/evogym/` EvoGym's task worlds),
 //! readers of reference files, exact comparisons and a small deterministic generator.
 #![allow(dead_code)]
 
@@ -21,6 +22,11 @@ pub fn root() -> PathBuf {
 /// A file under `tests/reference/`.
 pub fn reference(name: &str) -> PathBuf {
     root().join("tests/reference").join(name)
+}
+
+/// `worlds/evogym/`: EvoGym's task worlds, shipped with the engine.
+pub fn evogym_worlds() -> PathBuf {
+    root().join("worlds/evogym")
 }
 
 /// A file under `tests/data/`.

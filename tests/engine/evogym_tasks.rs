@@ -1,6 +1,6 @@
 //! EvoGym's tasks of the engine's suite on its episode stepper against EvoGym's own episodes
 //! (`tests/reference/<prefix>_ubot.csv`, measured by `tests/reference/measure/evogym_tasks.py`):
-//! the Ubot on each environment's world (EvoGym's file, `tests/reference/worlds/`) at the
+//! the Ubot on each environment's world (EvoGym's file, `worlds/evogym/`) at the
 //! suite's placement, the recorded actions, and every observation, reward, `terminated` and
 //! `truncated` to the bit, in two lockstep lanes, to the suite's step limit.
 
@@ -11,7 +11,7 @@ use spikewalk_engine::physics::Lockstep;
 use spikewalk_engine::task::{suite, Draws};
 use spikewalk_engine::world::{Model, Scene};
 
-use crate::support::{read_csv, read_json, reference, robot_file};
+use crate::support::{evogym_worlds, read_csv, read_json, reference, robot_file};
 
 fn replay(name: &str, episode: &str) {
     let env = suite::find(name).unwrap();
@@ -27,7 +27,7 @@ fn replay(name: &str, episode: &str) {
         "{name}: an offset for an environment that draws none"
     );
     let scene = env
-        .scene_at_offset(&reference("worlds"), &robot_file("ubot.json"), offset)
+        .scene_at_offset(&evogym_worlds(), &robot_file("ubot.json"), offset)
         .expect("EvoGym's world loads with the Ubot");
     let model = Model::build(&scene);
     // An environment that draws its goals recorded those of the episode.
@@ -110,7 +110,7 @@ fn replay(name: &str, episode: &str) {
 /// The Ubot on the world of suite entry `env`, at its placement, with the objects it adds.
 fn ubot_on(env: &suite::EvoGymEnv) -> Model {
     let scene = env
-        .scene(&reference("worlds"), &robot_file("ubot.json"))
+        .scene(&evogym_worlds(), &robot_file("ubot.json"))
         .expect("EvoGym's world loads with the Ubot");
     Model::build(&scene)
 }
@@ -156,8 +156,8 @@ fn a_task_refuses_a_world_without_the_terrain_it_looks_at_or_without_an_actuator
         "Jumper-v0 looks at the object \"ground\", which the world does not have"
     );
     let scene = Scene::load(
-        &reference("worlds").join(jumper.world),
-        &reference("worlds").join("rigid_2x2.json"),
+        &evogym_worlds().join(jumper.world),
+        &evogym_worlds().join("rigid_2x2.json"),
         jumper.at,
     )
     .unwrap();

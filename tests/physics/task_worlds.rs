@@ -1,6 +1,6 @@
 //! The Ubot on EvoGym's task worlds against EvoGym itself (`tests/reference/task_worlds.json`,
 //! measured by `tests/reference/measure/task_worlds.py` on the worlds of
-//! `tests/reference/worlds/`): soft terrain whose fixed voxels belong to an object that
+//! `worlds/evogym/`): soft terrain whose fixed voxels belong to an object that
 //! moves, many free objects, free objects beside static ones. Every step's self-collision
 //! verdict and robot mean x, and every point of the world at the recorded steps, bit for bit.
 
@@ -9,7 +9,7 @@ use std::path::Path;
 use spikewalk_physics::world::{read_objects, Scene};
 use spikewalk_physics::Simulation;
 
-use crate::support::{read_json, reference, robot_file};
+use crate::support::{evogym_worlds, read_json, reference, robot_file};
 
 /// Knuth's MMIX LCG, the state advanced before each draw: the script's generator.
 struct Lcg(u64);
@@ -35,7 +35,7 @@ fn floats(value: &serde_json::Value) -> Vec<f64> {
 
 /// The world an environment builds: its file, the objects it adds in code, the Ubot.
 fn scene_of(scene: &serde_json::Value) -> Scene {
-    let worlds = reference("worlds");
+    let worlds = evogym_worlds();
     let world_path = worlds.join(scene["world"].as_str().unwrap());
     let mut objects = read_objects(&world_path).expect("EvoGym's world file loads");
     for added in scene["added"].as_array().unwrap() {

@@ -3,7 +3,7 @@
 Run: /work/evogym-venv/bin/python tests/reference/measure/task_worlds.py
 (set up the venv as `evogym_common.py` says). Deterministic: a rerun rewrites the same bytes.
 
-Reads  tests/reference/worlds/*.json (EvoGym's own files, see its README), robots/ubot.json.
+Reads  worlds/evogym/*.json (EvoGym's own files, see its README), robots/ubot.json.
 Writes tests/reference/task_worlds.json.
 
 Each scene is the world an environment's `__init__` builds: its world file, the robot at the
@@ -30,7 +30,7 @@ from evogym_common import load_robot, reference_path, repo_path
 
 STEPS = 300
 RECORDED = [1, 100, 300]
-WORLDS = reference_path("worlds")
+WORLDS = repo_path("worlds", "evogym")
 TRAVERSER_BLOCKS = [
     (20, 1, 3), (24, 1, 3), (27, 1, 2), (31, 1, 3), (34, 1, 3), (38, 1, 2), (41, 1, 3),
     (45, 1, 3), (21, 4, 3), (24, 4, 2), (26, 4, 1), (29, 4, 2), (31, 4, 3), (34, 4, 2),

@@ -117,9 +117,11 @@ pub struct Scene {
     pub objects: Vec<PlacedObject>,
 }
 
-/// The robots and worlds shipped in `robots/` (and the bench's large robot), built into
-/// the binary so that presets that name them work from any directory.
-const SHIPPED: [(&str, &str); 4] = [
+/// The robots and worlds shipped in `robots/` (and the bench's large robot), and EvoGym
+/// 2.0.0's own task worlds in `worlds/evogym/` (copied from its `envs/sim_files/`, MIT
+/// licence, `worlds/evogym/LICENSE-EvoGym`), built into the binary so that presets and
+/// tasks that name them work from any directory.
+const SHIPPED: &[(&str, &str)] = &[
     (
         "robots/ubot.json",
         include_str!("../../../../robots/ubot.json"),
@@ -135,6 +137,138 @@ const SHIPPED: [(&str, &str); 4] = [
     (
         "assets/bench/large_robot.json",
         include_str!("../../../../assets/bench/large_robot.json"),
+    ),
+    (
+        "worlds/evogym/Balancer-v0.json",
+        include_str!("../../../../worlds/evogym/Balancer-v0.json"),
+    ),
+    (
+        "worlds/evogym/Balancer-v1.json",
+        include_str!("../../../../worlds/evogym/Balancer-v1.json"),
+    ),
+    (
+        "worlds/evogym/BeamSlider-v0.json",
+        include_str!("../../../../worlds/evogym/BeamSlider-v0.json"),
+    ),
+    (
+        "worlds/evogym/BeamToppler-v0.json",
+        include_str!("../../../../worlds/evogym/BeamToppler-v0.json"),
+    ),
+    (
+        "worlds/evogym/BidirectionalWalker-v0.json",
+        include_str!("../../../../worlds/evogym/BidirectionalWalker-v0.json"),
+    ),
+    (
+        "worlds/evogym/BridgeWalker-v0.json",
+        include_str!("../../../../worlds/evogym/BridgeWalker-v0.json"),
+    ),
+    (
+        "worlds/evogym/Carrier-v0.json",
+        include_str!("../../../../worlds/evogym/Carrier-v0.json"),
+    ),
+    (
+        "worlds/evogym/Carrier-v1.json",
+        include_str!("../../../../worlds/evogym/Carrier-v1.json"),
+    ),
+    (
+        "worlds/evogym/CaveCrawler-v0.json",
+        include_str!("../../../../worlds/evogym/CaveCrawler-v0.json"),
+    ),
+    (
+        "worlds/evogym/Climber-v0.json",
+        include_str!("../../../../worlds/evogym/Climber-v0.json"),
+    ),
+    (
+        "worlds/evogym/Climber-v1.json",
+        include_str!("../../../../worlds/evogym/Climber-v1.json"),
+    ),
+    (
+        "worlds/evogym/Climber-v2.json",
+        include_str!("../../../../worlds/evogym/Climber-v2.json"),
+    ),
+    (
+        "worlds/evogym/DownStepper-v0.json",
+        include_str!("../../../../worlds/evogym/DownStepper-v0.json"),
+    ),
+    (
+        "worlds/evogym/Flipper-v0.json",
+        include_str!("../../../../worlds/evogym/Flipper-v0.json"),
+    ),
+    (
+        "worlds/evogym/GapJumper-v0.json",
+        include_str!("../../../../worlds/evogym/GapJumper-v0.json"),
+    ),
+    (
+        "worlds/evogym/Hurdler-v0.json",
+        include_str!("../../../../worlds/evogym/Hurdler-v0.json"),
+    ),
+    (
+        "worlds/evogym/Jumper-v0.json",
+        include_str!("../../../../worlds/evogym/Jumper-v0.json"),
+    ),
+    (
+        "worlds/evogym/Lifter-v0.json",
+        include_str!("../../../../worlds/evogym/Lifter-v0.json"),
+    ),
+    (
+        "worlds/evogym/ObstacleTraverser-v0.json",
+        include_str!("../../../../worlds/evogym/ObstacleTraverser-v0.json"),
+    ),
+    (
+        "worlds/evogym/ObstacleTraverser-v1.json",
+        include_str!("../../../../worlds/evogym/ObstacleTraverser-v1.json"),
+    ),
+    (
+        "worlds/evogym/PlatformJumper-v0.json",
+        include_str!("../../../../worlds/evogym/PlatformJumper-v0.json"),
+    ),
+    (
+        "worlds/evogym/Pusher-v0.json",
+        include_str!("../../../../worlds/evogym/Pusher-v0.json"),
+    ),
+    (
+        "worlds/evogym/Pusher-v1.json",
+        include_str!("../../../../worlds/evogym/Pusher-v1.json"),
+    ),
+    (
+        "worlds/evogym/ShapeChange.json",
+        include_str!("../../../../worlds/evogym/ShapeChange.json"),
+    ),
+    (
+        "worlds/evogym/Thrower-v0.json",
+        include_str!("../../../../worlds/evogym/Thrower-v0.json"),
+    ),
+    (
+        "worlds/evogym/Traverser-v0.json",
+        include_str!("../../../../worlds/evogym/Traverser-v0.json"),
+    ),
+    (
+        "worlds/evogym/UpStepper-v0.json",
+        include_str!("../../../../worlds/evogym/UpStepper-v0.json"),
+    ),
+    (
+        "worlds/evogym/Walker-v0.json",
+        include_str!("../../../../worlds/evogym/Walker-v0.json"),
+    ),
+    (
+        "worlds/evogym/package.json",
+        include_str!("../../../../worlds/evogym/package.json"),
+    ),
+    (
+        "worlds/evogym/peg.json",
+        include_str!("../../../../worlds/evogym/peg.json"),
+    ),
+    (
+        "worlds/evogym/rigid_1x1.json",
+        include_str!("../../../../worlds/evogym/rigid_1x1.json"),
+    ),
+    (
+        "worlds/evogym/rigid_2x2.json",
+        include_str!("../../../../worlds/evogym/rigid_2x2.json"),
+    ),
+    (
+        "worlds/evogym/rigid_3x3.json",
+        include_str!("../../../../worlds/evogym/rigid_3x3.json"),
     ),
 ];
 
