@@ -181,7 +181,8 @@ class Env:
     def displacement(self) -> float:
         """The displacement of the robot's mean x since time 0 (voxels)."""
     def fitness(self) -> float:
-        """The task's fitness of the episode so far (minimised)."""
+        """The task's fitness of the episode so far (minimised): minus the return on EvoGym's
+        tasks, 100 minus the displacement on the paper's platform."""
     def robot_positions(self) -> _Floats:
         """The robot's positions now, (2, n)."""
 

@@ -167,7 +167,8 @@ impl Env {
         self.stepper.score(0).displacement
     }
 
-    /// The task's fitness of the episode so far (minimised).
+    /// The task's fitness of the episode so far (minimised): minus the return on EvoGym's
+    /// tasks, 100 − displacement on the paper's platform.
     fn fitness(&self) -> f64 {
         self.stepper.score(0).fitness
     }

@@ -464,8 +464,9 @@ impl Stepper {
         self.returns[lane]
     }
 
-    /// Lane `lane`'s fitness so far, as the task scores it.
+    /// Lane `lane`'s fitness so far, as the task scores it (from where the lane is and its
+    /// return so far).
     pub fn score(&self, lane: usize) -> Score {
-        self.task.score(&self.view(lane))
+        self.task.score(&self.view(lane), self.returns[lane])
     }
 }

@@ -93,15 +93,22 @@ pub fn unless_unstable(value: f64, self_collision: bool) -> Reward {
     }
 }
 
-/// The fitness EvoGym's tasks are ranked by until they have their own: the paper's
-/// displacement form (100 − the robot's mean x displacement), without feet or fall penalty.
-pub fn displacement_score(lane: &LaneView<'_>) -> Score {
-    crate::episode::score(
+/// The fitness of an EvoGym task's episode: minus its return (the sum of its rewards so far,
+/// in step order), so that the minimised fitness ranks episodes as EvoGym's return does, the
+/// highest return best. The displacement beside it is the robot's mean x displacement
+/// (voxels), for reports; no fall penalty applies.
+pub fn return_score(lane: &LaneView<'_>, episode_return: f64) -> Score {
+    let moved = crate::episode::score(
         (lane.initial_xs, lane.initial_ys),
         (lane.xs, lane.ys),
         &[],
         FallPenalty::None,
-    )
+    );
+    Score {
+        fitness: -episode_return,
+        displacement: moved.displacement,
+        fall_penalty_applied: false,
+    }
 }
 
 /// EvoGym's `sight_range`: the farthest a floor observation sees, in voxels.

@@ -232,8 +232,11 @@ pub trait Task: Send + Sync + Debug {
     /// lane's carried values ([`Task::state_len`]), to update for the next step.
     fn reward(&self, step: &StepView<'_>, state: &mut [f64]) -> Reward;
 
-    /// The fitness of the episode so far (minimised), with what it came from.
-    fn score(&self, lane: &LaneView<'_>) -> Score;
+    /// The fitness of the episode so far (minimised), with what it came from, given the
+    /// lane's return so far (the sum of its rewards, in step order). EvoGym's tasks score
+    /// minus the return ([`evogym::return_score`]); the paper's platform task scores its
+    /// 100 − displacement and ignores it.
+    fn score(&self, lane: &LaneView<'_>, episode_return: f64) -> Score;
 }
 
 /// A lane of a robot at `xs`, `ys` (now and at time 0) with nothing else kept, for the

@@ -30,7 +30,7 @@
 use crate::episode::Score;
 
 use super::evogym::{
-    displacement_score, mean_of_scaled, relative_positions, unless_unstable, BENCHMARK_UNIT,
+    mean_of_scaled, relative_positions, return_score, unless_unstable, BENCHMARK_UNIT,
 };
 use super::{LaneView, Reward, StepView, Task};
 
@@ -203,7 +203,7 @@ impl Task for PackageTask {
         reward
     }
 
-    fn score(&self, lane: &LaneView<'_>) -> Score {
-        displacement_score(lane)
+    fn score(&self, lane: &LaneView<'_>, episode_return: f64) -> Score {
+        return_score(lane, episode_return)
     }
 }

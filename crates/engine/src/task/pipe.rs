@@ -13,7 +13,7 @@
 use crate::episode::Score;
 
 use super::evogym::{
-    body_observation, body_observation_len, displacement_score, mean_of_scaled, unless_unstable,
+    body_observation, body_observation_len, mean_of_scaled, return_score, unless_unstable,
     TerrainSight,
 };
 use super::{LaneView, Reward, StepView, Task};
@@ -73,7 +73,7 @@ impl Task for PipeClimberTask {
         unless_unstable((y2 - y1) + (x2 - x1) * SIDEWAYS_WEIGHT, step.self_collision)
     }
 
-    fn score(&self, lane: &LaneView<'_>) -> Score {
-        displacement_score(lane)
+    fn score(&self, lane: &LaneView<'_>, episode_return: f64) -> Score {
+        return_score(lane, episode_return)
     }
 }

@@ -77,7 +77,7 @@ impl Task for PlatformTask {
         }
     }
 
-    fn score(&self, lane: &LaneView<'_>) -> Score {
+    fn score(&self, lane: &LaneView<'_>, _episode_return: f64) -> Score {
         score(
             (lane.initial_xs, lane.initial_ys),
             (lane.xs, lane.ys),

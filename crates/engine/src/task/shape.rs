@@ -21,7 +21,7 @@
 
 use crate::episode::Score;
 
-use super::evogym::{displacement_score, relative_positions, unless_unstable, BENCHMARK_UNIT};
+use super::evogym::{relative_positions, return_score, unless_unstable, BENCHMARK_UNIT};
 use super::{LaneView, Reward, StepView, Task};
 
 /// EvoGym's environment id of the hull's growth.
@@ -179,8 +179,8 @@ impl Task for ShapeTask {
         unless_unstable(value, step.self_collision)
     }
 
-    fn score(&self, lane: &LaneView<'_>) -> Score {
-        displacement_score(lane)
+    fn score(&self, lane: &LaneView<'_>, episode_return: f64) -> Score {
+        return_score(lane, episode_return)
     }
 }
 

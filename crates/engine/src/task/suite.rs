@@ -8,7 +8,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use crate::physics::constants::VOXEL_SIZE;
-use crate::world::{read_objects, Model, Scene, WorldError};
+use crate::world::{read_objects, Model, ObjectShape, Scene, WorldError};
 
 use super::balancer::{BalancerTask, BALANCER_JUMP_TASK, BALANCER_TASK};
 use super::beam::{BeamTask, CATCHER_TASK};
@@ -27,6 +27,11 @@ use super::walker::{
     WalkerTask, BRIDGE_WALKER_TASK, CAVE_CRAWLER_TASK, CLIMBER_SOFT_TASK, CLIMBER_TASK, WALKER_TASK,
 };
 use super::Task;
+
+/// Where EvoGym's world files are shipped: `worlds/evogym/` at the repository's root, also
+/// built into the binary, so that a path under it reads from any directory
+/// ([`crate::world::read_text`]).
+pub const EVOGYM_WORLDS: &str = "worlds/evogym";
 
 /// One of EvoGym's environments (see the [module](self) documentation).
 #[derive(Debug, Clone, Copy)]
@@ -101,7 +106,26 @@ impl EvoGymEnv {
         offset: (i64, i64),
     ) -> Result<Scene, WorldError> {
         let world = worlds.join(self.world);
-        let mut objects = read_objects(&world)?;
+        let objects = read_objects(&world)?;
+        self.assemble(
+            worlds,
+            (&world, objects),
+            (robot, read_objects(robot)?),
+            offset,
+        )
+    }
+
+    /// The environment's world from its world file's objects, as read from `world.0`, with
+    /// the robot file's (`robot`) placed as the environment places it and the objects it
+    /// adds, found in `worlds`, moved by `offset`.
+    pub fn assemble(
+        &self,
+        worlds: &Path,
+        world: (&Path, Vec<ObjectShape>),
+        robot: (&Path, Vec<ObjectShape>),
+        offset: (i64, i64),
+    ) -> Result<Scene, WorldError> {
+        let (world, mut objects) = world;
         for added in self.added {
             let path = worlds.join(added.file);
             let mut shapes = read_objects(&path)?;
@@ -120,7 +144,7 @@ impl EvoGymEnv {
             shape.pos = (added.at.0 + offset.0, added.at.1 + offset.1);
             objects.push(shape);
         }
-        Scene::assemble(&world, objects, robot, read_objects(robot)?, self.at)
+        Scene::assemble(world, objects, robot.0, robot.1, self.at)
     }
 
     /// The task for the robot of `model` (the object named `robot`, with an actuator), a

@@ -24,7 +24,7 @@ use std::f64::consts::PI;
 use crate::episode::Score;
 
 use super::evogym::{
-    body_observation, body_observation_len, displacement_score, mean_of_scaled, unless_unstable,
+    body_observation, body_observation_len, mean_of_scaled, return_score, unless_unstable,
     TerrainSight, BENCHMARK_UNIT,
 };
 use super::{LaneView, Reward, StepView, Task};
@@ -216,7 +216,7 @@ impl Task for TraverseTask {
         reward
     }
 
-    fn score(&self, lane: &LaneView<'_>) -> Score {
-        displacement_score(lane)
+    fn score(&self, lane: &LaneView<'_>, episode_return: f64) -> Score {
+        return_score(lane, episode_return)
     }
 }

@@ -26,7 +26,7 @@
 use crate::episode::Score;
 
 use super::evogym::{
-    body_observation, body_observation_len, displacement_score, mean_of_scaled, unless_unstable,
+    body_observation, body_observation_len, mean_of_scaled, return_score, unless_unstable,
     TerrainSight, BENCHMARK_UNIT,
 };
 use super::{LaneView, Reward, StepView, Task};
@@ -187,8 +187,8 @@ impl Task for WalkerTask {
         reward
     }
 
-    fn score(&self, lane: &LaneView<'_>) -> Score {
-        displacement_score(lane)
+    fn score(&self, lane: &LaneView<'_>, episode_return: f64) -> Score {
+        return_score(lane, episode_return)
     }
 }
 
