@@ -16,8 +16,14 @@ pub struct ConfigArgs {
     #[arg(long, value_name = "FILE")]
     pub robot: Option<PathBuf>,
     /// World file (EvoGym JSON) [default: the preset's, robots/platform.json].
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "task")]
     pub world: Option<PathBuf>,
+    /// The task the episodes are: one of EvoGym's environments (Walker-v0, Jumper-v0,
+    /// Carrier-v0, ...; an unknown name lists them) with its world, placement, reward and
+    /// episode length, the fitness minus the episode's return; or UbotPlatform-v0, the
+    /// paper's platform (the presets' default). Replaces the config's world and placement.
+    #[arg(long, value_name = "NAME")]
+    pub task: Option<String>,
     /// Independent populations N, each seeded from (seed, population index).
     #[arg(long, value_name = "N")]
     pub populations: Option<usize>,
@@ -79,9 +85,13 @@ impl From<OptimizerArg> for OptimizerKind {
 }
 
 impl ConfigArgs {
-    /// Lays the flags over `config` (not checked: the caller validates once it has set
-    /// everything).
-    pub fn apply(&self, config: &mut Config) {
+    /// Lays the flags over `config` (not checked but for the task's name: the caller
+    /// validates once it has set everything). A task comes first, so that `--steps` may
+    /// shorten its episodes.
+    pub fn apply(&self, config: &mut Config) -> anyhow::Result<()> {
+        if let Some(task) = &self.task {
+            config.set_task(task, "--task")?;
+        }
         if let Some(robot) = &self.robot {
             config.robot = robot.clone();
         }
@@ -116,6 +126,7 @@ impl ConfigArgs {
                 pruning.threshold = threshold;
             }
         }
+        Ok(())
     }
 }
 

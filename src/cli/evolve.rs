@@ -8,7 +8,7 @@ use std::time::SystemTime;
 use anyhow::{bail, Context};
 use clap::Args;
 
-use super::config_args::{program_name, shell_quote_os, thread_count, ConfigArgs};
+use super::config_args::{program_name, shell_quote, shell_quote_os, thread_count, ConfigArgs};
 use super::progress::stderr_observer;
 use super::signals::StopRequests;
 use super::viz_args::{describe_sink, VizArgs};
@@ -74,7 +74,7 @@ pub struct EvolveArgs {
 impl EvolveArgs {
     /// Lays the flags over `config` and checks the result.
     fn apply(&self, config: &mut Config) -> anyhow::Result<()> {
-        self.config.apply(config);
+        self.config.apply(config)?;
         if let Some(seed) = self.seed {
             config.optimizer.seed = seed;
         }
@@ -113,6 +113,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
              checkpoint"
         );
     }
+    let task = evolution.config().task.clone();
     let sink = args
         .viz
         .sink(&recording_path(&evolution.state_dir(), args.resume));
@@ -121,7 +122,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
     if matches!(sink, Sink::None) {
         // Nothing is recorded: no replays to compute, nothing to warn about.
         let outcome = evolution.run(progress.as_mut(), &cancel)?;
-        return report(&outcome, &stop);
+        return report(&outcome, &stop, task.as_deref());
     }
     let recorder = match recorder {
         Some(recorder) => recorder,
@@ -150,7 +151,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<()> {
         Err(error) => eprintln!("warning: the recording could not be finished: {error}"),
     }
     println!("{}", describe_sink(&sink));
-    report(&outcome, &stop)
+    report(&outcome, &stop, task.as_deref())
 }
 
 /// Starts the recorder of an evolution run, its replays drawn with `look`.
@@ -194,10 +195,16 @@ fn create(args: &EvolveArgs, threads: usize) -> anyhow::Result<Evolution> {
         } else {
             ""
         };
+        let task = args
+            .config
+            .task
+            .as_ref()
+            .map(|task| format!(" --task {}", shell_quote(task)))
+            .unwrap_or_default();
         println!(
             "quick run: the paper preset scaled down to {} populations x {} generations{duration} \
-             (the paper evolves 30 x 100). The full study: spikewalk evolve --populations 30 \
-             --generations 100",
+             (the paper evolves 30 x 100). The full study: spikewalk evolve{task} --populations \
+             30 --generations 100",
             optimizer.populations, optimizer.generations
         );
     }
@@ -312,7 +319,12 @@ fn link_latest(runs: &Path, dir: &Path) {
 }
 
 /// Prints the result, or turns an interrupt into an error that names the resume command.
-fn report(outcome: &RunOutcome, stop: &StopRequests) -> anyhow::Result<()> {
+/// On an EvoGym task (`evogym_task`) the best fitness is minus a return, not 100 − a displacement.
+fn report(
+    outcome: &RunOutcome,
+    stop: &StopRequests,
+    evogym_task: Option<&str>,
+) -> anyhow::Result<()> {
     let dir = outcome.out_dir.display().to_string();
     let task = outcome
         .population_index
@@ -337,10 +349,13 @@ fn report(outcome: &RunOutcome, stop: &StopRequests) -> anyhow::Result<()> {
         outcome.session_evaluations as f64 / seconds.max(1e-9)
     );
     if let Some(best) = &outcome.best {
+        let meaning = match evogym_task {
+            None => format!("displacement {} voxels", Readable(100.0 - best.fitness)),
+            Some(task) => format!("return {} on {task}", Readable(-best.fitness)),
+        };
         println!(
-            "best fitness {} (displacement {} voxels), population {}, generation {}",
+            "best fitness {} ({meaning}), population {}, generation {}",
             Readable(best.fitness),
-            Readable(100.0 - best.fitness),
             best.population,
             best.generation
         );

@@ -32,13 +32,17 @@ pub fn run(args: MergeArgs) -> anyhow::Result<()> {
         manifest.generations
     );
     match &report.best {
-        Some(best) => println!(
-            "best.json: fitness {} (displacement {} voxels), population {}, generation {}",
-            best.fitness,
-            100.0 - best.fitness,
-            best.population,
-            best.generation
-        ),
+        Some(best) => {
+            // On an EvoGym task the fitness is minus a return, not 100 − a displacement.
+            let meaning = match &manifest.config.task {
+                None => format!("displacement {} voxels", 100.0 - best.fitness),
+                Some(task) => format!("return {} on {task}", -best.fitness),
+            };
+            println!(
+                "best.json: fitness {} ({meaning}), population {}, generation {}",
+                best.fitness, best.population, best.generation
+            )
+        }
         None => println!("best.json not written: no task has completed a generation yet"),
     }
     if report.is_complete() {

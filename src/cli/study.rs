@@ -42,7 +42,7 @@ pub struct StudyArgs {
 pub fn run(args: StudyArgs) -> anyhow::Result<()> {
     let threads = thread_count(args.threads)?;
     let mut config = Config::from_preset_arg(&args.preset)?;
-    args.config.apply(&mut config);
+    args.config.apply(&mut config)?;
     config.validate("command line")?;
     let stop = StopRequests::install("dropping the generation in flight")?;
     let study = Study::open(StudySettings {

@@ -6,6 +6,7 @@ mod support;
 mod docs_references;
 mod episode_physics;
 mod evolve_cli;
+mod evolve_tasks;
 mod full_disk;
 mod lesion_cli;
 mod lesion_viz;

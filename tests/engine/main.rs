@@ -33,3 +33,4 @@ mod python_random;
 mod run_files_fuzz;
 mod runs_damage;
 mod study;
+mod task_runs;

@@ -26,6 +26,8 @@ use crate::limits::{
     MAX_STEPS, MIN_POPSIZE,
 };
 use crate::numeric::{bytes, Readable};
+use crate::task::platform::PLATFORM_TASK;
+use crate::task::suite::{self, Draws, EvoGymEnv, EVOGYM_WORLDS};
 
 /// The `paper` preset, as shipped in `assets/presets/paper.json`.
 pub const PAPER_PRESET_JSON: &str = include_str!("../../../assets/presets/paper.json");
@@ -154,6 +156,14 @@ impl PruningConfig {
 pub struct Config {
     /// The built-in preset this configuration starts from.
     pub preset: String,
+    /// The EvoGym environment of the engine's suite the run's episodes are (`Walker-v0`:
+    /// its world, placement, reward and episode length; fitness minus the episode's return),
+    /// or none for the paper's platform task (`UbotPlatform-v0`) over `world`. A task sets
+    /// `world` and `at` ([`Config::set_task`]); a config that names a task and another world
+    /// or placement is refused. Left out of the JSON when none, so that a platform run's
+    /// configuration reads and writes as before tasks existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub task: Option<String>,
     /// Robot file (EvoGym JSON).
     pub robot: PathBuf,
     /// World file (EvoGym JSON).
@@ -394,8 +404,52 @@ impl Config {
                 }
             }
         })?;
+        let mut config = config;
+        if let Some(Value::String(task)) = overrides.get("task") {
+            // The task's world, placement and length, but for what the file gives itself:
+            // a shorter episode is kept, and a world or placement must be the task's own
+            // (a stored configuration repeats them; `validate` refuses any other).
+            let given = config.clone();
+            config.set_task(task, origin)?;
+            if overrides.contains_key("steps") {
+                config.steps = given.steps;
+            }
+            if overrides.contains_key("world") {
+                config.world = given.world;
+            }
+            if overrides.contains_key("at") {
+                config.at = given.at;
+            }
+        }
         config.validate(origin)?;
         Ok(config)
+    }
+
+    /// Makes the run's episodes those of the task `name` (one of EvoGym's environments in the
+    /// engine's suite, or `UbotPlatform-v0`, the paper's platform): the task's world (shipped
+    /// in the binary, `worlds/evogym/`), the robot's placement and, for EvoGym's tasks, its
+    /// episode length (gymnasium's `max_episode_steps`) and no fall penalty. Refuses, naming
+    /// why, an unknown name and the environments that draw their world or goals for every
+    /// episode (`Catcher-v0`, `BidirectionalWalker-v0`), which an evolution cannot run yet.
+    pub fn set_task(&mut self, name: &str, origin: &str) -> Result<(), ConfigError> {
+        if name == PLATFORM_TASK {
+            self.task = None;
+            self.world = PathBuf::from(PLATFORM_WORLD);
+            self.at = PLATFORM_AT;
+            return Ok(());
+        }
+        let env = evolvable_task(name, origin)?;
+        self.task = Some(env.name.to_owned());
+        self.world = task_world(env);
+        self.at = [env.at.0 as usize, env.at.1 as usize];
+        self.steps = env.max_episode_steps;
+        self.fall_penalty = FallPenalty::None;
+        Ok(())
+    }
+
+    /// The EvoGym environment the run's episodes are, if any ([`Config::task`]).
+    pub fn evogym_task(&self) -> Option<&'static EvoGymEnv> {
+        self.task.as_deref().and_then(|name| suite::find(name).ok())
     }
 
     /// The config as pretty JSON (every key present, so it reads back to the same config).
@@ -415,6 +469,50 @@ impl Config {
                 origin: origin.into(),
                 name: self.preset.clone(),
             });
+        }
+        if let Some(name) = &self.task {
+            let env = evolvable_task(name, origin)?;
+            let world = task_world(env);
+            if self.world != world {
+                return Err(invalid(
+                    "world",
+                    format!(
+                        "is {}, but the task {name} runs on its own world ({}): with a task, \
+                         leave the world out",
+                        self.world.display(),
+                        world.display()
+                    ),
+                ));
+            }
+            if self.at != [env.at.0 as usize, env.at.1 as usize] {
+                return Err(invalid(
+                    "at",
+                    format!(
+                        "is {:?}, but the task {name} places the robot at [{}, {}]: with a \
+                         task, leave the placement out",
+                        self.at, env.at.0, env.at.1
+                    ),
+                ));
+            }
+            if self.steps > env.max_episode_steps {
+                return Err(invalid(
+                    "steps",
+                    format!(
+                        "is {}, more than the {} steps of an episode of {name} (EvoGym's \
+                         max_episode_steps)",
+                        self.steps, env.max_episode_steps
+                    ),
+                ));
+            }
+            if self.fall_penalty != FallPenalty::None {
+                return Err(invalid(
+                    "fall_penalty",
+                    format!(
+                        "must be \"none\" with the task {name}, whose fitness is minus the \
+                         episode's return"
+                    ),
+                ));
+            }
         }
         if self.steps == 0 || self.steps > MAX_STEPS {
             return Err(invalid(
@@ -796,6 +894,40 @@ impl fmt::Display for ControllerKind {
     }
 }
 
+/// The paper's platform world and placement (`UbotPlatform-v0`, the presets' own).
+const PLATFORM_WORLD: &str = "robots/platform.json";
+const PLATFORM_AT: [usize; 2] = [3, 1];
+
+/// Where a task's world is shipped (`worlds/evogym/<file>`, built into the binary).
+fn task_world(env: &EvoGymEnv) -> PathBuf {
+    Path::new(EVOGYM_WORLDS).join(env.world)
+}
+
+/// The environment `name` of the suite, if an evolution can run it.
+fn evolvable_task(name: &str, origin: &str) -> Result<&'static EvoGymEnv, ConfigError> {
+    let invalid = |reason: String| ConfigError::Invalid {
+        origin: origin.into(),
+        field: "task",
+        reason,
+    };
+    let env = suite::find(name).map_err(|unknown| {
+        invalid(format!(
+            "{unknown} (and {PLATFORM_TASK}, the paper's platform)"
+        ))
+    })?;
+    match env.draws {
+        None => Ok(env),
+        Some(Draws::AddedOffset(_)) => Err(invalid(format!(
+            "{name} draws where its objects go for every episode from Python's random; \
+             evolving on it is not supported yet (its Python environment runs it)"
+        ))),
+        Some(Draws::Goals(_)) => Err(invalid(format!(
+            "{name} draws its goals for every episode from Python's random; evolving on it \
+             is not supported yet (its Python environment runs it)"
+        ))),
+    }
+}
+
 fn builtin_text(name: &str) -> Option<&'static str> {
     BUILTIN_PRESETS
         .iter()
@@ -986,6 +1118,7 @@ fn schema_of(base: &Value, name: &str) -> Result<Value, ConfigError> {
             source,
         })?;
     full.optimizer.pruning.get_or_insert(PruningConfig::DEFAULT);
+    full.task.get_or_insert_with(String::new);
     Ok(serde_json::to_value(&full).expect("a Config always serialises"))
 }
 

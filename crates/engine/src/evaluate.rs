@@ -12,7 +12,7 @@ use crate::episode::{run_lanes, Bodies, EpisodeError, EpisodeOutcome, EpisodeRec
 use crate::limits::MAX_GENOME_LEN;
 use crate::physics::Lockstep;
 use crate::stored_scene::StoredScene;
-use crate::task::{PlatformTask, Task};
+use crate::task::{PlatformTask, SuiteError, Task};
 use crate::world::{Model, WorldError};
 
 /// Why a genome could not be evaluated.
@@ -30,6 +30,9 @@ pub enum EvaluateError {
     /// The episode could not be run.
     #[error(transparent)]
     Episode(#[from] EpisodeError),
+    /// The configuration's task cannot be built on its world for this robot.
+    #[error(transparent)]
+    Task(#[from] SuiteError),
     /// A thread pool could not be started.
     #[error("cannot start the thread pool: {0}")]
     Pool(String),
@@ -85,7 +88,11 @@ impl Evaluator {
     pub fn from_files(config: &Config, files: StoredScene) -> Result<Self, EvaluateError> {
         config.validate("config")?;
         let at = (config.at[0] as i64, config.at[1] as i64);
-        let scene = files.scene(at)?;
+        let env = config.evogym_task();
+        let scene = match env {
+            Some(env) => files.task_scene(env)?,
+            None => files.scene(at)?,
+        };
         let world = Lockstep::new(Arc::new(Model::build(&scene)), 1);
         if world.actuators().is_empty() {
             return Err(EvaluateError::NoActuators {
@@ -105,20 +112,24 @@ impl Evaluator {
         let point_count = world.point_count();
         let (mut xs, mut ys) = (vec![0.0; point_count], vec![0.0; point_count]);
         world.read_positions(0, &mut xs, &mut ys);
-        let task = PlatformTask::new(
-            config.snn_input,
-            config.fall_penalty,
-            corners.clone(),
-            (&xs, &ys),
-        );
+        let model = world.shared_model();
+        let task: Arc<dyn Task> = match env {
+            Some(env) => env.task(&model)?,
+            None => Arc::new(PlatformTask::new(
+                config.snn_input,
+                config.fall_penalty,
+                corners.clone(),
+                (&xs, &ys),
+            )),
+        };
         let evaluator = Evaluator {
             config: config.clone(),
             files: Arc::new(files),
-            model: world.shared_model(),
+            model,
             corners,
             point_count,
             genome_len,
-            task: Arc::new(task),
+            task,
         };
         evaluator.controller()?;
         Ok(evaluator)

@@ -9,6 +9,8 @@ use sha2::{Digest, Sha256};
 
 use spikewalk_physics::world::{json, read_text, Scene, WorldError};
 
+use crate::task::suite::{EvoGymEnv, EVOGYM_WORLDS};
+
 /// An EvoGym JSON file as a run read it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -75,6 +77,20 @@ impl StoredScene {
         let world = json::parse_str(&self.world.text, &self.world.path)?;
         let robot = json::parse_str(&self.robot.text, &self.robot.path)?;
         Scene::assemble(&self.world.path, world, &self.robot.path, robot, at)
+    }
+
+    /// The scene of the EvoGym environment `env` the stored texts describe: the stored world
+    /// file is the environment's, with the robot placed and the objects the environment adds
+    /// in code (shipped, `worlds/evogym/`) put in as the environment puts them.
+    pub fn task_scene(&self, env: &EvoGymEnv) -> Result<Scene, WorldError> {
+        let world = json::parse_str(&self.world.text, &self.world.path)?;
+        let robot = json::parse_str(&self.robot.text, &self.robot.path)?;
+        env.assemble(
+            Path::new(EVOGYM_WORLDS),
+            (&self.world.path, world),
+            (&self.robot.path, robot),
+            (0, 0),
+        )
     }
 
     /// Whether this scene was read from the files `world` and `robot`.
