@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::bail;
 use clap::{Args, ValueEnum};
 
-use spikewalk_engine::config::{Config, OptimizerKind, PruningConfig};
+use spikewalk_engine::config::{Config, OptimizerKind, PruningConfig, PruningOnTask};
 
 /// The flags laid over a preset's configuration (all but the seed, which `evolve` takes
 /// as `--seed` and `study` as `--seeds`).
@@ -118,6 +118,14 @@ impl ConfigArgs {
             optimizer.kind = kind.into();
         }
         if self.prune || self.prune_after.is_some() || self.prune_threshold.is_some() {
+            if let (Some(task), None, None) = (
+                &config.task,
+                self.prune_threshold,
+                &config.optimizer.pruning,
+            ) {
+                bail!("--prune-threshold {}", PruningOnTask(task));
+            }
+            let optimizer = &mut config.optimizer;
             let pruning = optimizer.pruning.get_or_insert(PruningConfig::DEFAULT);
             if let Some(after) = self.prune_after {
                 pruning.after = after;

@@ -78,6 +78,10 @@ fn evolve_refuses_tasks_it_cannot_run_in_one_line() {
         ],
         &["more than the 500 steps"],
     );
+    assert_refused(
+        &["evolve", "--task", "Walker-v0", "--prune", "--no-viz"],
+        &["--prune-threshold must be given to prune on Walker-v0"],
+    );
     let out = crate::support::cli::spikewalk(&[
         "evolve",
         "--task",

@@ -72,6 +72,19 @@ fn a_task_with_its_own_world_placement_or_longer_episodes_is_refused() {
 }
 
 #[test]
+fn pruning_on_a_task_needs_its_own_threshold() {
+    let error = refusal(r#"{"task": "Walker-v0", "optimizer": {"pruning": {"after": 5}}}"#);
+    assert!(error.contains("optimizer.pruning.threshold"), "{error}");
+    assert!(
+        error.contains("the default 50 is a fitness of the platform"),
+        "{error}"
+    );
+    let given = r#"{"task": "Walker-v0", "optimizer": {"pruning": {"threshold": -0.5}}}"#;
+    let config = Config::from_json_str(given, "t").unwrap();
+    assert_eq!(config.optimizer.pruning.unwrap().threshold, -0.5);
+}
+
+#[test]
 fn unknown_tasks_and_those_drawn_per_episode_are_refused_by_name() {
     let error = refusal(r#"{"task": "Walker-v9"}"#);
     assert!(error.contains("unknown task \"Walker-v9\""), "{error}");

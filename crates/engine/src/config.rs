@@ -420,6 +420,18 @@ impl Config {
             if overrides.contains_key("at") {
                 config.at = given.at;
             }
+            let threshold_given = overrides
+                .get("optimizer")
+                .and_then(|optimizer| optimizer.get("pruning"))
+                .and_then(|pruning| pruning.get("threshold"))
+                .is_some();
+            if config.optimizer.pruning.is_some() && !threshold_given {
+                return Err(ConfigError::Invalid {
+                    origin: origin.into(),
+                    field: "optimizer.pruning.threshold",
+                    reason: format!("{}", PruningOnTask(task)),
+                });
+            }
         }
         config.validate(origin)?;
         Ok(config)
@@ -891,6 +903,21 @@ impl fmt::Display for ControllerKind {
             ControllerKind::Snn => "snn",
             ControllerKind::Sine => "sine",
         })
+    }
+}
+
+/// Why pruning on a task needs its threshold given: the default is the platform's.
+pub struct PruningOnTask<'a>(pub &'a str);
+
+impl fmt::Display for PruningOnTask<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "must be given to prune on {}: the default {} is a fitness of the platform \
+             (100 − displacement), not of minus a return",
+            self.0,
+            Readable(PruningConfig::DEFAULT.threshold)
+        )
     }
 }
 
